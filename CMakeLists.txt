@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.18)
+
+# One version source: pyproject.toml. scikit-build-core passes it in; a plain
+# CMake build (ctest, benchmarks) reads it from the file.
+if(NOT DEFINED SKBUILD_PROJECT_VERSION)
+  file(READ "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _pyproject)
+  string(REGEX MATCH "\nversion = \"([0-9]+\\.[0-9]+\\.[0-9]+)\"" _ "${_pyproject}")
+  set(SKBUILD_PROJECT_VERSION "${CMAKE_MATCH_1}")
+  set(SKBUILD_PROJECT_NAME marl_ik_cpp)
+endif()
+project(${SKBUILD_PROJECT_NAME} VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(SKBUILD)
+  set(_marl_ik_default_python ON)
+  set(_marl_ik_default_tests OFF)
+else()
+  set(_marl_ik_default_python OFF)
+  set(_marl_ik_default_tests ON)
+endif()
+option(MARL_IK_BUILD_PYTHON "Build the Python module _core" ${_marl_ik_default_python})
+option(MARL_IK_BUILD_APPS "Build the marl_ik executable" ON)
+option(MARL_IK_BUILD_TESTS "Build the GoogleTest suite" ${_marl_ik_default_tests})
+option(MARL_IK_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+
+include(cmake/Dependencies.cmake)
+
+# --- the core library: robot, tile coder, agents, reward, solver ---
+set(MARL_IK_URDF "${CMAKE_CURRENT_SOURCE_DIR}/cpp/data/baxter_left_arm.urdf")
+file(READ "${MARL_IK_URDF}" MARL_IK_BAXTER_URDF)
+configure_file(cmake/baxter_urdf.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp" @ONLY)
+
+add_library(marl_ik_core STATIC
+  cpp/src/robot.cpp
+  cpp/src/tile_coder.cpp
+  cpp/src/agent.cpp
+  cpp/src/config.cpp
+  cpp/src/solver.cpp
+  "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")
+add_library(marl_ik::core ALIAS marl_ik_core)
+target_include_directories(marl_ik_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+target_link_libraries(marl_ik_core
+  PUBLIC Eigen3::Eigen marl_ik::orocos_kdl
+  PRIVATE marl_ik::kdl_parser urdfdom::urdfdom_model console_bridge::console_bridge)
+target_compile_definitions(marl_ik_core PUBLIC MARL_IK_VERSION="${PROJECT_VERSION}")
+target_compile_options(marl_ik_core PRIVATE -Wall -Wextra -Wpedantic)
+
+if(MARL_IK_BUILD_APPS)
+  add_executable(marl_ik cpp/apps/marl_ik.cpp cpp/apps/cli.cpp)
+  target_include_directories(marl_ik PRIVATE cpp/apps)
+  target_link_libraries(marl_ik PRIVATE marl_ik::core)
+  target_compile_options(marl_ik PRIVATE -Wall -Wextra)
+  if(SKBUILD)
+    install(TARGETS marl_ik DESTINATION "${SKBUILD_SCRIPTS_DIR}")
+  else()
+    install(TARGETS marl_ik DESTINATION bin)
+  endif()
+endif()
+
+if(MARL_IK_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  python_add_library(_core MODULE python/src/bindings.cpp WITH_SOABI)
+  target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
+  install(TARGETS _core DESTINATION marl_ik_cpp)
+  install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)
+endif()
+
+if(MARL_IK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(MARL_IK_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,84 @@
+#pragma once
+/// \file solver.hpp
+/// The multi-agent Sarsa(lambda) IK solver: one agent per unlocked joint, one
+/// global reward, reward-guided restarts.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "marl_ik/config.hpp"
+#include "marl_ik/robot.hpp"
+#include "marl_ik/tile_coder.hpp"
+
+namespace marl_ik {
+
+/// The outcome of a solve.
+enum class Status {
+  Converged,   ///< a greedy episode reached the goal: the learnt policy solves the target
+  Reached,     ///< the goal was reached, but no greedy episode reached it within the budget
+  NotReached,  ///< the budget ran out before the tip entered the target radius
+  Diverged,    ///< the weights blew up (TD error non-finite or above divergence_limit)
+};
+
+std::string to_string(Status status);
+
+/// One episode of a solve.
+struct EpisodeRecord {
+  double accumulated_reward = 0.0;  ///< sum of the rewards of the episode
+  double best_reward = 0.0;         ///< best reward seen so far in the solve
+  int steps = 0;                    ///< actions taken in the episode
+  double epsilon = 0.0;             ///< exploration rate the episode ran with
+  bool reached_goal = false;        ///< the episode ended in the goal
+};
+
+/// What a solve returns. q is the best configuration found: the one that reached
+/// the goal, or the closest one.
+struct SolveResult {
+  Status status = Status::NotReached;
+  Eigen::VectorXd q;                                     ///< [rad], size n_joints
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< tip at q [m]
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
+  double error = 0.0;          ///< |position - target| [m]
+  bool reached = false;        ///< error <= target_radius
+  int episodes = 0;            ///< episodes run (= episodes to convergence when Converged)
+  long long actions = 0;       ///< actions taken over all episodes
+  long long fk_evaluations = 0;  ///< forward kinematics calls
+  int goal_hits = 0;           ///< episodes that ended in the goal
+  std::vector<EpisodeRecord> history;  ///< one record per episode
+};
+
+/// Solves position IK for one robot and config. Immutable after construction
+/// and safe to share between threads: each solve owns its learner state and
+/// its own RNG seeded by `seed`, so a seed always gives the same result.
+class Solver {
+ public:
+  /// Validates the config against the robot (throws std::invalid_argument) and
+  /// builds the tile coder, estimating ranges when config.ranges == Estimate.
+  Solver(Robot robot, SolverConfig config);
+
+  /// Solves for target [m], size 3, or size 2 (x, y) for planar arms.
+  SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0) const;
+  /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
+  /// on `threads` threads (0: all cores). Equal to solving them one by one.
+  std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
+                                      int threads = 0) const;
+
+  const Robot& robot() const { return robot_; }
+  const SolverConfig& config() const { return config_; }
+  const TileCoder& tile_coder() const { return coder_; }
+  /// Bytes of learner state (weights, trace slots) that one solve allocates.
+  std::size_t learner_bytes() const;
+
+ private:
+  Eigen::Vector3d checked_target(const Eigen::VectorXd& target, const std::string& name) const;
+  SolveResult run(const Eigen::Vector3d& target, uint64_t seed) const;
+
+  Robot robot_;
+  SolverConfig config_;
+  TileCoder coder_;
+};
+
+}  // namespace marl_ik

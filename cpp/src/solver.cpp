@@ -1,0 +1,226 @@
+#include "marl_ik/solver.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <thread>
+
+#include "marl_ik/agent.hpp"
+#include "marl_ik/reward.hpp"
+#include "validation.hpp"
+
+namespace marl_ik {
+
+std::string to_string(Status status) {
+  switch (status) {
+    case Status::Converged: return "converged";
+    case Status::Reached: return "reached";
+    case Status::NotReached: return "not_reached";
+    case Status::Diverged: return "diverged";
+  }
+  return "unknown";
+}
+
+namespace {
+
+TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
+  c.validate();
+  const Eigen::Vector3d origin = robot.first_joint_origin();
+  SphericalRanges ranges;
+  if (c.ranges == RangeMode::Given) {
+    ranges = {c.r_min, c.r_max, c.theta_min, c.theta_max};
+  } else {
+    ranges = SphericalRanges::estimate(robot, origin);
+  }
+  return TileCoder(c.tilings, c.tiles, ranges, origin, robot.is_planar(), c.offsets);
+}
+
+}  // namespace
+
+Solver::Solver(Robot robot, SolverConfig config)
+    : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {}
+
+std::size_t Solver::learner_bytes() const {
+  JointAgent probe(coder_.n_features(), static_cast<int>(config_.actions.size()));
+  return probe.memory_bytes() * robot_.n_active();
+}
+
+Eigen::Vector3d Solver::checked_target(const Eigen::VectorXd& target, const std::string& name) const {
+  detail::require_finite(name, target);
+  if (robot_.is_planar()) {
+    if (target.size() == 2) return {target[0], target[1], 0.0};
+    if (target.size() != 3) detail::fail(name, " must have size 2 or 3 for a planar arm, got ", target.size());
+    if (std::abs(target[2]) > 1e-9) {
+      detail::fail(name, "[2] must be 0 for a planar arm (it moves in the x-y plane), got ", target[2]);
+    }
+  } else {
+    detail::require_size(name, target.size(), 3);
+  }
+  return target.head<3>();
+}
+
+SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed) const {
+  return run(checked_target(target, "target"), seed);
+}
+
+std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
+                                            int threads) const {
+  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
+  const int n = static_cast<int>(targets.rows());
+  std::vector<Eigen::Vector3d> checked(n);
+  for (int i = 0; i < n; ++i) {
+    checked[i] = checked_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+  }
+  std::vector<SolveResult> results(n);
+  int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  workers = std::min(workers, std::max(n, 1));
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  auto work = [&]() {
+    for (int i = next++; i < n && !failed; i = next++) {
+      try {
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i));
+      } catch (...) {
+        if (!failed.exchange(true)) error = std::current_exception();
+      }
+    }
+  };
+  if (workers <= 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+  return results;
+}
+
+SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
+  const SolverConfig& c = config_;
+  const int T = coder_.tilings();
+  const int n_agents = robot_.n_active();
+  const int n_actions = static_cast<int>(c.actions.size());
+  const std::vector<int>& joints = robot_.active_joints();
+  const Eigen::VectorXd& lower = robot_.lower();
+  const Eigen::VectorXd& upper = robot_.upper();
+  const Reward reward{c.target_radius, c.reward_quantum};
+  const double trace_decay = c.gamma * c.lambda;
+
+  Rng rng(seed);
+  ForwardKinematics fk(robot_);
+  std::vector<JointAgent> agents(n_agents, JointAgent(coder_.n_features(), n_actions));
+  std::vector<int32_t> s(T), s_next(T);
+  std::vector<int> a(n_agents), a_next(n_agents);
+
+  SolveResult res;
+  res.target = target;
+  res.history.reserve(c.episodes);
+
+  // The start of later episodes (reward-guided mechanism) and the closest pose seen.
+  Eigen::VectorXd best_q = robot_.rest();
+  Eigen::Vector3d best_p = fk.position(best_q);
+  double best_reward = reward((best_p - target).norm());
+  Eigen::VectorXd closest_q = best_q;
+  Eigen::Vector3d closest_p = best_p;
+  double closest_d = (best_p - target).norm();
+  const Eigen::Vector3d rest_p = best_p;
+
+  double epsilon = c.epsilon;
+  bool converged = false, diverged = false;
+  Eigen::VectorXd q(robot_.n_joints());
+
+  if (closest_d > c.target_radius) {
+    for (int episode = 0; episode < c.episodes && !diverged; ++episode) {
+      if (converged && c.stop_on_convergence) break;
+      const bool greedy = res.goal_hits >= c.greedy_after;
+      if (greedy) epsilon = 0.0;
+      Eigen::Vector3d p;
+      if (c.reward_guided) {
+        q = best_q;
+        p = best_p;
+      } else {
+        q = robot_.rest();
+        p = rest_p;
+      }
+      coder_.active_features(p, s.data());
+      for (auto& agent : agents) agent.clear_traces();
+      for (int i = 0; i < n_agents; ++i) a[i] = agents[i].choose(s.data(), T, epsilon, rng);
+
+      EpisodeRecord record;
+      record.epsilon = epsilon;
+      for (int step = 0; step < c.steps; ++step) {
+        for (int i = 0; i < n_agents; ++i) {
+          const int j = joints[i];
+          q[j] = std::clamp(q[j] + c.actions[a[i]], lower[j], upper[j]);
+        }
+        p = fk.position(q);
+        const double d = (p - target).norm();
+        const double r = reward(d);
+        record.accumulated_reward += r;
+        ++record.steps;
+        if (d < closest_d) {
+          closest_d = d;
+          closest_q = q;
+          closest_p = p;
+        }
+        for (int i = 0; i < n_agents; ++i) agents[i].visit(s.data(), T, a[i], c.trace_mode);
+
+        if (r == 0.0) {  // the goal is terminal: delta = r - Q(s, a)
+          for (int i = 0; i < n_agents; ++i) {
+            agents[i].learn(c.alpha, r - agents[i].value(s.data(), T, a[i]));
+          }
+          record.reached_goal = true;
+          break;
+        }
+        if (c.reward_guided && r > best_reward) {
+          best_reward = r;
+          best_q = q;
+          best_p = p;
+          if (!greedy) epsilon *= 0.5;
+        }
+        coder_.active_features(p, s_next.data());
+        for (int i = 0; i < n_agents; ++i) {
+          JointAgent& agent = agents[i];
+          a_next[i] = agent.choose(s_next.data(), T, epsilon, rng);
+          const double delta = r + c.gamma * agent.value(s_next.data(), T, a_next[i]) -
+                               agent.value(s.data(), T, a[i]);
+          if (!std::isfinite(delta) || std::abs(delta) > c.divergence_limit) diverged = true;
+          agent.learn(c.alpha, delta);
+          agent.decay_traces(trace_decay, c.trace_cutoff);
+        }
+        if (diverged) break;
+        std::swap(s, s_next);
+        std::swap(a, a_next);
+      }
+      record.best_reward = best_reward;
+      res.actions += record.steps;
+      res.history.push_back(record);
+      if (record.reached_goal) {
+        ++res.goal_hits;
+        converged = converged || greedy;
+      }
+    }
+  } else {
+    converged = true;  // the rest pose is already inside the target radius
+  }
+
+  res.episodes = static_cast<int>(res.history.size());
+  res.q = closest_q;
+  res.position = closest_p;
+  res.error = closest_d;
+  res.reached = closest_d <= c.target_radius;
+  res.fk_evaluations = fk.evaluations();
+  if (diverged) {
+    res.status = Status::Diverged;
+  } else if (converged) {
+    res.status = Status::Converged;
+  } else {
+    res.status = res.goal_hits > 0 ? Status::Reached : Status::NotReached;
+  }
+  return res;
+}
+
+}  // namespace marl_ik
