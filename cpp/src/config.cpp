@@ -18,6 +18,10 @@ SolverConfig SolverConfig::paper_baxter() {
   SolverConfig c;
   c.tilings = 4;
   c.tiles = {30, 6, 20};
+  // Vague points, chosen by measurement (docs/algorithm.md): ranges estimated
+  // from FK (the paper's theta in [0, 46] deg does not hold the arm's reach about
+  // the shoulder) and asymmetric offsets (Sutton & Barto 9.5.4).
+  c.offsets = OffsetMode::Asymmetric;
   c.ranges = RangeMode::Estimate;
   c.r_min = 0.0;
   c.r_max = 1.0;

@@ -1,5 +1,7 @@
 #include "marl_ik/robot.hpp"
 
+#include "marl_ik/errors.hpp"
+
 #include <console_bridge/console.h>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
@@ -74,7 +76,7 @@ Robot Robot::from_urdf(const std::string& path, const std::string& base_link,
                        const std::string& tip_link) {
   std::ifstream in(path);
   if (!in) {
-    if (!std::filesystem::exists(path)) throw std::runtime_error("URDF file not found: '" + path + "'");
+    if (!std::filesystem::exists(path)) throw FileNotFoundError(path, "URDF file");
     throw std::runtime_error("cannot read URDF file '" + path + "'");
   }
   std::stringstream buffer;
@@ -226,9 +228,11 @@ void Robot::finish() {
     if (!locked_[i]) active_.push_back(i);
   }
   // The first movable joint's origin: the frames of the fixed segments before it,
-  // applied to that joint's origin.
+  // applied to that joint's origin. Works on a copy of the chain: KDL joints
+  // cache their pose, and other threads may be evaluating the shared chain.
+  const KDL::Chain chain = *chain_;
   KDL::Frame f = KDL::Frame::Identity();
-  for (const KDL::Segment& seg : chain_->segments) {
+  for (const KDL::Segment& seg : chain.segments) {
     if (seg.getJoint().getType() != KDL::Joint::None) {
       first_joint_origin_ = to_eigen(f * seg.getJoint().JointOrigin());
       return;
@@ -245,7 +249,7 @@ Eigen::Vector3d Robot::fk(const Eigen::VectorXd& q) const {
 }
 
 ForwardKinematics::ForwardKinematics(const Robot& robot)
-    : solver_(robot.chain()), q_(robot.n_joints()) {}
+    : chain_(robot.chain()), solver_(chain_), q_(robot.n_joints()) {}
 
 Eigen::Vector3d ForwardKinematics::position(const Eigen::VectorXd& q) {
   q_.data = q;

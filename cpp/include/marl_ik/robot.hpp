@@ -21,7 +21,8 @@ class Robot {
  public:
   /// Load the chain base_link -> tip_link from a URDF file.
   /// Limits come from the URDF; continuous joints get [-pi, pi] [rad].
-  /// Throws std::runtime_error naming the path (missing file, parse error)
+  /// Throws FileNotFoundError (errors.hpp) for a missing file, std::runtime_error
+  /// naming the path and quoting the parser for a malformed one,
   /// and std::invalid_argument for unknown links or a chain with no joint.
   static Robot from_urdf(const std::string& path, const std::string& base_link,
                          const std::string& tip_link);
@@ -90,9 +91,12 @@ class Robot {
   std::string base_link_, tip_link_, name_;
 };
 
-/// Forward kinematics workspace for one thread: holds its own KDL solver and
-/// joint buffer, so the hot loop allocates nothing. Not thread-safe; make one
-/// per solve. No input checks: the caller passes vectors of size n_joints.
+/// Forward kinematics workspace for one thread: holds its own copy of the KDL
+/// chain, its own KDL solver and joint buffer, so the hot loop allocates
+/// nothing. The chain is copied because KDL joints cache their last pose in
+/// mutable members, so two threads must never evaluate the same KDL::Chain.
+/// Not thread-safe; make one per solve. No input checks: the caller passes
+/// vectors of size n_joints.
 class ForwardKinematics {
  public:
   explicit ForwardKinematics(const Robot& robot);
@@ -102,6 +106,7 @@ class ForwardKinematics {
   long long evaluations() const { return evaluations_; }
 
  private:
+  KDL::Chain chain_;  // this workspace's own copy; declared before solver_, which refers to it
   KDL::ChainFkSolverPos_recursive solver_;
   KDL::JntArray q_;
   KDL::Frame frame_;

@@ -1,0 +1,23 @@
+#pragma once
+/// \file errors.hpp
+/// Exceptions of marl_ik. Invalid arguments throw std::invalid_argument; files
+/// that cannot be read or parsed throw the types below.
+
+#include <stdexcept>
+#include <string>
+
+namespace marl_ik {
+
+/// A file named by the caller does not exist. Python sees FileNotFoundError.
+class FileNotFoundError : public std::runtime_error {
+ public:
+  /// kind: what the file is, e.g. "URDF file"; the message is "<kind> not found: '<path>'".
+  explicit FileNotFoundError(const std::string& path, const std::string& kind = "file")
+      : std::runtime_error(kind + " not found: '" + path + "'"), path_(path) {}
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace marl_ik
