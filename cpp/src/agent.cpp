@@ -4,13 +4,14 @@
 
 namespace marl_ik {
 
-JointAgent::JointAgent(int n_features, int n_actions)
-    : n_features_(n_features), n_actions_(n_actions) {
+JointAgent::JointAgent(int n_features, int n_actions, TraceMode mode)
+    : n_features_(n_features), n_actions_(n_actions), mode_(mode) {
   if (n_features < 1) detail::fail("n_features must be >= 1, got ", n_features);
   if (n_actions < 1) detail::fail("n_actions must be >= 1, got ", n_actions);
   const std::size_t n = static_cast<std::size_t>(n_features) * n_actions;
   w_.assign(n, 0.0);
-  slot_.assign(n, -1);
+  slot_.assign(mode == TraceMode::Replacing ? static_cast<std::size_t>(n_features) : n, -1);
+  q_.resize(n_actions);
   ties_.reserve(n_actions);
   traces_.reserve(256);
 }
@@ -21,39 +22,44 @@ double JointAgent::value(const int32_t* features, int tilings, int action) const
   return q;
 }
 
+void JointAgent::values(const int32_t* features, int tilings, double* out) const {
+  for (int a = 0; a < n_actions_; ++a) out[a] = 0.0;
+  for (int k = 0; k < tilings; ++k) {
+    const double* row = &w_[index(features[k], 0)];
+    for (int a = 0; a < n_actions_; ++a) out[a] += row[a];
+  }
+}
+
 int JointAgent::choose(const int32_t* features, int tilings, double epsilon, Rng& rng) const {
   if (epsilon > 0.0 && rng.uniform() < epsilon) return rng.below(n_actions_);
+  values(features, tilings, q_.data());
   double best = -INFINITY;
   ties_.clear();
   for (int a = 0; a < n_actions_; ++a) {
-    const double q = value(features, tilings, a);
-    if (q > best) {
-      best = q;
+    if (q_[a] > best) {
+      best = q_[a];
       ties_.clear();
       ties_.push_back(a);
-    } else if (q == best) {
+    } else if (q_[a] == best) {
       ties_.push_back(a);
     }
   }
   return ties_.size() == 1 ? ties_[0] : ties_[rng.below(static_cast<int>(ties_.size()))];
 }
 
-void JointAgent::visit(const int32_t* features, int tilings, int action, TraceMode mode) {
+void JointAgent::visit(const int32_t* features, int tilings, int action) {
   for (int k = 0; k < tilings; ++k) {
     const int32_t f = features[k];
-    if (mode == TraceMode::Replacing) {
-      for (int a = 0; a < n_actions_; ++a) {
-        const int32_t s = slot_[index(f, a)];
-        if (a != action && s >= 0) drop(static_cast<std::size_t>(s));
-      }
-    }
     const int32_t i = index(f, action);
-    if (slot_[i] >= 0) {
-      Trace& t = traces_[slot_[i]];
-      t.value = mode == TraceMode::Replacing ? 1.0 : t.value + 1.0;
+    const int32_t s = slot_[key(f, action)];
+    if (s < 0) {
+      slot_[key(f, action)] = static_cast<int32_t>(traces_.size());
+      traces_.push_back({i, key(f, action), 1.0});
+    } else if (mode_ == TraceMode::Replacing) {
+      traces_[s].index = i;  // e = 1 for this action, 0 for the other actions of f
+      traces_[s].value = 1.0;
     } else {
-      slot_[i] = static_cast<int32_t>(traces_.size());
-      traces_.push_back({i, 1.0});
+      traces_[s].value += 1.0;
     }
   }
 }
@@ -74,26 +80,41 @@ void JointAgent::decay_traces(double decay, double cutoff) {
   }
 }
 
+void JointAgent::learn_and_decay(double alpha, double delta, double decay, double cutoff) {
+  const double step = alpha * delta;
+  for (std::size_t p = 0; p < traces_.size();) {
+    Trace& t = traces_[p];
+    w_[t.index] += step * t.value;
+    t.value *= decay;
+    if (t.value < cutoff) {
+      drop(p);  // the moved-in last entry has not been updated yet: visit p again
+    } else {
+      ++p;
+    }
+  }
+}
+
 void JointAgent::clear_traces() {
-  for (const Trace& t : traces_) slot_[t.index] = -1;
+  for (const Trace& t : traces_) slot_[t.key] = -1;
   traces_.clear();
 }
 
 double JointAgent::trace(int32_t feature, int action) const {
-  const int32_t s = slot_[index(feature, action)];
-  return s >= 0 ? traces_[s].value : 0.0;
+  const int32_t s = slot_[key(feature, action)];
+  return s >= 0 && traces_[s].index == index(feature, action) ? traces_[s].value : 0.0;
 }
 
 std::size_t JointAgent::memory_bytes() const {
   return w_.capacity() * sizeof(double) + slot_.capacity() * sizeof(int32_t) +
-         traces_.capacity() * sizeof(Trace) + ties_.capacity() * sizeof(int);
+         traces_.capacity() * sizeof(Trace) + q_.capacity() * sizeof(double) +
+         ties_.capacity() * sizeof(int);
 }
 
 void JointAgent::drop(std::size_t position) {
-  slot_[traces_[position].index] = -1;
+  slot_[traces_[position].key] = -1;
   if (position + 1 != traces_.size()) {
     traces_[position] = traces_.back();
-    slot_[traces_[position].index] = static_cast<int32_t>(position);
+    slot_[traces_[position].key] = static_cast<int32_t>(position);
   }
   traces_.pop_back();
 }

@@ -119,12 +119,19 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   robot.upper_.resize(n);
   for (int i = 0; i < n; ++i) {
     const auto joint = model->getJoint(robot.joint_names_[i]);
+    // Revolute and prismatic joints take the URDF's limits. A continuous joint
+    // gets [-pi, pi] unless its <limit> gives a range (lower < upper).
     double lo = -M_PI, hi = M_PI;
-    // A reversed chain (tip above base in the tree) is not supported by limits
-    // lookup, but KDL names the joints after the URDF joints either way.
-    if (joint && joint->limits && joint->limits->lower < joint->limits->upper) {
-      lo = joint->limits->lower;
-      hi = joint->limits->upper;
+    if (joint && joint->limits) {
+      const bool continuous = joint->type == urdf::Joint::CONTINUOUS;
+      if (!continuous || joint->limits->lower < joint->limits->upper) {
+        lo = joint->limits->lower;
+        hi = joint->limits->upper;
+      }
+    }
+    if (!(lo <= hi)) {
+      fail("joint '", robot.joint_names_[i], "' in '", source, "' has lower limit ", lo,
+           " above upper limit ", hi);
     }
     robot.lower_[i] = lo;
     robot.upper_[i] = hi;

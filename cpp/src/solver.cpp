@@ -42,11 +42,11 @@ Solver::Solver(Robot robot, SolverConfig config)
     : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {}
 
 std::size_t Solver::learner_bytes() const {
-  JointAgent probe(coder_.n_features(), static_cast<int>(config_.actions.size()));
+  JointAgent probe(coder_.n_features(), static_cast<int>(config_.actions.size()), config_.trace_mode);
   return probe.memory_bytes() * robot_.n_active();
 }
 
-Eigen::Vector3d Solver::checked_target(const Eigen::VectorXd& target, const std::string& name) const {
+Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
   if (robot_.is_planar()) {
     if (target.size() == 2) return {target[0], target[1], 0.0};
@@ -61,7 +61,7 @@ Eigen::Vector3d Solver::checked_target(const Eigen::VectorXd& target, const std:
 }
 
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed) const {
-  return run(checked_target(target, "target"), seed);
+  return run(check_target(target, "target"), seed);
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
@@ -70,7 +70,7 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   const int n = static_cast<int>(targets.rows());
   std::vector<Eigen::Vector3d> checked(n);
   for (int i = 0; i < n; ++i) {
-    checked[i] = checked_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
   }
   std::vector<SolveResult> results(n);
   int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -111,7 +111,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
 
   Rng rng(seed);
   ForwardKinematics fk(robot_);
-  std::vector<JointAgent> agents(n_agents, JointAgent(coder_.n_features(), n_actions));
+  std::vector<JointAgent> agents(n_agents, JointAgent(coder_.n_features(), n_actions, c.trace_mode));
   std::vector<int32_t> s(T), s_next(T);
   std::vector<int> a(n_agents), a_next(n_agents);
 
@@ -122,7 +122,8 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
   // The start of later episodes (reward-guided mechanism) and the closest pose seen.
   Eigen::VectorXd best_q = robot_.rest();
   Eigen::Vector3d best_p = fk.position(best_q);
-  double best_reward = reward((best_p - target).norm());
+  double best_reward = reward((best_p - target).norm());  // reward of the start pose
+  double best_seen = best_reward;                         // best reward of any step
   Eigen::VectorXd closest_q = best_q;
   Eigen::Vector3d closest_p = best_p;
   double closest_d = (best_p - target).norm();
@@ -161,12 +162,13 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
         const double r = reward(d);
         record.accumulated_reward += r;
         ++record.steps;
+        best_seen = std::max(best_seen, r);
         if (d < closest_d) {
           closest_d = d;
           closest_q = q;
           closest_p = p;
         }
-        for (int i = 0; i < n_agents; ++i) agents[i].visit(s.data(), T, a[i], c.trace_mode);
+        for (int i = 0; i < n_agents; ++i) agents[i].visit(s.data(), T, a[i]);
 
         if (r == 0.0) {  // the goal is terminal: delta = r - Q(s, a)
           for (int i = 0; i < n_agents; ++i) {
@@ -188,14 +190,13 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
           const double delta = r + c.gamma * agent.value(s_next.data(), T, a_next[i]) -
                                agent.value(s.data(), T, a[i]);
           if (!std::isfinite(delta) || std::abs(delta) > c.divergence_limit) diverged = true;
-          agent.learn(c.alpha, delta);
-          agent.decay_traces(trace_decay, c.trace_cutoff);
+          agent.learn_and_decay(c.alpha, delta, trace_decay, c.trace_cutoff);
         }
         if (diverged) break;
         std::swap(s, s_next);
         std::swap(a, a_next);
       }
-      record.best_reward = best_reward;
+      record.best_reward = best_seen;
       res.actions += record.steps;
       res.history.push_back(record);
       if (record.reached_goal) {

@@ -33,26 +33,35 @@ class Rng {
 /// features f of w[f, a] (eq. 6). Traces are a sparse list of the non-zero
 /// entries; an entry is dropped once it falls below the cut-off, so a step
 /// costs O(T * steps-until-cut-off), never O(n_features).
+///
+/// With replacing traces at most one action of a feature has a trace (the
+/// others are cleared), so the trace list is keyed by feature; with
+/// accumulating traces it is keyed by (feature, action).
 class JointAgent {
  public:
   /// n_features: tile features (T * tiles per tiling); n_actions: size of the action set.
-  JointAgent(int n_features, int n_actions);
+  JointAgent(int n_features, int n_actions, TraceMode mode = TraceMode::Replacing);
 
   int n_actions() const { return n_actions_; }
   int n_features() const { return n_features_; }
+  TraceMode trace_mode() const { return mode_; }
 
   /// Q(s, a) for the state whose active features are features[0..T).
   double value(const int32_t* features, int tilings, int action) const;
+  /// Q(s, a) of every action into out[0..n_actions).
+  void values(const int32_t* features, int tilings, double* out) const;
   /// epsilon-greedy action for that state; ties among the greedy actions are
   /// broken uniformly at random.
   int choose(const int32_t* features, int tilings, double epsilon, Rng& rng) const;
 
   /// Marks (s, a) as visited: raises the traces of its T features by the trace rule.
-  void visit(const int32_t* features, int tilings, int action, TraceMode mode);
+  void visit(const int32_t* features, int tilings, int action);
   /// w += alpha * delta * e over the non-zero traces.
   void learn(double alpha, double delta);
   /// e *= decay; entries below `cutoff` are dropped.
   void decay_traces(double decay, double cutoff);
+  /// learn(alpha, delta) then decay_traces(decay, cutoff), in one pass over the traces.
+  void learn_and_decay(double alpha, double delta, double decay, double cutoff);
   /// Drops every trace (start of an episode).
   void clear_traces();
 
@@ -70,16 +79,22 @@ class JointAgent {
  private:
   struct Trace {
     int32_t index;  // weight index feature * n_actions + action
+    int32_t key;    // its key in slot_
     double value;
   };
   int32_t index(int32_t feature, int action) const { return feature * n_actions_ + action; }
+  int32_t key(int32_t feature, int action) const {
+    return mode_ == TraceMode::Replacing ? feature : index(feature, action);
+  }
   void drop(std::size_t position);
 
   int n_features_;
   int n_actions_;
+  TraceMode mode_;
   std::vector<double> w_;        // n_features * n_actions, actions of a feature contiguous
   std::vector<Trace> traces_;    // the non-zero traces
-  std::vector<int32_t> slot_;    // weight index -> position in traces_, or -1
+  std::vector<int32_t> slot_;    // key -> position in traces_, or -1
+  mutable std::vector<double> q_;  // scratch: Q of every action, sized n_actions
   mutable std::vector<int> ties_;  // scratch for tie-breaking, sized n_actions
 };
 

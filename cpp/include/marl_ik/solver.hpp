@@ -28,9 +28,9 @@ std::string to_string(Status status);
 /// One episode of a solve.
 struct EpisodeRecord {
   double accumulated_reward = 0.0;  ///< sum of the rewards of the episode
-  double best_reward = 0.0;         ///< best reward seen so far in the solve
+  double best_reward = 0.0;         ///< best reward of any step so far in the solve (0 once the goal is hit)
   int steps = 0;                    ///< actions taken in the episode
-  double epsilon = 0.0;             ///< exploration rate the episode ran with
+  double epsilon = 0.0;             ///< exploration rate at the start of the episode
   bool reached_goal = false;        ///< the episode ended in the goal
 };
 
@@ -43,7 +43,7 @@ struct SolveResult {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
   double error = 0.0;          ///< |position - target| [m]
   bool reached = false;        ///< error <= target_radius
-  int episodes = 0;            ///< episodes run (= episodes to convergence when Converged)
+  int episodes = 0;            ///< episodes run: the episodes to convergence when Converged with stop_on_convergence
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
@@ -66,6 +66,10 @@ class Solver {
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0) const;
 
+  /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
+  /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
+  Eigen::Vector3d check_target(const Eigen::VectorXd& target, const std::string& name) const;
+
   const Robot& robot() const { return robot_; }
   const SolverConfig& config() const { return config_; }
   const TileCoder& tile_coder() const { return coder_; }
@@ -73,7 +77,6 @@ class Solver {
   std::size_t learner_bytes() const;
 
  private:
-  Eigen::Vector3d checked_target(const Eigen::VectorXd& target, const std::string& name) const;
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed) const;
 
   Robot robot_;

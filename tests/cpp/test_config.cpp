@@ -1,0 +1,231 @@
+// Tests of marl_ik::SolverConfig: the paper presets and one test per
+// validate() rule, each checking that the message names the field.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "marl_ik/config.hpp"
+#include "marl_ik/robot.hpp"
+#include "marl_ik/solver.hpp"
+
+namespace {
+
+using marl_ik::OffsetMode;
+using marl_ik::RangeMode;
+using marl_ik::SolverConfig;
+using marl_ik::TraceMode;
+
+/// Applies `change` to the planar preset and returns validate()'s message ("" if it passed).
+std::string validation_error(const std::function<void(SolverConfig&)>& change) {
+  SolverConfig c = SolverConfig::paper_planar();
+  change(c);
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// The change is rejected with a message that names `field`.
+::testing::AssertionResult rejected_naming(const std::string& field,
+                                           const std::function<void(SolverConfig&)>& change) {
+  const std::string msg = validation_error(change);
+  if (msg.empty()) return ::testing::AssertionFailure() << "validate() accepted the change to " << field;
+  if (msg.find(field) == std::string::npos) {
+    return ::testing::AssertionFailure() << "\"" << msg << "\" does not name \"" << field << "\"";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult accepted(const std::function<void(SolverConfig&)>& change) {
+  const std::string msg = validation_error(change);
+  if (msg.empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "validate() rejected it: " << msg;
+}
+
+const double kNan = std::nan("");
+
+// --- presets --------------------------------------------------------------------------
+
+TEST(SolverConfig, PresetsAreValid) {
+  EXPECT_NO_THROW(SolverConfig::paper_planar().validate());
+  EXPECT_NO_THROW(SolverConfig::paper_baxter().validate());
+  EXPECT_NO_THROW(SolverConfig().validate());
+}
+
+TEST(SolverConfig, PlanarPresetIsTableOne) {
+  const SolverConfig c = SolverConfig::paper_planar();
+  EXPECT_EQ(c.tilings, 4);
+  EXPECT_EQ(c.tiles, (std::array<int, 3>{40, 24, 1}));
+  EXPECT_EQ(c.ranges, RangeMode::Given);
+  EXPECT_DOUBLE_EQ(c.alpha, 0.16);
+  EXPECT_DOUBLE_EQ(c.epsilon, 0.1);
+  EXPECT_DOUBLE_EQ(c.lambda, 0.9);
+  EXPECT_DOUBLE_EQ(c.target_radius, 0.008);
+  EXPECT_EQ(c.actions.size(), 7u);
+  EXPECT_TRUE(c.reward_guided);
+}
+
+TEST(SolverConfig, BaxterPresetIsTableThree) {
+  const SolverConfig c = SolverConfig::paper_baxter();
+  EXPECT_EQ(c.tiles, (std::array<int, 3>{30, 6, 20}));
+  EXPECT_EQ(c.ranges, RangeMode::Estimate);
+  EXPECT_EQ(c.actions.size(), 9u);
+  EXPECT_DOUBLE_EQ(c.actions.front(), -0.175);
+  EXPECT_DOUBLE_EQ(c.actions.back(), 0.175);
+}
+
+TEST(SolverConfig, EnumsHaveNames) {
+  EXPECT_EQ(marl_ik::to_string(TraceMode::Accumulating), "accumulating");
+  EXPECT_EQ(marl_ik::to_string(TraceMode::Replacing), "replacing");
+  EXPECT_EQ(marl_ik::to_string(OffsetMode::Uniform), "uniform");
+  EXPECT_EQ(marl_ik::to_string(OffsetMode::Asymmetric), "asymmetric");
+  EXPECT_EQ(marl_ik::to_string(RangeMode::Given), "given");
+  EXPECT_EQ(marl_ik::to_string(RangeMode::Estimate), "estimate");
+}
+
+// --- tile coding ---------------------------------------------------------------------
+
+TEST(SolverConfig, TilingsMustBeAtLeastOne) {
+  EXPECT_TRUE(rejected_naming("tilings", [](SolverConfig& c) { c.tilings = 0; }));
+  EXPECT_TRUE(rejected_naming("tilings", [](SolverConfig& c) { c.tilings = -3; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.tilings = 1; }));
+}
+
+TEST(SolverConfig, TilesMustBeAtLeastOne) {
+  EXPECT_TRUE(rejected_naming("tiles[0]", [](SolverConfig& c) { c.tiles[0] = 0; }));
+  EXPECT_TRUE(rejected_naming("tiles[1]", [](SolverConfig& c) { c.tiles[1] = 0; }));
+  EXPECT_TRUE(rejected_naming("tiles[2]", [](SolverConfig& c) { c.tiles[2] = -1; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.tiles = {1, 1, 1}; }));
+}
+
+TEST(SolverConfig, GivenRangesMustBeOrdered) {
+  EXPECT_TRUE(rejected_naming("r_min", [](SolverConfig& c) { c.r_min = -0.1; }));
+  EXPECT_TRUE(rejected_naming("r_max", [](SolverConfig& c) { c.r_max = c.r_min; }));
+  EXPECT_TRUE(rejected_naming("r_max", [](SolverConfig& c) { c.r_max = kNan; }));
+  EXPECT_TRUE(rejected_naming("theta_min", [](SolverConfig& c) { c.theta_min = -0.1; }));
+  EXPECT_TRUE(rejected_naming("theta_max", [](SolverConfig& c) { c.theta_max = 4.0; }));
+  EXPECT_TRUE(rejected_naming("theta_max", [](SolverConfig& c) { c.theta_max = c.theta_min; }));
+}
+
+TEST(SolverConfig, EstimatedRangesIgnoreGivenBounds) {
+  EXPECT_TRUE(accepted([](SolverConfig& c) {
+    c.ranges = RangeMode::Estimate;
+    c.r_max = -1.0;
+  }));
+}
+
+// --- learning -----------------------------------------------------------------------
+
+TEST(SolverConfig, AlphaMustBeInHalfOpenUnitInterval) {
+  EXPECT_TRUE(rejected_naming("alpha", [](SolverConfig& c) { c.alpha = 0.0; }));
+  EXPECT_TRUE(rejected_naming("alpha", [](SolverConfig& c) { c.alpha = -0.1; }));
+  EXPECT_TRUE(rejected_naming("alpha", [](SolverConfig& c) { c.alpha = 1.01; }));
+  EXPECT_TRUE(rejected_naming("alpha", [](SolverConfig& c) { c.alpha = kNan; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.alpha = 1.0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.alpha = 1e-6; }));
+}
+
+TEST(SolverConfig, EpsilonMustBeInUnitInterval) {
+  EXPECT_TRUE(rejected_naming("epsilon", [](SolverConfig& c) { c.epsilon = -0.01; }));
+  EXPECT_TRUE(rejected_naming("epsilon", [](SolverConfig& c) { c.epsilon = 1.01; }));
+  EXPECT_TRUE(rejected_naming("epsilon", [](SolverConfig& c) { c.epsilon = kNan; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.epsilon = 0.0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.epsilon = 1.0; }));
+}
+
+TEST(SolverConfig, LambdaMustBeInUnitInterval) {
+  EXPECT_TRUE(rejected_naming("lambda", [](SolverConfig& c) { c.lambda = -0.01; }));
+  EXPECT_TRUE(rejected_naming("lambda", [](SolverConfig& c) { c.lambda = 1.01; }));
+  EXPECT_TRUE(rejected_naming("lambda", [](SolverConfig& c) { c.lambda = kNan; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.lambda = 0.0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.lambda = 1.0; }));
+}
+
+TEST(SolverConfig, GammaMustBeInUnitInterval) {
+  EXPECT_TRUE(rejected_naming("gamma", [](SolverConfig& c) { c.gamma = -0.01; }));
+  EXPECT_TRUE(rejected_naming("gamma", [](SolverConfig& c) { c.gamma = 1.01; }));
+  EXPECT_TRUE(rejected_naming("gamma", [](SolverConfig& c) { c.gamma = INFINITY; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.gamma = 0.0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.gamma = 1.0; }));
+}
+
+TEST(SolverConfig, TraceCutoffMustBeInHalfOpenUnitInterval) {
+  EXPECT_TRUE(rejected_naming("trace_cutoff", [](SolverConfig& c) { c.trace_cutoff = 0.0; }));
+  EXPECT_TRUE(rejected_naming("trace_cutoff", [](SolverConfig& c) { c.trace_cutoff = 1.5; }));
+}
+
+// --- actions --------------------------------------------------------------------------
+
+TEST(SolverConfig, ActionsMustNotBeEmpty) {
+  EXPECT_TRUE(rejected_naming("actions", [](SolverConfig& c) { c.actions.clear(); }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.actions = {0.01}; }));
+}
+
+TEST(SolverConfig, ActionsMustNotRepeat) {
+  const std::string msg = validation_error([](SolverConfig& c) { c.actions = {0.1, -0.1, 0.1}; });
+  EXPECT_NE(msg.find("actions[2]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("actions[0]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("duplicate"), std::string::npos) << msg;
+}
+
+TEST(SolverConfig, ActionsMustBeFinite) {
+  EXPECT_TRUE(rejected_naming("actions[1]", [](SolverConfig& c) { c.actions = {0.1, kNan, 0.2}; }));
+  EXPECT_TRUE(rejected_naming("actions[0]", [](SolverConfig& c) { c.actions = {-INFINITY}; }));
+}
+
+// --- budget ---------------------------------------------------------------------------
+
+TEST(SolverConfig, EpisodesMustBeAtLeastOne) {
+  EXPECT_TRUE(rejected_naming("episodes", [](SolverConfig& c) { c.episodes = 0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.episodes = 1; }));
+}
+
+TEST(SolverConfig, StepsMustBeAtLeastOne) {
+  EXPECT_TRUE(rejected_naming("steps", [](SolverConfig& c) { c.steps = 0; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.steps = 1; }));
+}
+
+TEST(SolverConfig, GreedyAfterMustBeAtLeastOne) {
+  EXPECT_TRUE(rejected_naming("greedy_after", [](SolverConfig& c) { c.greedy_after = 0; }));
+}
+
+// --- reward and safety -----------------------------------------------------------------
+
+TEST(SolverConfig, TargetRadiusMustBePositive) {
+  EXPECT_TRUE(rejected_naming("target_radius", [](SolverConfig& c) { c.target_radius = 0.0; }));
+  EXPECT_TRUE(rejected_naming("target_radius", [](SolverConfig& c) { c.target_radius = -0.01; }));
+  EXPECT_TRUE(rejected_naming("target_radius", [](SolverConfig& c) { c.target_radius = kNan; }));
+  EXPECT_TRUE(accepted([](SolverConfig& c) { c.target_radius = 1e-4; }));
+}
+
+TEST(SolverConfig, RewardQuantumMustBePositive) {
+  EXPECT_TRUE(rejected_naming("reward_quantum", [](SolverConfig& c) { c.reward_quantum = 0.0; }));
+  EXPECT_TRUE(rejected_naming("reward_quantum", [](SolverConfig& c) { c.reward_quantum = kNan; }));
+}
+
+TEST(SolverConfig, DivergenceLimitMustBePositive) {
+  EXPECT_TRUE(rejected_naming("divergence_limit", [](SolverConfig& c) { c.divergence_limit = 0.0; }));
+  EXPECT_TRUE(rejected_naming("divergence_limit", [](SolverConfig& c) { c.divergence_limit = INFINITY; }));
+}
+
+// --- the solver validates too --------------------------------------------------------------
+
+TEST(SolverConfig, SolverConstructorValidatesConfig) {
+  SolverConfig c = SolverConfig::paper_planar();
+  c.lambda = 2.0;
+  try {
+    const marl_ik::Solver solver(marl_ik::Robot::planar(), c);
+    FAIL() << "the solver accepted lambda = 2";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lambda"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

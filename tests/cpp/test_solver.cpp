@@ -1,0 +1,480 @@
+// Tests of marl_ik::Reward and marl_ik::Solver: reaching planar and Baxter
+// targets, determinism, threading, the episode history, safety and input checks.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "marl_ik/config.hpp"
+#include "marl_ik/reward.hpp"
+#include "marl_ik/robot.hpp"
+#include "marl_ik/solver.hpp"
+
+namespace {
+
+using marl_ik::EpisodeRecord;
+using marl_ik::Reward;
+using marl_ik::Robot;
+using marl_ik::SolveResult;
+using marl_ik::Solver;
+using marl_ik::SolverConfig;
+using marl_ik::Status;
+using marl_ik::TraceMode;
+
+template <typename E, typename F>
+std::string error_message(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an exception";
+  return "";
+}
+
+::testing::AssertionResult contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
+}
+
+/// Joint vectors inside the limits whose tips are the test targets.
+Eigen::VectorXd planar_q(int which) {
+  Eigen::VectorXd q(6);
+  switch (which) {
+    case 0: q << 0.3, -0.4, 0.5, 0.2, -0.3, 0.4; break;
+    case 1: q << 0.8, 0.3, 0.2, -0.4, 0.6, 0.1; break;
+    default: q << -0.5, 0.4, 0.4, 0.3, 0.2, 0.1; break;
+  }
+  return q;
+}
+
+Eigen::VectorXd baxter_q() {
+  Eigen::VectorXd q(7);
+  q << 0.3, -0.3, 0.2, 1.0, -0.2, 0.9, 0.0;
+  return q;
+}
+
+const Solver& planar_solver() {
+  static const Solver solver(Robot::planar(), SolverConfig::paper_planar());
+  return solver;
+}
+
+const Solver& baxter_solver() {
+  static const Solver solver(Robot::baxter_left_arm(), SolverConfig::paper_baxter());
+  return solver;
+}
+
+void expect_within_limits(const Robot& robot, const Eigen::VectorXd& q) {
+  ASSERT_EQ(q.size(), robot.n_joints());
+  for (int i = 0; i < robot.n_joints(); ++i) {
+    EXPECT_TRUE(std::isfinite(q[i])) << "q[" << i << "]";
+    EXPECT_GE(q[i], robot.lower()[i]) << "q[" << i << "]";
+    EXPECT_LE(q[i], robot.upper()[i]) << "q[" << i << "]";
+  }
+}
+
+void expect_same_history(const std::vector<EpisodeRecord>& a, const std::vector<EpisodeRecord>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t e = 0; e < a.size(); ++e) {
+    EXPECT_EQ(a[e].accumulated_reward, b[e].accumulated_reward) << "episode " << e;
+    EXPECT_EQ(a[e].best_reward, b[e].best_reward) << "episode " << e;
+    EXPECT_EQ(a[e].steps, b[e].steps) << "episode " << e;
+    EXPECT_EQ(a[e].epsilon, b[e].epsilon) << "episode " << e;
+    EXPECT_EQ(a[e].reached_goal, b[e].reached_goal) << "episode " << e;
+  }
+}
+
+void expect_identical(const SolveResult& a, const SolveResult& b) {
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.q, b.q);  // bit-identical
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.target, b.target);
+  EXPECT_EQ(a.error, b.error);
+  EXPECT_EQ(a.reached, b.reached);
+  EXPECT_EQ(a.episodes, b.episodes);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.fk_evaluations, b.fk_evaluations);
+  EXPECT_EQ(a.goal_hits, b.goal_hits);
+  expect_same_history(a.history, b.history);
+}
+
+// --- reward ------------------------------------------------------------------------
+
+TEST(Reward, ZeroInsideTargetRadius) {
+  const Reward reward{0.008, 0.001};
+  EXPECT_EQ(reward(0.0), 0.0);
+  EXPECT_EQ(reward(0.005), 0.0);
+  EXPECT_EQ(reward(0.008), 0.0);  // the boundary belongs to the goal
+}
+
+TEST(Reward, MinusOneJustOutsideTargetRadius) {
+  const Reward reward{0.008, 0.001};
+  EXPECT_EQ(reward(0.0080001), -1.0);
+  EXPECT_EQ(reward(0.0085), -1.0);
+}
+
+TEST(Reward, GrowsByOneLevelPerQuantum) {
+  // -ceil((d - r) / q): (0.0125 - 0.008) / 0.001 = 4.5 -> -5; (0.1005 - 0.008) / 0.001 = 92.5 -> -93.
+  const Reward reward{0.008, 0.001};
+  EXPECT_EQ(reward(0.0125), -5.0);
+  EXPECT_EQ(reward(0.1005), -93.0);
+  // Another radius and quantum: (0.075 - 0.05) / 0.01 = 2.5 -> -3.
+  EXPECT_EQ((Reward{0.05, 0.01})(0.075), -3.0);
+  for (double d : {0.0093, 0.0417, 0.2566, 1.33}) {
+    EXPECT_EQ(reward(d), -std::ceil((d - 0.008) / 0.001)) << d;
+  }
+}
+
+TEST(Reward, DefaultsMatchPaper) {
+  const Reward reward;
+  EXPECT_DOUBLE_EQ(reward.target_radius, 0.008);
+  EXPECT_DOUBLE_EQ(reward.quantum, 0.001);
+}
+
+// --- solver construction -----------------------------------------------------------
+
+TEST(Solver, PlanarPresetCodesPlaneWithGivenRanges) {
+  const Solver& solver = planar_solver();
+  EXPECT_EQ(solver.tile_coder().dims(), 2);
+  EXPECT_EQ(solver.tile_coder().tilings(), 4);
+  EXPECT_EQ(solver.tile_coder().ranges().r_max, 1.0);
+  EXPECT_EQ(solver.tile_coder().origin(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(solver.robot().n_joints(), 6);
+}
+
+TEST(Solver, BaxterPresetEstimatesRangesAboutShoulder) {
+  const Solver& solver = baxter_solver();
+  EXPECT_EQ(solver.tile_coder().dims(), 3);
+  EXPECT_EQ(solver.tile_coder().origin(), solver.robot().first_joint_origin());
+  EXPECT_GT(solver.tile_coder().ranges().r_max, 1.1);
+  EXPECT_LT(solver.tile_coder().ranges().r_max, 1.35);
+}
+
+TEST(Solver, BaxterLearnerFitsInSixteenMegabytes) {
+  const Solver& solver = baxter_solver();
+  const std::size_t weights = static_cast<std::size_t>(solver.tile_coder().n_features()) *
+                              solver.config().actions.size() * solver.robot().n_active();
+  EXPECT_GE(solver.learner_bytes(), weights * sizeof(double));
+  EXPECT_LE(solver.learner_bytes(), 16u * 1024 * 1024);
+}
+
+TEST(Solver, StatusHasNames) {
+  EXPECT_EQ(marl_ik::to_string(Status::Converged), "converged");
+  EXPECT_EQ(marl_ik::to_string(Status::Reached), "reached");
+  EXPECT_EQ(marl_ik::to_string(Status::NotReached), "not_reached");
+  EXPECT_EQ(marl_ik::to_string(Status::Diverged), "diverged");
+}
+
+// --- reaching -----------------------------------------------------------------------
+
+TEST(Solver, ReachesPlanarTargetWithPaperPreset) {
+  const Solver& solver = planar_solver();
+  const Eigen::Vector3d target = solver.robot().fk(planar_q(0));
+  const SolveResult res = solver.solve(target, 1);
+  EXPECT_EQ(res.status, Status::Converged);
+  EXPECT_LE(res.error, 0.008);
+  EXPECT_TRUE(res.reached);
+  ASSERT_EQ(res.q.size(), 6);
+  expect_within_limits(solver.robot(), res.q);
+  EXPECT_EQ(res.position, solver.robot().fk(res.q));
+  EXPECT_EQ(res.target, target);
+  EXPECT_DOUBLE_EQ(res.error, (res.position - target).norm());
+  EXPECT_GE(res.goal_hits, solver.config().greedy_after + 1);
+  EXPECT_GT(res.fk_evaluations, res.actions);
+}
+
+TEST(Solver, PlanarTargetMayBeGivenAsTwoCoordinates) {
+  const Solver& solver = planar_solver();
+  const Eigen::Vector3d target = solver.robot().fk(planar_q(1));
+  expect_identical(solver.solve(Eigen::Vector2d(target.x(), target.y()), 3), solver.solve(target, 3));
+}
+
+TEST(Solver, RestPoseInsideGoalConvergesWithoutEpisodes) {
+  const Solver& solver = planar_solver();
+  const Eigen::Vector3d target = solver.robot().fk(solver.robot().rest()) + Eigen::Vector3d(0.003, 0.002, 0.0);
+  const SolveResult res = solver.solve(target, 0);
+  EXPECT_EQ(res.status, Status::Converged);
+  EXPECT_EQ(res.episodes, 0);
+  EXPECT_TRUE(res.history.empty());
+  EXPECT_EQ(res.actions, 0);
+  EXPECT_TRUE(res.reached);
+  EXPECT_EQ(res.q, solver.robot().rest());
+  EXPECT_NEAR(res.error, std::sqrt(0.003 * 0.003 + 0.002 * 0.002), 1e-12);
+}
+
+TEST(Solver, ReachableBaxterTargetGivesFiniteResultWithWristRollAtRest) {
+  const Solver& solver = baxter_solver();
+  const Robot& baxter = solver.robot();
+  const Eigen::Vector3d target = baxter.fk(baxter_q());
+  const SolveResult res = solver.solve(target, 1);
+  EXPECT_NE(res.status, Status::Diverged);
+  EXPECT_TRUE(std::isfinite(res.error));
+  expect_within_limits(baxter, res.q);
+  EXPECT_EQ(res.q[6], baxter.rest()[6]);  // left_w2 is locked
+  EXPECT_EQ(res.position, baxter.fk(res.q));
+  EXPECT_DOUBLE_EQ(res.error, (res.position - target).norm());
+  EXPECT_EQ(static_cast<int>(res.history.size()), res.episodes);
+  EXPECT_LE(res.episodes, solver.config().episodes);
+  // Any progress at all: the best pose is no farther than the rest pose.
+  EXPECT_LE(res.error, (baxter.fk(baxter.rest()) - target).norm());
+}
+
+TEST(Solver, LockedJointStaysAtCustomRest) {
+  Eigen::VectorXd rest = Robot::baxter_left_arm().rest();
+  rest[6] = 1.0;
+  const Robot baxter = Robot::baxter_left_arm().with_rest(rest);
+  SolverConfig config = SolverConfig::paper_baxter();
+  config.episodes = 20;
+  const Solver solver(baxter, config);
+  const SolveResult res = solver.solve(baxter.fk(baxter_q()), 2);
+  EXPECT_EQ(res.q[6], 1.0);
+}
+
+// --- determinism and threads ----------------------------------------------------------
+
+TEST(Solver, SameSeedGivesBitIdenticalResult) {
+  const Solver& solver = planar_solver();
+  const Eigen::Vector3d target = solver.robot().fk(planar_q(2));
+  expect_identical(solver.solve(target, 7), solver.solve(target, 7));
+  const Eigen::Vector3d baxter_target = baxter_solver().robot().fk(baxter_q());
+  expect_identical(baxter_solver().solve(baxter_target, 5), baxter_solver().solve(baxter_target, 5));
+}
+
+TEST(Solver, DifferentSeedsUsuallyDiffer) {
+  const Solver& solver = planar_solver();
+  const Eigen::Vector3d target = solver.robot().fk(planar_q(0));
+  const SolveResult base = solver.solve(target, 0);
+  int differ = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const SolveResult other = solver.solve(target, seed);
+    differ += other.q != base.q || other.actions != base.actions;
+  }
+  EXPECT_GE(differ, 4);
+}
+
+TEST(Solver, SolveManyOnTwoThreadsEqualsSequentialSolves) {
+  const Solver& solver = planar_solver();
+  Eigen::MatrixXd targets(3, 3);
+  for (int i = 0; i < 3; ++i) targets.row(i) = solver.robot().fk(planar_q(i)).transpose();
+  const uint64_t seed = 10;
+  const std::vector<SolveResult> parallel = solver.solve_many(targets, seed, 2);
+  ASSERT_EQ(parallel.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE("target " + std::to_string(i));
+    expect_identical(parallel[i], solver.solve(targets.row(i).transpose(), seed + i));
+  }
+  const std::vector<SolveResult> single = solver.solve_many(targets, seed, 1);
+  for (int i = 0; i < 3; ++i) expect_identical(parallel[i], single[i]);
+}
+
+TEST(Solver, SolveManyAcceptsTwoColumnsForPlanarArm) {
+  const Solver& solver = planar_solver();
+  Eigen::MatrixXd targets(2, 2);
+  for (int i = 0; i < 2; ++i) targets.row(i) = solver.robot().fk(planar_q(i)).head<2>().transpose();
+  const std::vector<SolveResult> res = solver.solve_many(targets, 4, 0);
+  ASSERT_EQ(res.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    expect_identical(res[i], solver.solve(targets.row(i).transpose(), 4 + i));
+  }
+}
+
+TEST(Solver, SolveManyOfNoTargetsIsEmpty) {
+  EXPECT_TRUE(planar_solver().solve_many(Eigen::MatrixXd(0, 3), 0, 2).empty());
+}
+
+// --- history -------------------------------------------------------------------------------
+
+TEST(Solver, HistoryHasOneRecordPerEpisodeWithNonIncreasingEpsilon) {
+  const Solver& solver = planar_solver();
+  const SolverConfig& c = solver.config();
+  ASSERT_TRUE(c.reward_guided);
+  const SolveResult res = solver.solve(solver.robot().fk(planar_q(1)), 2);
+  ASSERT_EQ(static_cast<int>(res.history.size()), res.episodes);
+  ASSERT_GT(res.episodes, 0);
+  EXPECT_EQ(res.history.front().epsilon, c.epsilon);
+  long long actions = 0;
+  int hits = 0;
+  for (std::size_t e = 0; e < res.history.size(); ++e) {
+    const EpisodeRecord& r = res.history[e];
+    if (e > 0) {
+      EXPECT_LE(r.epsilon, res.history[e - 1].epsilon) << "episode " << e;
+      EXPECT_GE(r.best_reward, res.history[e - 1].best_reward) << "episode " << e;
+    }
+    EXPECT_GE(r.steps, 1);
+    EXPECT_LE(r.steps, c.steps);
+    EXPECT_LE(r.accumulated_reward, 0.0);
+    EXPECT_LE(r.best_reward, 0.0);
+    actions += r.steps;
+    hits += r.reached_goal;
+  }
+  EXPECT_EQ(res.actions, actions);
+  EXPECT_EQ(res.goal_hits, hits);
+  // Converged: the last episode was greedy and reached the goal.
+  ASSERT_EQ(res.status, Status::Converged);
+  EXPECT_EQ(res.history.back().epsilon, 0.0);
+  EXPECT_TRUE(res.history.back().reached_goal);
+}
+
+TEST(Solver, WorksWithoutRewardGuidance) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.reward_guided = false;
+  config.episodes = 100;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::Vector3d target = solver.robot().fk(planar_q(0));
+  const SolveResult res = solver.solve(target, 3);
+  EXPECT_NE(res.status, Status::Diverged);
+  EXPECT_TRUE(std::isfinite(res.error));
+  expect_within_limits(solver.robot(), res.q);
+  EXPECT_EQ(res.position, solver.robot().fk(res.q));
+  EXPECT_EQ(static_cast<int>(res.history.size()), res.episodes);
+  // Without the mechanism epsilon is never halved: it stays at its start until greedy.
+  for (const EpisodeRecord& r : res.history) {
+    EXPECT_TRUE(r.epsilon == config.epsilon || r.epsilon == 0.0) << r.epsilon;
+  }
+  expect_identical(res, solver.solve(target, 3));
+}
+
+TEST(Solver, HistoryBestRewardIsBestRewardSeenSoFar) {
+  // EpisodeRecord::best_reward is "the best reward seen so far in the solve": it never
+  // decreases, it is never below the mean step reward of its episode, and it is 0 once
+  // an episode has ended in the goal (reward 0), with or without reward guidance.
+  for (bool guided : {true, false}) {
+    SCOPED_TRACE(guided ? "reward_guided" : "no reward guidance");
+    SolverConfig config = SolverConfig::paper_planar();
+    config.reward_guided = guided;
+    config.episodes = 100;
+    const Solver solver(Robot::planar(), config);
+    const SolveResult res = solver.solve(solver.robot().fk(planar_q(0)), 3);
+    ASSERT_FALSE(res.history.empty());
+    bool goal_seen = false;
+    for (std::size_t e = 0; e < res.history.size(); ++e) {
+      const EpisodeRecord& r = res.history[e];
+      goal_seen = goal_seen || r.reached_goal;
+      EXPECT_GE(r.best_reward, r.accumulated_reward / r.steps) << "episode " << e;
+      if (e > 0) {
+        EXPECT_GE(r.best_reward, res.history[e - 1].best_reward) << "episode " << e;
+      }
+      if (goal_seen) {
+        EXPECT_EQ(r.best_reward, 0.0) << "episode " << e;
+      }
+    }
+  }
+}
+
+TEST(Solver, RunsEveryEpisodeWhenNotStoppingOnConvergence) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.stop_on_convergence = false;
+  config.episodes = 60;
+  const Solver solver(Robot::planar(), config);
+  const SolveResult res = solver.solve(solver.robot().fk(planar_q(0)), 1);
+  EXPECT_EQ(res.episodes, 60);
+  EXPECT_EQ(res.history.size(), 60u);
+  // Seed 1 converges on this target well within 60 episodes; the run then goes on greedily.
+  EXPECT_EQ(res.status, Status::Converged);
+}
+
+TEST(Solver, TinyBudgetReportsNotReached) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1;
+  config.steps = 1;
+  const Solver solver(Robot::planar(), config);
+  // A target 0.5 m from the rest tip cannot be reached in one action of at most 0.087 rad.
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.5, 0.0), 0);
+  EXPECT_EQ(res.status, Status::NotReached);
+  EXPECT_FALSE(res.reached);
+  EXPECT_EQ(res.episodes, 1);
+  EXPECT_EQ(res.actions, 1);
+  EXPECT_GT(res.error, 0.008);
+}
+
+// --- safety -----------------------------------------------------------------------------
+
+TEST(Solver, HugeStepSizeNeverReturnsNan) {
+  SolverConfig config = SolverConfig::paper_baxter();
+  config.alpha = 1.0;
+  config.trace_mode = TraceMode::Accumulating;
+  config.lambda = 1.0;
+  config.episodes = 50;
+  const Solver solver(Robot::baxter_left_arm(), config);
+  const Robot& baxter = solver.robot();
+  for (uint64_t seed : {0u, 1u}) {
+    const SolveResult res = solver.solve(baxter.fk(baxter_q()), seed);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", status " + marl_ik::to_string(res.status));
+    EXPECT_TRUE(std::isfinite(res.error));
+    expect_within_limits(baxter, res.q);
+    EXPECT_TRUE(res.position.allFinite());
+    EXPECT_EQ(static_cast<int>(res.history.size()), res.episodes);
+    for (const EpisodeRecord& r : res.history) EXPECT_TRUE(std::isfinite(r.accumulated_reward));
+  }
+}
+
+// --- input checks ---------------------------------------------------------------------------
+
+TEST(SolverValidation, TargetOfWrongSizeNamesTarget) {
+  const std::string baxter_msg = error_message<std::invalid_argument>(
+      [] { baxter_solver().solve(Eigen::Vector2d(0.5, 0.5)); });
+  EXPECT_TRUE(contains(baxter_msg, "target"));
+  EXPECT_TRUE(contains(baxter_msg, "3"));
+  EXPECT_TRUE(contains(baxter_msg, "2"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { planar_solver().solve(Eigen::Vector4d(0.5, 0.5, 0.0, 0.0)); }),
+                       "target"));
+}
+
+TEST(SolverValidation, NanTargetNamesTheIndex) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().solve(Eigen::Vector3d(0.5, std::nan(""), 0.2)); }),
+                       "target[1]"));
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([] { planar_solver().solve(Eigen::Vector2d(INFINITY, 0.0)); }),
+      "target[0]"));
+}
+
+TEST(SolverValidation, PlanarTargetOutOfPlaneIsRejected) {
+  const std::string msg = error_message<std::invalid_argument>(
+      [] { planar_solver().solve(Eigen::Vector3d(0.5, 0.2, 0.1)); });
+  EXPECT_TRUE(contains(msg, "target[2]"));
+}
+
+TEST(SolverValidation, SolveManyNamesTheBadRow) {
+  Eigen::MatrixXd targets(3, 3);
+  targets << 0.5, 0.2, 0.0,  //
+      0.4, std::nan(""), 0.0,  //
+      0.3, 0.3, 0.0;
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 2); }),
+      "targets[1]"));
+  targets(1, 1) = 0.1;
+  targets(2, 2) = 0.4;  // out of the plane
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 2); }),
+      "targets[2]"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().solve_many(Eigen::MatrixXd::Zero(2, 4), 0, 1); }),
+                       "targets[0]"));
+}
+
+TEST(SolverValidation, CheckTargetNamesTheGivenArgument) {
+  EXPECT_EQ(planar_solver().check_target(Eigen::Vector2d(0.4, -0.2), "goal"), Eigen::Vector3d(0.4, -0.2, 0.0));
+  EXPECT_EQ(baxter_solver().check_target(Eigen::Vector3d(0.4, -0.2, 0.3), "goal"),
+            Eigen::Vector3d(0.4, -0.2, 0.3));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().check_target(Eigen::Vector2d(0.4, 0.1), "goal"); }),
+                       "goal"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
+                         planar_solver().check_target(Eigen::Vector3d(0.4, 0.1, NAN), "targets[4]");
+                       }),
+                       "targets[4][2]"));
+}
+
+TEST(SolverValidation, SolveManyRejectsNegativeThreadCount) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { planar_solver().solve_many(Eigen::MatrixXd::Zero(1, 2), 0, -1); }),
+                       "threads"));
+}
+
+}  // namespace
