@@ -1,5 +1,7 @@
 #include "marl_ik/agent.hpp"
 
+#include <algorithm>
+
 #include "validation.hpp"
 
 namespace marl_ik {
@@ -11,6 +13,7 @@ JointAgent::JointAgent(int n_features, int n_actions, TraceMode mode)
   const std::size_t n = static_cast<std::size_t>(n_features) * n_actions;
   w_.assign(n, 0.0);
   slot_.assign(mode == TraceMode::Replacing ? static_cast<std::size_t>(n_features) : n, -1);
+  touched_flag_.assign(n_features, 0);
   q_.resize(n_actions);
   ties_.reserve(n_actions);
   traces_.reserve(256);
@@ -33,16 +36,13 @@ void JointAgent::values(const int32_t* features, int tilings, double* out) const
 int JointAgent::choose(const int32_t* features, int tilings, double epsilon, Rng& rng) const {
   if (epsilon > 0.0 && rng.uniform() < epsilon) return rng.below(n_actions_);
   values(features, tilings, q_.data());
-  double best = -INFINITY;
+  // Two passes keep the loops free of hard-to-predict branches: the maximum,
+  // then the actions that attain it.
+  double best = q_[0];
+  for (int a = 1; a < n_actions_; ++a) best = std::max(best, q_[a]);
   ties_.clear();
   for (int a = 0; a < n_actions_; ++a) {
-    if (q_[a] > best) {
-      best = q_[a];
-      ties_.clear();
-      ties_.push_back(a);
-    } else if (q_[a] == best) {
-      ties_.push_back(a);
-    }
+    if (q_[a] == best) ties_.push_back(a);
   }
   return ties_.size() == 1 ? ties_[0] : ties_[rng.below(static_cast<int>(ties_.size()))];
 }
@@ -55,6 +55,10 @@ void JointAgent::visit(const int32_t* features, int tilings, int action) {
     if (s < 0) {
       slot_[key(f, action)] = static_cast<int32_t>(traces_.size());
       traces_.push_back({i, key(f, action), 1.0});
+      if (!touched_flag_[f]) {  // only traced features ever change their weights
+        touched_flag_[f] = 1;
+        touched_.push_back(f);
+      }
     } else if (mode_ == TraceMode::Replacing) {
       traces_[s].index = i;  // e = 1 for this action, 0 for the other actions of f
       traces_[s].value = 1.0;
@@ -99,6 +103,15 @@ void JointAgent::clear_traces() {
   traces_.clear();
 }
 
+void JointAgent::reset() {
+  clear_traces();
+  for (const int32_t f : touched_) {
+    std::fill_n(&w_[index(f, 0)], n_actions_, 0.0);
+    touched_flag_[f] = 0;
+  }
+  touched_.clear();
+}
+
 double JointAgent::trace(int32_t feature, int action) const {
   const int32_t s = slot_[key(feature, action)];
   return s >= 0 && traces_[s].index == index(feature, action) ? traces_[s].value : 0.0;
@@ -106,8 +119,8 @@ double JointAgent::trace(int32_t feature, int action) const {
 
 std::size_t JointAgent::memory_bytes() const {
   return w_.capacity() * sizeof(double) + slot_.capacity() * sizeof(int32_t) +
-         traces_.capacity() * sizeof(Trace) + q_.capacity() * sizeof(double) +
-         ties_.capacity() * sizeof(int);
+         traces_.capacity() * sizeof(Trace) + touched_.capacity() * sizeof(int32_t) +
+         touched_flag_.capacity() + q_.capacity() * sizeof(double) + ties_.capacity() * sizeof(int);
 }
 
 void JointAgent::drop(std::size_t position) {

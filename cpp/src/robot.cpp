@@ -70,6 +70,45 @@ std::string link_list(const urdf::ModelInterface& model) {
 
 Eigen::Vector3d to_eigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
 
+bool is_rotation(KDL::Joint::JointType t) {
+  return t == KDL::Joint::RotAxis || t == KDL::Joint::RotX || t == KDL::Joint::RotY ||
+         t == KDL::Joint::RotZ;
+}
+
+/// The same kinematics with every fixed segment folded into its movable
+/// neighbour: leading fixed frames move into the first joint's origin and
+/// axis, later ones into the tip frame of the movable segment before them.
+/// FK visits one segment per movable joint instead of one per URDF joint.
+KDL::Chain merge_fixed_segments(const KDL::Chain& chain) {
+  struct Pending {
+    std::string name;
+    KDL::Joint joint;
+    KDL::Frame tip_at_zero;  // the segment's tip frame at q = 0, in its parent's frame
+  };
+  std::vector<Pending> merged;
+  KDL::Frame prefix = KDL::Frame::Identity();
+  for (const KDL::Segment& seg : chain.segments) {
+    const KDL::Joint& j = seg.getJoint();
+    if (j.getType() == KDL::Joint::None) {
+      if (merged.empty()) {
+        prefix = prefix * seg.getFrameToTip();
+      } else {
+        merged.back().tip_at_zero = merged.back().tip_at_zero * seg.getFrameToTip();
+      }
+      continue;
+    }
+    // The joint's motion is a rotation about (or translation along) a line; the
+    // prefix moves that line: origin -> prefix * origin, axis -> prefix.M * axis.
+    const KDL::Joint moved(j.getName(), prefix * j.JointOrigin(), prefix.M * j.JointAxis(),
+                           is_rotation(j.getType()) ? KDL::Joint::RotAxis : KDL::Joint::TransAxis);
+    merged.push_back({seg.getName(), moved, prefix * seg.getFrameToTip()});
+    prefix = KDL::Frame::Identity();
+  }
+  KDL::Chain out;
+  for (const Pending& p : merged) out.addSegment(KDL::Segment(p.name, p.joint, p.tip_at_zero));
+  return out;
+}
+
 }  // namespace
 
 Robot Robot::from_urdf(const std::string& path, const std::string& base_link,
@@ -98,23 +137,21 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   if (!kdl_parser::treeFromUrdfModel(*model, tree)) {
     throw std::runtime_error("kdl_parser could not build a KDL tree from '" + source + "'");
   }
-  auto chain = std::make_shared<KDL::Chain>();
-  if (!tree.getChain(base_link, tip_link, *chain)) {
+  KDL::Chain chain;
+  if (!tree.getChain(base_link, tip_link, chain)) {
     fail("no kinematic chain from base_link '", base_link, "' to tip_link '", tip_link, "' in '",
          source, "'");
   }
-  Robot robot;
-  robot.chain_ = chain;
-  for (const KDL::Segment& seg : chain->segments) {
-    if (seg.getJoint().getType() == KDL::Joint::None) continue;
-    const std::string& name = seg.getJoint().getName();
-    robot.joint_names_.push_back(name);
-  }
-  const int n = robot.n_joints();
-  if (n == 0) {
+  if (chain.getNrOfJoints() == 0) {
     fail("the chain from '", base_link, "' to '", tip_link, "' in '", source,
          "' has no movable joint");
   }
+  Robot robot;
+  robot.chain_ = std::make_shared<KDL::Chain>(merge_fixed_segments(chain));
+  for (const KDL::Segment& seg : robot.chain_->segments) {
+    robot.joint_names_.push_back(seg.getJoint().getName());
+  }
+  const int n = robot.n_joints();
   robot.lower_.resize(n);
   robot.upper_.resize(n);
   for (int i = 0; i < n; ++i) {

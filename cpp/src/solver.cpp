@@ -38,6 +38,22 @@ TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
 
 }  // namespace
 
+/// The learner state one thread reuses from solve to solve: its FK workspace
+/// and one agent per unlocked joint. Agents are reset between solves, which
+/// costs only the features the last solve visited.
+struct Solver::Workspace {
+  explicit Workspace(const Solver& solver) : fk(solver.robot()) {
+    const SolverConfig& c = solver.config();
+    agents.reserve(solver.robot().n_active());
+    for (int i = 0; i < solver.robot().n_active(); ++i) {
+      agents.emplace_back(solver.tile_coder().n_features(), static_cast<int>(c.actions.size()),
+                          c.trace_mode);
+    }
+  }
+  ForwardKinematics fk;
+  std::vector<JointAgent> agents;
+};
+
 Solver::Solver(Robot robot, SolverConfig config)
     : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {}
 
@@ -61,7 +77,9 @@ Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::s
 }
 
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed) const {
-  return run(check_target(target, "target"), seed);
+  const Eigen::Vector3d checked = check_target(target, "target");
+  Workspace ws(*this);
+  return run(checked, seed, ws);
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
@@ -79,12 +97,13 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   std::exception_ptr error;
   std::atomic<bool> failed{false};
   auto work = [&]() {
-    for (int i = next++; i < n && !failed; i = next++) {
-      try {
-        results[i] = run(checked[i], seed + static_cast<uint64_t>(i));
-      } catch (...) {
-        if (!failed.exchange(true)) error = std::current_exception();
+    try {
+      Workspace ws(*this);
+      for (int i = next++; i < n && !failed; i = next++) {
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), ws);
       }
+    } catch (...) {
+      if (!failed.exchange(true)) error = std::current_exception();
     }
   };
   if (workers <= 1) {
@@ -98,11 +117,10 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   return results;
 }
 
-SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
+SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws) const {
   const SolverConfig& c = config_;
   const int T = coder_.tilings();
   const int n_agents = robot_.n_active();
-  const int n_actions = static_cast<int>(c.actions.size());
   const std::vector<int>& joints = robot_.active_joints();
   const Eigen::VectorXd& lower = robot_.lower();
   const Eigen::VectorXd& upper = robot_.upper();
@@ -110,8 +128,10 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
   const double trace_decay = c.gamma * c.lambda;
 
   Rng rng(seed);
-  ForwardKinematics fk(robot_);
-  std::vector<JointAgent> agents(n_agents, JointAgent(coder_.n_features(), n_actions, c.trace_mode));
+  ForwardKinematics& fk = ws.fk;
+  std::vector<JointAgent>& agents = ws.agents;
+  for (auto& agent : agents) agent.reset();
+  const long long fk_before = fk.evaluations();
   std::vector<int32_t> s(T), s_next(T);
   std::vector<int> a(n_agents), a_next(n_agents);
 
@@ -213,7 +233,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed) const {
   res.position = closest_p;
   res.error = closest_d;
   res.reached = closest_d <= c.target_radius;
-  res.fk_evaluations = fk.evaluations();
+  res.fk_evaluations = fk.evaluations() - fk_before;
   if (diverged) {
     res.status = Status::Diverged;
   } else if (converged) {

@@ -64,6 +64,9 @@ class JointAgent {
   void learn_and_decay(double alpha, double delta, double decay, double cutoff);
   /// Drops every trace (start of an episode).
   void clear_traces();
+  /// Back to the state of a new agent (zero weights, no traces), in time
+  /// proportional to the features visited since the last reset.
+  void reset();
 
   /// Number of non-zero traces held.
   int trace_count() const { return static_cast<int>(traces_.size()); }
@@ -94,6 +97,8 @@ class JointAgent {
   std::vector<double> w_;        // n_features * n_actions, actions of a feature contiguous
   std::vector<Trace> traces_;    // the non-zero traces
   std::vector<int32_t> slot_;    // key -> position in traces_, or -1
+  std::vector<int32_t> touched_;        // features visited since the last reset
+  std::vector<uint8_t> touched_flag_;   // per feature: in touched_
   mutable std::vector<double> q_;  // scratch: Q of every action, sized n_actions
   mutable std::vector<int> ties_;  // scratch for tie-breaking, sized n_actions
 };

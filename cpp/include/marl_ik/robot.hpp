@@ -74,7 +74,8 @@ class Robot {
   const std::string& tip_link() const { return tip_link_; }
   /// A short human-readable name ("planar-6", "baxter_left_arm", file stem, ...).
   const std::string& name() const { return name_; }
-  /// The underlying KDL chain.
+  /// The underlying KDL chain: one segment per movable joint (fixed URDF joints
+  /// are folded into their neighbours), so FK does no work for fixed frames.
   const KDL::Chain& chain() const { return *chain_; }
 
  private:

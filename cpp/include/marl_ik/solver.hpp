@@ -77,7 +77,8 @@ class Solver {
   std::size_t learner_bytes() const;
 
  private:
-  SolveResult run(const Eigen::Vector3d& target, uint64_t seed) const;
+  struct Workspace;  // the mutable learner state of one thread (solver.cpp)
+  SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws) const;
 
   Robot robot_;
   SolverConfig config_;
