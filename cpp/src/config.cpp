@@ -83,6 +83,8 @@ void SolverConfig::validate() const {
   require_at_least("greedy_after", greedy_after, 1);
   detail::require_finite("divergence_limit", divergence_limit);
   if (divergence_limit <= 0.0) fail("divergence_limit must be > 0, got ", divergence_limit);
+  detail::require_finite("max_seconds", max_seconds);
+  if (max_seconds < 0.0) fail("max_seconds must be >= 0 (0 = no limit), got ", max_seconds);
 }
 
 std::string to_string(TraceMode mode) {

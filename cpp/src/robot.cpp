@@ -263,6 +263,7 @@ Robot Robot::with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& up
   copy.lower_ = lower;
   copy.upper_ = upper;
   copy.rest_ = rest_.cwiseMax(lower).cwiseMin(upper);
+  copy.finish();
   return copy;
 }
 
@@ -271,18 +272,28 @@ void Robot::finish() {
   for (int i = 0; i < n_joints(); ++i) {
     if (!locked_[i]) active_.push_back(i);
   }
-  // The first movable joint's origin: the frames of the fixed segments before it,
-  // applied to that joint's origin. Works on a copy of the chain: KDL joints
-  // cache their pose, and other threads may be evaluating the shared chain.
+  // The first joint's origin, and a bound on the reach from it: the distance
+  // between consecutive joint axes' origins does not change when a revolute
+  // joint turns, so their sum (plus the stroke of prismatic joints) bounds how
+  // far the tip can get. Works on a copy of the chain: KDL joints cache their
+  // pose, and other threads may be evaluating the shared chain.
   const KDL::Chain chain = *chain_;
   KDL::Frame f = KDL::Frame::Identity();
-  for (const KDL::Segment& seg : chain.segments) {
-    if (seg.getJoint().getType() != KDL::Joint::None) {
-      first_joint_origin_ = to_eigen(f * seg.getJoint().JointOrigin());
-      return;
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  reach_ = 0.0;
+  for (unsigned i = 0; i < chain.getNrOfSegments(); ++i) {
+    const KDL::Joint& joint = chain.getSegment(i).getJoint();
+    const Eigen::Vector3d origin = to_eigen(f * joint.JointOrigin());
+    if (i == 0) {
+      first_joint_origin_ = origin;
+    } else {
+      reach_ += (origin - previous).norm();
     }
-    f = f * seg.pose(0.0);
+    if (!is_rotation(joint.getType())) reach_ += std::max(std::abs(lower_[i]), std::abs(upper_[i]));
+    previous = origin;
+    f = f * chain.getSegment(i).pose(0.0);
   }
+  reach_ += (to_eigen(f.p) - previous).norm();
 }
 
 Eigen::Vector3d Robot::fk(const Eigen::VectorXd& q) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <thread>
@@ -18,6 +19,9 @@ std::string to_string(Status status) {
     case Status::Reached: return "reached";
     case Status::NotReached: return "not_reached";
     case Status::Diverged: return "diverged";
+    case Status::OutOfReach: return "out_of_reach";
+    case Status::TimeLimit: return "time_limit";
+    case Status::Interrupted: return "interrupted";
   }
   return "unknown";
 }
@@ -76,14 +80,15 @@ Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::s
   return target.head<3>();
 }
 
-SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed) const {
+SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
+                          const std::atomic<bool>* stop) const {
   const Eigen::Vector3d checked = check_target(target, "target");
   Workspace ws(*this);
-  return run(checked, seed, ws);
+  return run(checked, seed, ws, stop);
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
-                                            int threads) const {
+                                            int threads, const std::atomic<bool>* stop) const {
   if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
   const int n = static_cast<int>(targets.rows());
   std::vector<Eigen::Vector3d> checked(n);
@@ -100,7 +105,7 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
     try {
       Workspace ws(*this);
       for (int i = next++; i < n && !failed; i = next++) {
-        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), ws);
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), ws, stop);
       }
     } catch (...) {
       if (!failed.exchange(true)) error = std::current_exception();
@@ -117,7 +122,10 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   return results;
 }
 
-SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws) const {
+SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                        const std::atomic<bool>* stop) const {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
   const SolverConfig& c = config_;
   const int T = coder_.tilings();
   const int n_agents = robot_.n_active();
@@ -149,12 +157,30 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   double closest_d = (best_p - target).norm();
   const Eigen::Vector3d rest_p = best_p;
 
+  res.reach = robot_.reach();
+  res.target_distance = (target - robot_.first_joint_origin()).norm();
+
+  // The caller's stop flag and the time budget are checked every kCheckEvery steps.
+  constexpr int kCheckEvery = 128;
+  int until_check = 0;
+  bool interrupted = false, out_of_time = false;
+  auto must_stop = [&]() {
+    if (--until_check > 0) return false;
+    until_check = kCheckEvery;
+    if (stop && stop->load(std::memory_order_relaxed)) interrupted = true;
+    if (c.max_seconds > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - start).count() > c.max_seconds) {
+      out_of_time = true;
+    }
+    return interrupted || out_of_time;
+  };
+
   double epsilon = c.epsilon;
   bool converged = false, diverged = false;
   Eigen::VectorXd q(robot_.n_joints());
 
   if (closest_d > c.target_radius) {
-    for (int episode = 0; episode < c.episodes && !diverged; ++episode) {
+    for (int episode = 0; episode < c.episodes && !diverged && !must_stop(); ++episode) {
       if (converged && c.stop_on_convergence) break;
       const bool greedy = res.goal_hits >= c.greedy_after;
       if (greedy) epsilon = 0.0;
@@ -172,7 +198,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
 
       EpisodeRecord record;
       record.epsilon = epsilon;
-      for (int step = 0; step < c.steps; ++step) {
+      for (int step = 0; step < c.steps && !must_stop(); ++step) {
         for (int i = 0; i < n_agents; ++i) {
           const int j = joints[i];
           q[j] = std::clamp(q[j] + c.actions[a[i]], lower[j], upper[j]);
@@ -238,9 +264,18 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
     res.status = Status::Diverged;
   } else if (converged) {
     res.status = Status::Converged;
+  } else if (interrupted) {
+    res.status = Status::Interrupted;
+  } else if (out_of_time) {
+    res.status = Status::TimeLimit;
+  } else if (res.goal_hits > 0) {
+    res.status = Status::Reached;
+  } else if (res.target_distance > res.reach + 1e-9) {
+    res.status = Status::OutOfReach;
   } else {
-    res.status = res.goal_hits > 0 ? Status::Reached : Status::NotReached;
+    res.status = Status::NotReached;
   }
+  res.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return res;
 }
 

@@ -22,6 +22,7 @@ from ._core import (
     TraceMode,
     __version__,
 )
+from . import targets
 
 __all__ = [
     "OffsetMode",
@@ -35,4 +36,5 @@ __all__ = [
     "TileCoder",
     "TraceMode",
     "__version__",
+    "targets",
 ]

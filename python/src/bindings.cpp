@@ -7,7 +7,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <future>
+#include <map>
 #include <sstream>
+#include <thread>
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
@@ -64,11 +70,37 @@ std::string vec_repr(const Eigen::VectorXd& v) {
   return out.str();
 }
 
+/// Setters of every SolverConfig field by Python name, without validation:
+/// keyword constructors set them all, then validate once, so the order of the
+/// keywords never matters.
+using RawSetter = std::function<void(SolverConfig&, const py::handle&)>;
+std::map<std::string, RawSetter>& config_setters() {
+  static std::map<std::string, RawSetter> setters;
+  return setters;
+}
+
+/// A copy of `base` with the given fields set, validated once.
+SolverConfig config_with(SolverConfig base, const py::dict& fields) {
+  for (const auto& [key, value] : fields) {
+    const std::string name = py::str(key);
+    const auto it = config_setters().find(name);
+    if (it == config_setters().end()) {
+      throw py::type_error("SolverConfig has no field '" + name + "'");
+    }
+    it->second(base, value);
+  }
+  base.validate();
+  return base;
+}
+
 /// Binds a SolverConfig field as a property whose setter validates the whole
 /// config with the new value before keeping it, so a bad value raises at once.
 template <typename T>
 void validated_field(py::class_<SolverConfig>& cls, const char* name, T SolverConfig::*field,
                      const char* doc) {
+  config_setters()[name] = [field](SolverConfig& c, const py::handle& value) {
+    c.*field = value.cast<T>();
+  };
   cls.def_property(
       name, [field](const SolverConfig& c) { return c.*field; },
       [field](SolverConfig& c, T value) {
@@ -78,6 +110,22 @@ void validated_field(py::class_<SolverConfig>& cls, const char* name, T SolverCo
         c = next;
       },
       doc);
+}
+
+/// The config of a to_dict() dict; the enum fields may be names ("replacing").
+SolverConfig config_from_dict(const py::dict& d) {
+  py::dict fields;
+  const py::module_ core = py::module_::import("marl_ik_cpp._core");
+  const std::map<std::string, const char*> enums = {
+      {"trace_mode", "TraceMode"}, {"offsets", "OffsetMode"}, {"ranges", "RangeMode"}};
+  for (const auto& [key, value] : d) {
+    const std::string name = py::str(key);
+    const auto e = enums.find(name);
+    fields[key] = (e != enums.end() && py::isinstance<py::str>(value))
+                      ? core.attr(e->second).attr("__members__")[value]
+                      : py::reinterpret_borrow<py::object>(value);
+  }
+  return config_with(SolverConfig{}, fields);
 }
 
 py::dict config_to_dict(const SolverConfig& c) {
@@ -105,7 +153,38 @@ py::dict config_to_dict(const SolverConfig& c) {
   d["greedy_after"] = c.greedy_after;
   d["stop_on_convergence"] = c.stop_on_convergence;
   d["divergence_limit"] = c.divergence_limit;
+  d["max_seconds"] = c.max_seconds;
   return d;
+}
+
+/// Runs `solve` on a worker thread while this thread, which holds the GIL,
+/// checks for signals every 50 ms. On Ctrl-C the stop flag ends the solve
+/// within a few hundred steps, the worker is joined, and KeyboardInterrupt
+/// (or whatever the signal handler raised) propagates: no thread is left running.
+template <typename Result>
+Result run_interruptible(const std::function<Result(const std::atomic<bool>*)>& solve) {
+  std::atomic<bool> stop{false};
+  std::packaged_task<Result()> task([&] { return solve(&stop); });
+  std::future<Result> done = task.get_future();
+  std::thread worker(std::move(task));
+  while (true) {
+    bool ready;
+    {
+      py::gil_scoped_release release;
+      ready = done.wait_for(std::chrono::milliseconds(50)) == std::future_status::ready;
+    }
+    if (ready) break;
+    if (PyErr_CheckSignals() != 0) {
+      stop = true;
+      {
+        py::gil_scoped_release release;
+        worker.join();
+      }
+      throw py::error_already_set();
+    }
+  }
+  worker.join();
+  return done.get();  // rethrows the solver's exception, if any
 }
 
 py::array history_array(const std::vector<EpisodeRecord>& h) {
@@ -134,7 +213,10 @@ PYBIND11_MODULE(_core, m) {
       .value("converged", Status::Converged, "a greedy episode reached the goal")
       .value("reached", Status::Reached, "the goal was reached, the policy did not converge")
       .value("not_reached", Status::NotReached, "the budget ran out outside the target radius")
-      .value("diverged", Status::Diverged, "the weights blew up; the best pose so far is returned");
+      .value("diverged", Status::Diverged, "the weights blew up; the best pose so far is returned")
+      .value("out_of_reach", Status::OutOfReach, "the target is farther than the robot's reach")
+      .value("time_limit", Status::TimeLimit, "config.max_seconds ran out")
+      .value("interrupted", Status::Interrupted, "the solve was stopped by the caller");
   py::enum_<TraceMode>(m, "TraceMode", "Eligibility trace rule.")
       .value("accumulating", TraceMode::Accumulating)
       .value("replacing", TraceMode::Replacing);
@@ -184,6 +266,8 @@ PYBIND11_MODULE(_core, m) {
                              })
       .def_property_readonly("active_joints", &Robot::active_joints, "Indices of the unlocked joints.")
       .def_property_readonly("is_planar", &Robot::is_planar)
+      .def_property_readonly("reach", &Robot::reach,
+                             "Upper bound on the distance [m] from first_joint_origin to the tip.")
       .def_property_readonly("first_joint_origin", &Robot::first_joint_origin,
                              "Origin of the first movable joint [m], the default tile-coder origin.")
       .def_property_readonly("base_link", &Robot::base_link)
@@ -198,41 +282,20 @@ PYBIND11_MODULE(_core, m) {
   // --- SolverConfig ---
   py::class_<SolverConfig> cfg(m, "SolverConfig",
                                "Every parameter of a solve. Setting a field validates it at once.");
-  cfg.def(py::init([](const py::kwargs& kwargs) {
-            py::object obj = py::cast(SolverConfig{});
-            for (const auto& [key, value] : kwargs) py::setattr(obj, key, value);
-            return obj.cast<SolverConfig>();
-          }),
+  cfg.def(py::init([](const py::kwargs& kwargs) { return config_with(SolverConfig{}, kwargs); }),
           "SolverConfig(**fields): the defaults are Table 1 of the paper; keywords set fields.")
       .def_static("paper_planar", &SolverConfig::paper_planar, "Table 1 of the paper: the planar 6-DOF arm.")
       .def_static("paper_baxter", &SolverConfig::paper_baxter, "Table 3 of the paper: the Baxter left arm.")
       .def("validate", &SolverConfig::validate, "Raise ValueError naming the first field out of range.")
       .def("to_dict", &config_to_dict, "All fields as a dict of plain Python values.")
-      .def("replace",
-           [](const SolverConfig& c, const py::kwargs& kwargs) {
-             py::object obj = py::cast(SolverConfig(c));  // a copy, never the caller's object
-             for (const auto& [key, value] : kwargs) py::setattr(obj, key, value);
-             return obj.cast<SolverConfig>();
-           },
-           "A copy with the given fields changed.")
+      .def("replace", [](const SolverConfig& c, const py::kwargs& kwargs) { return config_with(c, kwargs); },
+           "A copy with the given fields changed (validated once, in any order).")
       .def("__copy__", [](const SolverConfig& c) { return c; })
       .def("__deepcopy__", [](const SolverConfig& c, const py::dict&) { return c; }, py::arg("memo"))
       .def(py::pickle([](const SolverConfig& c) { return config_to_dict(c); },
-                      [](const py::dict& d) {
-                        py::object obj = py::cast(SolverConfig{});
-                        for (const auto& [key, value] : d) {
-                          const std::string k = py::str(key);
-                          if (k == "trace_mode")
-                            py::setattr(obj, "trace_mode", py::module_::import("marl_ik_cpp._core").attr("TraceMode").attr(value));
-                          else if (k == "offsets")
-                            py::setattr(obj, "offsets", py::module_::import("marl_ik_cpp._core").attr("OffsetMode").attr(value));
-                          else if (k == "ranges")
-                            py::setattr(obj, "ranges", py::module_::import("marl_ik_cpp._core").attr("RangeMode").attr(value));
-                          else
-                            py::setattr(obj, key, value);
-                        }
-                        return obj.cast<SolverConfig>();
-                      }))
+                      [](const py::dict& d) { return config_from_dict(d); }))
+      .def_static("from_dict", &config_from_dict, py::arg("fields"),
+                  "The config of to_dict(): enum fields may be given by name.")
       .def("__repr__", [](const SolverConfig& c) {
         std::ostringstream out;
         out << "SolverConfig(tilings=" << c.tilings << ", tiles=(" << c.tiles[0] << ", " << c.tiles[1] << ", "
@@ -269,6 +332,8 @@ PYBIND11_MODULE(_core, m) {
                   "Stop at the first greedy episode that reaches the goal.");
   validated_field(cfg, "divergence_limit", &SolverConfig::divergence_limit,
                   "|TD error| above this ends the solve as diverged (> 0).");
+  validated_field(cfg, "max_seconds", &SolverConfig::max_seconds,
+                  "Wall-time budget per solve [s], 0 = none; when it runs out the status is time_limit.");
 
   // --- results ---
   py::class_<SolveResult>(m, "SolveResult", "What a solve returns.")
@@ -282,6 +347,10 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("actions", &SolveResult::actions, "Actions taken over all episodes.")
       .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
       .def_readonly("goal_hits", &SolveResult::goal_hits, "Episodes that ended in the goal.")
+      .def_readonly("target_distance", &SolveResult::target_distance,
+                    "|target - first joint origin| [m].")
+      .def_readonly("reach", &SolveResult::reach, "The robot's reach bound [m] (Robot.reach).")
+      .def_readonly("seconds", &SolveResult::seconds, "Wall time of the solve [s].")
       .def_property_readonly(
           "history", [](const SolveResult& r) { return history_array(r.history); },
           "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal.")
@@ -323,23 +392,29 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init<Robot, SolverConfig>(), py::arg("robot"), py::arg("config") = SolverConfig::paper_planar())
       .def("solve",
            [](const Solver& s, const py::object& target, uint64_t seed) {
-             const Eigen::VectorXd t = to_vector(target, "target");
-             py::gil_scoped_release release;
-             return s.solve(t, seed);
+             const Eigen::Vector3d t = s.check_target(to_vector(target, "target"), "target");
+             return run_interruptible<SolveResult>(
+                 [&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
            },
            py::arg("target"), py::kw_only(), py::arg("seed") = 0,
-           "Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.")
+           "Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.\n"
+           "The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.")
       .def("solve_many",
            [](const Solver& s, const py::object& targets, uint64_t seed, int threads) {
              const Eigen::MatrixXd t = to_matrix(targets, "targets");
-             py::gil_scoped_release release;
-             return s.solve_many(t, seed, threads);
+             for (Eigen::Index i = 0; i < t.rows(); ++i) {  // bad rows raise before any thread starts
+               s.check_target(t.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+             }
+             if (threads < 0) throw py::value_error("threads must be >= 0, got " + std::to_string(threads));
+             return run_interruptible<std::vector<SolveResult>>(
+                 [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
            },
            py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
            "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool "
            "(threads = 0: all cores). Equal to solving them one by one.")
       .def_property_readonly("robot", &Solver::robot)
-      .def_property_readonly("config", &Solver::config)
+      .def_property_readonly("config", [](const Solver& s) { return s.config(); },
+                             "A copy of the solver's config (the solver itself is immutable).")
       .def_property_readonly("tile_coder", &Solver::tile_coder, py::return_value_policy::reference_internal)
       .def_property_readonly("learner_bytes", &Solver::learner_bytes,
                              "Bytes of learner state (weights, trace slots) one solve allocates.")
@@ -350,7 +425,11 @@ PYBIND11_MODULE(_core, m) {
 
   // --- building blocks, for tests and experiments ---
   py::class_<Reward>(m, "Reward", "r = 0 inside target_radius, else -ceil((d - target_radius) / quantum).")
-      .def(py::init([](double radius, double quantum) { return Reward{radius, quantum}; }),
+      .def(py::init([](double radius, double quantum) {
+             Reward r{radius, quantum};
+             r.validate();
+             return r;
+           }),
            py::kw_only(), py::arg("target_radius") = 0.008, py::arg("quantum") = 0.001)
       .def("__call__", &Reward::operator(), py::arg("distance"))
       .def_readonly("target_radius", &Reward::target_radius)

@@ -56,6 +56,7 @@ struct SolverConfig {
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
+  double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
 
   /// Table 1 of the paper: the planar 6-DOF arm.
   static SolverConfig paper_planar();

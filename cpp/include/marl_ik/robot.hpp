@@ -20,7 +20,8 @@ namespace marl_ik {
 class Robot {
  public:
   /// Load the chain base_link -> tip_link from a URDF file.
-  /// Limits come from the URDF; continuous joints get [-pi, pi] [rad].
+  /// Limits come from the URDF; continuous joints get [-pi, pi] [rad] unless
+  /// their <limit> gives a range. Fixed joints are folded into a compact chain.
   /// Throws FileNotFoundError (errors.hpp) for a missing file, std::runtime_error
   /// naming the path and quoting the parser for a malformed one,
   /// and std::invalid_argument for unknown links or a chain with no joint.
@@ -69,6 +70,10 @@ class Robot {
   bool is_planar() const { return planar_; }
   /// Origin of the first movable joint [m] in the base frame.
   const Eigen::Vector3d& first_joint_origin() const { return first_joint_origin_; }
+  /// An upper bound on the distance [m] from first_joint_origin() to the tip over
+  /// all joint values: the sum of the distances between consecutive joint axes
+  /// (exact for the planar arm), plus the stroke of prismatic joints.
+  double reach() const { return reach_; }
   /// Base and tip link names (planar arms: "base" and "tip").
   const std::string& base_link() const { return base_link_; }
   const std::string& tip_link() const { return tip_link_; }
@@ -80,7 +85,7 @@ class Robot {
 
  private:
   Robot() = default;
-  void finish();  // derives first_joint_origin_ and active_ after construction
+  void finish();  // derives active_, first_joint_origin_ and reach_ after construction
 
   std::shared_ptr<const KDL::Chain> chain_;
   std::vector<std::string> joint_names_;
@@ -88,6 +93,7 @@ class Robot {
   std::vector<bool> locked_;
   std::vector<int> active_;
   Eigen::Vector3d first_joint_origin_ = Eigen::Vector3d::Zero();
+  double reach_ = 0.0;
   bool planar_ = false;
   std::string base_link_, tip_link_, name_;
 };

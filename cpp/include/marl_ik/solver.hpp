@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ enum class Status {
   Reached,     ///< the goal was reached, but no greedy episode reached it within the budget
   NotReached,  ///< the budget ran out before the tip entered the target radius
   Diverged,    ///< the weights blew up (TD error non-finite or above divergence_limit)
+  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it
+  TimeLimit,   ///< config.max_seconds ran out before convergence
+  Interrupted, ///< the caller's stop flag was set
 };
 
 std::string to_string(Status status);
@@ -47,6 +51,9 @@ struct SolveResult {
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
+  double target_distance = 0.0;  ///< |target - first joint origin| [m]
+  double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
+  double seconds = 0.0;        ///< wall time of the solve [s]
   std::vector<EpisodeRecord> history;  ///< one record per episode
 };
 
@@ -59,12 +66,17 @@ class Solver {
   /// builds the tile coder, estimating ranges when config.ranges == Estimate.
   Solver(Robot robot, SolverConfig config);
 
-  /// Solves for target [m], size 3, or size 2 (x, y) for planar arms.
-  SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0) const;
+  /// Solves for target [m], size 3, or size 2 (x, y) for planar arms. If `stop`
+  /// is given and becomes true (from another thread), the solve ends within a
+  /// few hundred steps with status Interrupted.
+  SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
+                    const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
   /// on `threads` threads (0: all cores). Equal to solving them one by one.
+  /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
-                                      int threads = 0) const;
+                                      int threads = 0,
+                                      const std::atomic<bool>* stop = nullptr) const;
 
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
@@ -78,7 +90,8 @@ class Solver {
 
  private:
   struct Workspace;  // the mutable learner state of one thread (solver.cpp)
-  SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws) const;
+  SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                  const std::atomic<bool>* stop) const;
 
   Robot robot_;
   SolverConfig config_;

@@ -1,0 +1,106 @@
+"""Shared fixtures of the Python tests: robots, paper configs, solvers, reference data.
+
+Robots and solvers are immutable and shared across the session; configs are
+mutable, so every test gets a fresh one.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import marl_ik_cpp as mik
+
+REPO = Path(__file__).resolve().parents[2]
+DATA_DIR = REPO / "tests" / "data"
+FK_REFERENCE = DATA_DIR / "baxter_fk_reference.json"
+# Optional: the reference material beside the development checkout (and beside
+# CI's clone). Tests that need it skip when it is missing.
+SHARED = Path(__file__).parents[2].parent / "shared"
+
+BAXTER_NEUTRAL = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)  # [rad]
+
+# base --(continuous "spin", z axis, at z = 0.1)--> l1 --(prismatic "slide", x axis, 0..0.5)--> tip
+SPIN_SLIDE_URDF = """<?xml version="1.0"?>
+<robot name="spin_slide">
+  <link name="base"/>
+  <link name="l1"/>
+  <link name="tip"/>
+  <joint name="spin" type="continuous">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+  <joint name="slide" type="prismatic">
+    <parent link="l1"/>
+    <child link="tip"/>
+    <origin xyz="0.2 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.5" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+@pytest.fixture(scope="session")
+def planar_robot() -> mik.Robot:
+    """The paper's planar arm: 6 joints, 1 m in total."""
+    return mik.Robot.planar(n_joints=6, length=1.0)
+
+
+@pytest.fixture(scope="session")
+def baxter_robot() -> mik.Robot:
+    """The shipped Baxter left arm (left_w2 locked, neutral rest pose)."""
+    return mik.Robot.baxter_left_arm()
+
+
+@pytest.fixture()
+def planar_config() -> mik.SolverConfig:
+    """A fresh Table 1 config."""
+    return mik.SolverConfig.paper_planar()
+
+
+@pytest.fixture()
+def baxter_config() -> mik.SolverConfig:
+    """A fresh Table 3 config."""
+    return mik.SolverConfig.paper_baxter()
+
+
+@pytest.fixture(scope="session")
+def planar_solver(planar_robot: mik.Robot) -> mik.Solver:
+    """Solver for the planar arm with Table 1; shared, so tests must not modify its config."""
+    return mik.Solver(planar_robot, mik.SolverConfig.paper_planar())
+
+
+@pytest.fixture(scope="session")
+def baxter_solver(baxter_robot: mik.Robot) -> mik.Solver:
+    """Solver for the Baxter arm with Table 3; shared, so tests must not modify its config."""
+    return mik.Solver(baxter_robot, mik.SolverConfig.paper_baxter())
+
+
+@pytest.fixture(scope="session")
+def fk_reference() -> dict[str, Any]:
+    """tests/data/baxter_fk_reference.json: pinocchio FK of the Baxter left arm."""
+    with FK_REFERENCE.open() as f:
+        reference: dict[str, Any] = json.load(f)
+    return reference
+
+
+@pytest.fixture()
+def shared_dir() -> Path:
+    """The optional shared/ folder beside the checkout; skips the test when it is missing."""
+    if not SHARED.is_dir():
+        pytest.skip(f"optional shared folder not found at {SHARED}")
+    return SHARED
+
+
+@pytest.fixture()
+def spin_slide_urdf(tmp_path: Path) -> Path:
+    """A two-joint URDF file (continuous + prismatic) in tmp_path."""
+    path = tmp_path / "spin_slide.urdf"
+    path.write_text(SPIN_SLIDE_URDF)
+    return path

@@ -1,0 +1,285 @@
+"""Tests of marl_ik_cpp.SolverConfig: the paper presets (Tables 1 and 3), keyword
+construction, one test per validation rule checking its message, and copies
+(to_dict, replace, copy, pickle). Mirrors tests/cpp/test_config.cpp."""
+
+from __future__ import annotations
+
+import copy
+import math
+import pickle
+from typing import Any
+
+import pytest
+
+import marl_ik_cpp as mik
+
+TABLE1_ACTIONS = [-0.087, -0.0349, -0.0175, 0.0, 0.0175, 0.0349, 0.087]
+TABLE3_ACTIONS = [-0.175, -0.0349, -0.0175, -0.00873, 0.0, 0.00873, 0.0175, 0.0349, 0.175]
+
+
+# --- presets --------------------------------------------------------------------------
+
+
+def test_presets_and_defaults_are_valid() -> None:
+    mik.SolverConfig().validate()
+    mik.SolverConfig.paper_planar().validate()
+    mik.SolverConfig.paper_baxter().validate()
+
+
+def test_paper_planar_is_table_1() -> None:
+    c = mik.SolverConfig.paper_planar()
+    assert c.tilings == 4
+    assert list(c.tiles) == [40, 24, 1]
+    assert c.to_dict()["tiles"] == (40, 24, 1)
+    assert c.alpha == 0.16
+    assert c.epsilon == 0.1
+    assert c.lambda_ == 0.9
+    assert c.gamma == 1.0
+    assert c.actions == TABLE1_ACTIONS
+    assert c.episodes == 300
+    assert c.steps == 100
+    assert c.target_radius == 0.008
+    assert c.reward_quantum == 0.001
+    assert c.reward_guided is True
+    assert c.ranges == mik.RangeMode.given
+    assert (c.r_min, c.r_max) == (0.0, 1.0)  # the arm is 1 m long
+
+
+def test_default_config_is_table_1() -> None:
+    assert mik.SolverConfig().to_dict() == mik.SolverConfig.paper_planar().to_dict()
+
+
+def test_paper_baxter_is_table_3() -> None:
+    c = mik.SolverConfig.paper_baxter()
+    assert c.tilings == 4
+    assert list(c.tiles) == [30, 6, 20]
+    assert c.to_dict()["tiles"] == (30, 6, 20)
+    assert c.actions == TABLE3_ACTIONS
+    assert len(c.actions) == 9
+    assert c.alpha == 0.16
+    assert c.epsilon == 0.1
+    assert c.lambda_ == 0.9
+    assert c.gamma == 1.0
+    assert c.episodes == 300
+    assert c.steps == 100
+    assert c.target_radius == 0.008
+    # The measured deviations from the paper (see config.cpp): ranges from FK, asymmetric offsets.
+    assert c.ranges == mik.RangeMode.estimate
+    assert c.offsets == mik.OffsetMode.asymmetric
+    assert c.theta_max == pytest.approx(math.radians(46.0), abs=1e-15)
+
+
+# --- keyword construction and field setting ------------------------------------------------
+
+
+def test_constructor_keywords_set_fields() -> None:
+    c = mik.SolverConfig(alpha=0.1, lambda_=0.5, tiles=(10, 12, 2), trace_mode=mik.TraceMode.accumulating,
+                         actions=[-0.1, 0.0, 0.1], reward_guided=False)
+    assert c.alpha == 0.1
+    assert c.lambda_ == 0.5
+    assert list(c.tiles) == [10, 12, 2]
+    assert c.trace_mode == mik.TraceMode.accumulating
+    assert c.actions == [-0.1, 0.0, 0.1]
+    assert c.reward_guided is False
+    assert c.epsilon == 0.1  # the others keep their Table 1 values
+
+
+def test_constructor_rejects_unknown_keywords_by_name() -> None:
+    with pytest.raises((AttributeError, TypeError), match="bogus"):
+        mik.SolverConfig(bogus=1)  # type: ignore[call-arg]
+
+
+def test_setting_a_field_keeps_the_value() -> None:
+    c = mik.SolverConfig()
+    c.episodes = 12
+    c.tiles = [8, 8, 8]
+    c.offsets = mik.OffsetMode.asymmetric
+    c.ranges = mik.RangeMode.estimate
+    assert c.episodes == 12
+    assert list(c.tiles) == [8, 8, 8]
+    assert c.offsets == mik.OffsetMode.asymmetric
+    assert c.ranges == mik.RangeMode.estimate
+
+
+# Each validated field, an out-of-range value and the start of the message naming it.
+BAD_VALUES = [
+    ("tilings", 0, r"^tilings must be >= 1, got 0"),
+    ("tiles", (0, 24, 1), r"^tiles\[0\] \(n_r\) must be >= 1, got 0"),
+    ("tiles", (40, 0, 1), r"^tiles\[1\] \(n_phi\) must be >= 1, got 0"),
+    ("tiles", (40, 24, 0), r"^tiles\[2\] \(n_theta\) must be >= 1, got 0"),
+    ("alpha", 0.0, r"^alpha must be in \(0, 1\], got 0"),
+    ("alpha", 1.5, r"^alpha must be in \(0, 1\], got 1.5"),
+    ("alpha", math.nan, r"^alpha must be finite"),
+    ("epsilon", -0.1, r"^epsilon must be in \[0, 1\], got -0.1"),
+    ("lambda_", 1.1, r"^lambda must be in \[0, 1\], got 1.1"),
+    ("gamma", 2.0, r"^gamma must be in \[0, 1\], got 2"),
+    ("trace_cutoff", 0.0, r"^trace_cutoff must be in \(0, 1\]"),
+    ("episodes", 0, r"^episodes must be >= 1, got 0"),
+    ("steps", 0, r"^steps must be >= 1, got 0"),
+    ("target_radius", 0.0, r"^target_radius must be > 0, got 0"),
+    ("target_radius", math.inf, r"^target_radius must be finite"),
+    ("reward_quantum", -0.001, r"^reward_quantum must be > 0"),
+    ("greedy_after", 0, r"^greedy_after must be >= 1, got 0"),
+    ("divergence_limit", 0.0, r"^divergence_limit must be > 0"),
+    ("actions", [], r"^actions must not be empty"),
+    ("actions", [0.1, 0.1], r"^actions\[1\] = 0.1\d* duplicates actions\[0\]"),
+    ("actions", [math.nan], r"^actions\[0\] must be finite, got nan"),
+    ("r_min", -0.5, r"^r_min must be >= 0"),
+    ("r_max", 0.0, r"^r_max must be > r_min"),
+    ("theta_min", -0.1, r"^theta_min must be in \[0, 3.14"),
+    ("theta_max", 4.0, r"^theta_max must be in \[0, 3.14"),
+]
+BAD_IDS = [f"{field}={value!r}" for field, value, _ in BAD_VALUES]
+
+
+@pytest.mark.parametrize(("field", "value", "message"), BAD_VALUES, ids=BAD_IDS)
+def test_setting_a_field_out_of_range_raises_value_error_naming_it(field: str, value: Any, message: str) -> None:
+    c = mik.SolverConfig()
+    with pytest.raises(ValueError, match=message):
+        setattr(c, field, value)
+
+
+@pytest.mark.parametrize(("field", "value", "message"), BAD_VALUES, ids=BAD_IDS)
+def test_constructor_keyword_out_of_range_raises_value_error_naming_it(field: str, value: Any, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        mik.SolverConfig(**{field: value})
+
+
+@pytest.mark.parametrize(("field", "value", "message"), BAD_VALUES, ids=BAD_IDS)
+def test_failed_set_leaves_the_old_value_unchanged(field: str, value: Any, message: str) -> None:
+    c = mik.SolverConfig.paper_planar().replace(alpha=0.08, episodes=17, offsets=mik.OffsetMode.asymmetric)
+    before = c.to_dict()
+    with pytest.raises(ValueError, match=message):
+        setattr(c, field, value)
+    assert c.to_dict() == before
+    c.validate()
+
+
+def test_ranges_fields_are_only_checked_when_ranges_are_given() -> None:
+    c = mik.SolverConfig(ranges=mik.RangeMode.estimate)
+    c.r_max = -1.0  # unused while the ranges are estimated
+    assert c.r_max == -1.0
+    with pytest.raises(ValueError, match=r"^r_min must be >= 0|^r_max must be > r_min"):
+        c.ranges = mik.RangeMode.given
+    assert c.ranges == mik.RangeMode.estimate
+
+
+def test_validate_passes_silently_on_a_valid_config() -> None:
+    mik.SolverConfig.paper_baxter().validate()
+    mik.SolverConfig.paper_planar().validate()
+
+
+def test_wrong_types_raise_type_error() -> None:
+    c = mik.SolverConfig()
+    with pytest.raises(TypeError):
+        c.tiles = (1, 2)
+    with pytest.raises(TypeError):
+        c.trace_mode = "replacing"  # type: ignore[assignment]
+    assert list(c.tiles) == [40, 24, 1]
+    assert c.trace_mode == mik.TraceMode.replacing
+
+
+# --- copies ----------------------------------------------------------------------------------
+
+
+def test_to_dict_holds_every_field_as_plain_values() -> None:
+    d = mik.SolverConfig.paper_baxter().to_dict()
+    assert set(d) == {
+        "tilings", "tiles", "offsets", "ranges", "r_min", "r_max", "theta_min", "theta_max", "alpha",
+        "epsilon", "lambda_", "gamma", "trace_mode", "trace_cutoff", "actions", "episodes", "steps",
+        "target_radius", "reward_quantum", "reward_guided", "greedy_after", "stop_on_convergence",
+        "divergence_limit", "max_seconds",
+    }
+    assert d["tiles"] == (30, 6, 20)
+    assert d["offsets"] == "asymmetric"
+    assert d["ranges"] == "estimate"
+    assert d["trace_mode"] == "replacing"
+    assert d["actions"] == TABLE3_ACTIONS
+    for key, value in d.items():
+        assert isinstance(value, (int, float, str, bool, tuple, list)), key
+
+
+def test_to_dict_round_trips_through_the_constructor() -> None:
+    original = mik.SolverConfig.paper_baxter().replace(alpha=0.25, trace_mode=mik.TraceMode.accumulating)
+    d = original.to_dict()
+    d["offsets"] = mik.OffsetMode.__members__[d["offsets"]]
+    d["ranges"] = mik.RangeMode.__members__[d["ranges"]]
+    d["trace_mode"] = mik.TraceMode.__members__[d["trace_mode"]]
+    assert mik.SolverConfig(**d).to_dict() == original.to_dict()
+
+
+@pytest.mark.parametrize("preset", ["paper_planar", "paper_baxter"])
+def test_pickle_round_trip_equals_to_dict(preset: str) -> None:
+    original = getattr(mik.SolverConfig, preset)().replace(alpha=0.08, episodes=42, lambda_=0.8)
+    restored = pickle.loads(pickle.dumps(original))
+    assert isinstance(restored, mik.SolverConfig)
+    assert restored.to_dict() == original.to_dict()
+
+
+def test_pickle_round_trip_keeps_every_enum() -> None:
+    original = mik.SolverConfig(trace_mode=mik.TraceMode.accumulating, offsets=mik.OffsetMode.asymmetric,
+                                ranges=mik.RangeMode.estimate)
+    restored = pickle.loads(pickle.dumps(original))
+    assert restored.trace_mode == mik.TraceMode.accumulating
+    assert restored.offsets == mik.OffsetMode.asymmetric
+    assert restored.ranges == mik.RangeMode.estimate
+
+
+def test_pickle_round_trip_of_ranges_beyond_the_defaults() -> None:
+    original = mik.SolverConfig()
+    original.r_max = 3.0
+    original.r_min = 1.5
+    restored = pickle.loads(pickle.dumps(original))
+    assert restored.to_dict() == original.to_dict()
+
+
+def test_constructor_keywords_do_not_depend_on_their_order() -> None:
+    assert mik.SolverConfig(r_max=3.0, r_min=1.5).r_min == 1.5
+    assert mik.SolverConfig(r_min=1.5, r_max=3.0).r_min == 1.5
+    assert mik.SolverConfig().replace(r_min=1.5, r_max=3.0).r_max == 3.0
+
+
+def test_replace_returns_a_copy_and_does_not_modify_the_original() -> None:
+    original = mik.SolverConfig.paper_planar()
+    before = original.to_dict()
+    changed = original.replace(alpha=0.05, episodes=10, actions=[-0.1, 0.1])
+    assert changed is not original
+    assert changed.alpha == 0.05
+    assert changed.episodes == 10
+    assert changed.actions == [-0.1, 0.1]
+    assert original.to_dict() == before
+    same = original.replace()
+    assert same is not original
+    assert same.to_dict() == before
+
+
+def test_replace_with_a_bad_value_raises_and_keeps_the_original() -> None:
+    original = mik.SolverConfig.paper_planar()
+    before = original.to_dict()
+    with pytest.raises(ValueError, match=r"^gamma must be in \[0, 1\]"):
+        original.replace(gamma=-1.0)
+    assert original.to_dict() == before
+
+
+def test_copy_and_deepcopy_are_independent() -> None:
+    original = mik.SolverConfig.paper_baxter()
+    for clone in (copy.copy(original), copy.deepcopy(original)):
+        assert clone is not original
+        assert clone.to_dict() == original.to_dict()
+        clone.alpha = 0.5
+        assert original.alpha == 0.16
+
+
+def test_repr_shows_the_main_fields() -> None:
+    text = repr(mik.SolverConfig.paper_baxter())
+    assert text.startswith("SolverConfig(")
+    for part in ("tilings=4", "tiles=(30, 6, 20)", "alpha=0.16", "epsilon=0.1", "lambda_=0.9",
+                 "trace_mode='replacing'", "actions=9", "episodes=300", "steps=100",
+                 "target_radius=0.008", "reward_guided=True", "ranges='estimate'"):
+        assert part in text, part
+
+
+def test_enum_names() -> None:
+    assert list(mik.TraceMode.__members__) == ["accumulating", "replacing"]
+    assert list(mik.OffsetMode.__members__) == ["uniform", "asymmetric"]
+    assert list(mik.RangeMode.__members__) == ["given", "estimate"]
