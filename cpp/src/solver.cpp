@@ -165,6 +165,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   int until_check = 0;
   bool interrupted = false, out_of_time = false;
   auto must_stop = [&]() {
+    if (interrupted || out_of_time) return true;
     if (--until_check > 0) return false;
     until_check = kCheckEvery;
     if (stop && stop->load(std::memory_order_relaxed)) interrupted = true;

@@ -3,12 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
@@ -478,3 +482,84 @@ TEST(SolverValidation, SolveManyRejectsNegativeThreadCount) {
 }
 
 }  // namespace
+
+// --- stopping: caller's flag, time budget, unreachable targets --------------------------
+
+TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1000000;
+  const Solver solver(Robot::planar(), config);
+  std::atomic<bool> stop{true};
+  const SolveResult res = solver.solve(Eigen::Vector2d(3.0, 0.0), 0, &stop);
+  EXPECT_EQ(res.status, Status::Interrupted);
+  EXPECT_LE(res.actions, 128);  // checked every 128 steps
+  EXPECT_TRUE(std::isfinite(res.error));
+}
+
+TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1000000;
+  const Solver solver(Robot::planar(), config);
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    stop = true;
+  });
+  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 3.0);  // all out of reach
+  const std::vector<SolveResult> results = solver.solve_many(targets, 0, 2, &stop);
+  stopper.join();
+  ASSERT_EQ(results.size(), 6u);
+  for (const SolveResult& r : results) EXPECT_EQ(r.status, Status::Interrupted);
+}
+
+TEST(Solver, MaxSecondsEndsTheSolveWithTimeLimit) {
+  SolverConfig config = SolverConfig::paper_baxter();
+  config.episodes = 1000000;
+  config.max_seconds = 0.02;
+  const Solver solver(Robot::baxter_left_arm(), config);
+  const SolveResult res = solver.solve(Eigen::Vector3d(3.0, 0.0, 0.0), 0);
+  EXPECT_EQ(res.status, Status::TimeLimit);
+  EXPECT_GE(res.seconds, 0.02);
+  EXPECT_LT(res.episodes, 1000000);
+}
+
+TEST(Solver, TargetBeyondReachIsOutOfReachWithItsDistance) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 3;
+  const Solver solver(Robot::planar(6, 1.0), config);
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.0, 1.25), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_NEAR(res.target_distance, 1.25, 1e-12);
+  EXPECT_NEAR(res.reach, 1.0, 1e-12);
+  EXPECT_EQ(to_string(res.status), "out_of_reach");
+}
+
+TEST(Robot, ReachBoundsEveryTipPosition) {
+  const Robot baxter = Robot::baxter_left_arm();
+  EXPECT_NEAR(Robot::planar(6, 1.0).reach(), 1.0, 1e-12);
+  const Eigen::MatrixXd tips = [&] {
+    Eigen::MatrixXd t(200, 3);
+    marl_ik::Rng rng(7);
+    for (int i = 0; i < 200; ++i) {
+      Eigen::VectorXd q = baxter.rest();
+      for (int j = 0; j < baxter.n_joints(); ++j)
+        q[j] = baxter.lower()[j] + rng.uniform() * (baxter.upper()[j] - baxter.lower()[j]);
+      t.row(i) = baxter.fk(q).transpose();
+    }
+    return t;
+  }();
+  for (int i = 0; i < tips.rows(); ++i) {
+    EXPECT_LE((tips.row(i).transpose() - baxter.first_joint_origin()).norm(), baxter.reach());
+  }
+}
+
+TEST(SolverValidation, NegativeMaxSecondsIsRejectedByName) {
+  SolverConfig config = SolverConfig::paper_planar();
+  config.max_seconds = -1.0;
+  try {
+    config.validate();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_seconds"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,70 @@
+"""Ctrl-C and time budgets: long solves stop promptly and leave no thread behind."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import marl_ik_cpp as mik
+
+# A solve that would run for many seconds: an unreachable target and a huge budget.
+_CHILD = textwrap.dedent(
+    """
+    import signal, sys, threading, time
+    import numpy as np
+    import marl_ik_cpp as mik
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started in the background
+    solver = mik.Solver(mik.Robot.baxter_left_arm(),
+                        mik.SolverConfig.paper_baxter().replace(episodes=1_000_000))
+    print("solving", flush=True)
+    try:
+        if sys.argv[1] == "many":
+            solver.solve_many(np.tile([3.0, 0.0, 0.0], (8, 1)), seed=0, threads=2)
+        else:
+            solver.solve([3.0, 0.0, 0.0], seed=0)
+    except KeyboardInterrupt:
+        print(f"interrupted {time.perf_counter():.6f} threads {threading.active_count()}", flush=True)
+        sys.exit(0)
+    print("finished without interrupt", flush=True)
+    sys.exit(1)
+    """
+)
+
+
+@pytest.mark.parametrize("call", ["one", "many"])
+def test_ctrl_c_stops_a_long_solve_within_half_a_second(call: str) -> None:
+    child = subprocess.Popen([sys.executable, "-c", _CHILD, call], stdout=subprocess.PIPE, text=True)
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "solving"
+    time.sleep(0.5)  # well inside the solve, which would take minutes
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=30)
+    assert child.returncode == 0, out
+    words = out.split()
+    assert words[0] == "interrupted", out
+    # perf_counter is CLOCK_MONOTONIC, shared by both processes on Linux.
+    assert float(words[1]) - sent < 0.5, out
+    assert words[3] == "1", "a solver thread outlived the interrupt: " + out
+
+
+def test_max_seconds_ends_the_solve_with_time_limit_status() -> None:
+    config = mik.SolverConfig.paper_baxter().replace(episodes=1_000_000, max_seconds=0.05)
+    result = mik.Solver(mik.Robot.baxter_left_arm(), config).solve([3.0, 0.0, 0.0], seed=0)
+    assert result.status == mik.Status.time_limit
+    assert result.episodes < 1_000_000
+    assert result.seconds >= 0.05
+
+
+def test_target_beyond_reach_reports_out_of_reach_with_distance() -> None:
+    arm = mik.Robot.planar(n_joints=6, length=1.0)
+    result = mik.Solver(arm, mik.SolverConfig.paper_planar().replace(episodes=5)).solve([1.5, 0.0], seed=0)
+    assert result.status == mik.Status.out_of_reach
+    assert result.target_distance == pytest.approx(1.5)
+    assert result.reach == pytest.approx(1.0)
+    assert result.error >= 0.5 - 1e-9
