@@ -471,3 +471,14 @@ def test_seed_and_threads_are_keyword_only(planar_solver: mik.Solver) -> None:
         planar_solver.solve([0.5, 0.2], 1)  # type: ignore[call-arg]
     with pytest.raises(TypeError):
         planar_solver.solve_many(np.zeros((1, 2)), 0, 2)  # type: ignore[call-arg]
+
+
+def test_solve_many_on_eight_threads_sharing_one_robot_equals_sequential_solves(baxter_robot: mik.Robot) -> None:
+    solver = mik.Solver(baxter_robot, mik.SolverConfig.paper_baxter().replace(episodes=30))
+    targets = mik.targets.random_reachable(baxter_robot, 16, seed=5)
+    parallel = solver.solve_many(targets, seed=100, threads=8)
+    for i, result in enumerate(parallel):
+        alone = solver.solve(targets[i], seed=100 + i)
+        assert np.array_equal(alone.q, result.q), i
+        assert alone.error == result.error and alone.actions == result.actions, i
+        assert np.array_equal(alone.history, result.history), i

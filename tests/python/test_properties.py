@@ -1,0 +1,137 @@
+"""Property tests: random configs and targets either raise a documented error or
+give a finite result. They never crash, hang or return NaN."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import marl_ik_cpp as mik
+
+PLANAR = mik.Robot.planar(n_joints=3, length=1.0)
+BAXTER = mik.Robot.baxter_left_arm()
+
+floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
+small_budget = dict(episodes=st.integers(-2, 4), steps=st.integers(-2, 30))
+
+configs = st.fixed_dictionaries(
+    {
+        "tilings": st.integers(-1, 6),
+        "tiles": st.tuples(st.integers(-1, 12), st.integers(-1, 12), st.integers(-1, 12)),
+        "alpha": floats,
+        "epsilon": floats,
+        "lambda_": floats,
+        "gamma": floats,
+        "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
+        "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
+        "actions": st.lists(floats, min_size=0, max_size=6),
+        "target_radius": floats,
+        **small_budget,
+    }
+)
+
+targets = st.lists(floats, min_size=0, max_size=4)
+
+unit = st.floats(0.0, 1.0)
+valid_configs = st.fixed_dictionaries(
+    {
+        "tilings": st.integers(1, 8),
+        "tiles": st.tuples(st.integers(1, 40), st.integers(1, 24), st.integers(1, 20)),
+        "alpha": st.floats(1e-6, 1.0),
+        "epsilon": unit,
+        "lambda_": unit,
+        "gamma": unit,
+        "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
+        "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
+        "actions": st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=7, unique=True),
+        "target_radius": st.floats(1e-4, 0.5),
+        "episodes": st.integers(1, 6),
+        "steps": st.integers(1, 40),
+        "greedy_after": st.integers(1, 4),
+        "reward_guided": st.booleans(),
+    }
+)
+
+
+def _check_finite(result: mik.SolveResult) -> None:
+    assert isinstance(result.status, mik.Status)
+    assert math.isfinite(result.error) and result.error >= 0.0
+    assert np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.position))
+    assert result.episodes >= 0 and result.actions >= 0
+    history = result.history
+    assert len(history) == result.episodes
+    for field in ("accumulated_reward", "best_reward", "epsilon"):
+        assert np.all(np.isfinite(history[field])), field
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(fields=configs, target=targets, robot=st.sampled_from([PLANAR, BAXTER]), seed=st.integers(0, 2**64 - 1))
+def test_random_config_and_target_raise_value_error_or_give_finite_result(
+    fields: dict, target: list[float], robot: mik.Robot, seed: int
+) -> None:
+    try:
+        config = mik.SolverConfig(**fields)
+        solver = mik.Solver(robot, config)
+        result = solver.solve(target, seed=seed)
+    except ValueError as e:
+        assert str(e), "a ValueError must say what is wrong"
+        return
+    _check_finite(result)
+    assert result.reached == (result.error <= config.target_radius)
+
+
+@settings(max_examples=100, deadline=None)
+@given(fields=valid_configs, robot=st.sampled_from([PLANAR, BAXTER]), seed=st.integers(0, 2**64 - 1),
+       q_fraction=st.floats(0.0, 1.0))
+def test_valid_random_config_on_a_reachable_target_gives_a_finite_result(
+    fields: dict, robot: mik.Robot, seed: int, q_fraction: float
+) -> None:
+    config = mik.SolverConfig(**fields)
+    target = robot.fk(robot.lower + q_fraction * (robot.upper - robot.lower))
+    result = mik.Solver(robot, config).solve(target, seed=seed)
+    _check_finite(result)
+    assert result.status != mik.Status.out_of_reach
+    assert result.reached == (result.error <= config.target_radius)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rows=st.lists(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3), min_size=0, max_size=5),
+    seed=st.integers(0, 2**32),
+    threads=st.integers(0, 3),
+)
+def test_solve_many_of_random_targets_gives_finite_results_equal_to_solve(
+    rows: list[list[float]], seed: int, threads: int
+) -> None:
+    solver = mik.Solver(BAXTER, mik.SolverConfig.paper_baxter().replace(episodes=2, steps=20))
+    results = solver.solve_many(np.array(rows, dtype=float).reshape(-1, 3), seed=seed, threads=threads)
+    assert len(results) == len(rows)
+    for i, result in enumerate(results):
+        _check_finite(result)
+        again = solver.solve(rows[i], seed=seed + i)
+        assert np.array_equal(again.q, result.q)
+
+
+@settings(max_examples=100, deadline=None)
+@given(q=st.lists(floats, min_size=0, max_size=9))
+def test_fk_of_any_vector_raises_value_error_or_is_finite(q: list[float]) -> None:
+    try:
+        p = BAXTER.fk(q)
+    except ValueError as e:
+        assert "q" in str(e)
+        return
+    assert p.shape == (3,) and np.all(np.isfinite(p))
+
+
+@pytest.mark.parametrize("robot", [PLANAR, BAXTER], ids=["planar", "baxter"])
+def test_extreme_step_size_with_accumulating_traces_never_returns_nan(robot: mik.Robot) -> None:
+    config = mik.SolverConfig.paper_baxter() if robot is BAXTER else mik.SolverConfig.paper_planar()
+    config = config.replace(alpha=1.0, lambda_=1.0, trace_mode=mik.TraceMode.accumulating, episodes=40,
+                            divergence_limit=1e300)
+    target = robot.fk(np.clip(robot.rest + 0.7, robot.lower, robot.upper))
+    for seed in range(3):
+        _check_finite(mik.Solver(robot, config).solve(target, seed=seed))
