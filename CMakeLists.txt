@@ -77,6 +77,7 @@ endif()
 
 if(MARL_IK_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(examples)
   add_subdirectory(tests/cpp)
 endif()
 

@@ -79,3 +79,9 @@ endif()
   marl_ik_cli_test(cli_error_csv_planar_z 2 "cli_planar_z.csv:3: target\\[2\\] must be 0 for a planar arm"
                    sweep --robot planar --targets cli_planar_z.csv --out cli_never.csv)
 endif()
+
+# The numbered examples run as smoke tests: example 1 exits 0 only if it reaches its target.
+foreach(_example IN ITEMS 01_solve_planar 02_solve_many_baxter)
+  add_test(NAME example_${_example} COMMAND example_${_example})
+endforeach()
+set_tests_properties(example_01_solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "status converged")
