@@ -13,10 +13,10 @@ system-deps:
 	bash scripts/install-debian-deps.sh
 
 python-package:
-	$(PYTHON) -m pip install --quiet ".[test]"
+	$(PYTHON) -m pip install --quiet ".[test,ray]"
 
 reproduce: setup
-	$(PYTHON) -m marl_ik_cpp demo
+	$(PYTHON) -m marl_ik_cpp reproduce --out results
 
 ctest:
 	cmake -S . -B $(CTEST_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DMARL_IK_BUILD_TESTS=ON

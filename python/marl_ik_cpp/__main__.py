@@ -1,13 +1,30 @@
-"""Command line: ``python -m marl_ik_cpp demo``."""
+"""Command line of marl_ik_cpp.
+
+  python -m marl_ik_cpp demo
+  python -m marl_ik_cpp reproduce [--quick] [--out DIR] [--backend threads|ray] [--ray-address ADDR]
+                                  [--threads N] [--quiet] [--seed S]
+  python -m marl_ik_cpp experiment grid|sweep|repeat|ablation [options]
+  python -m marl_ik_cpp plot RESULTS
+
+Bad arguments print a message and exit with code 2.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import json
+import os
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
 from . import Robot, Solver, SolverConfig, __version__
+
+
+# --------------------------------------------------------------------------- demo
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -26,15 +43,346 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m marl_ik_cpp", description=__doc__)
+# --------------------------------------------------------------------------- argument types
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def _int_list(text: str) -> list[int]:
+    try:
+        vals = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+    if not vals or min(vals) < 1:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers >= 1, got {text!r}")
+    return vals
+
+
+def _float_list(text: str) -> list[float]:
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not vals:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
+    return vals
+
+
+def _setting(text: str) -> tuple[str, object]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    key, value = text.split("=", 1)
+    try:
+        parsed = json.loads(value)
+    except json.JSONDecodeError:
+        parsed = value
+    return key.strip(), parsed
+
+
+def _add_run_options(p: argparse.ArgumentParser, *, out_default: str = "results") -> None:
+    p.add_argument("--out", default=out_default, metavar="DIR", help=f"output directory (default: {out_default})")
+    p.add_argument("--backend", choices=("threads", "ray"), default="threads",
+                   help="threads (default: C++ thread pool) or ray (Ray tasks)")
+    p.add_argument("--ray-address", metavar="ADDR", default=None,
+                   help="address of an existing Ray cluster (e.g. auto, or ray://HOST:10001); "
+                        "default: start a local cluster")
+    p.add_argument("--threads", type=_positive_int, default=None, metavar="N",
+                   help="threads (or local Ray CPUs); default: all cores")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, no summary lines")
+
+
+def _check_run_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    if args.ray_address and args.backend != "ray":
+        parser.error("--ray-address needs --backend ray")
+    if args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        parser.error(f"--out {args.out!r} exists and is not a directory")
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        parser.error("--backend ray needs Ray: pip install 'marl_ik_cpp[ray]'")
+
+
+def _run_kwargs(args) -> dict:
+    return {"backend": args.backend, "threads": args.threads, "ray_address": args.ray_address,
+            "progress": False if args.quiet else None}
+
+
+def _say(args, text: str) -> None:
+    if not args.quiet:
+        print(text, flush=True)
+
+
+def _fmt(v, spec=".2f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def _line(name: str, s: dict) -> str:
+    return (f"{name}: reached {s['reached']}/{s['n']} within radius, converged {s['converged']}, "
+            f"error {_fmt(s['error_mm_mean'])} +- {_fmt(s['error_mm_sd'])} mm, "
+            f"mean episodes {_fmt(s['episodes_mean'], '.1f')}")
+
+
+# --------------------------------------------------------------------------- reproduce
+
+#: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png.
+REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
+                   "baxter_sweep", "baxter_repeat")
+
+
+def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from . import backends, experiment as ex, plots, report
+
+    _check_run_options(parser, args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.iterdir():  # stale files of another mode would end up in the report
+        if old.is_file() and (old.name in ("timings.json", "report.md")
+                              or any(old.name.startswith(n + "_") or old.stem == n for n in REPRODUCE_NAMES)):
+            old.unlink()
+    kw = {**_run_kwargs(args), "out_dir": out}
+    seed = args.seed
+    mode = "quick" if args.quick else "full"
+    t_start = time.perf_counter()
+    if args.backend == "ray":
+        backends.ray_init(args.ray_address, args.threads)
+    try:
+        runs_grid, runs_repeat, runs_ablation = (1, 2, 2) if args.quick else (5, 5, 5)
+        variants = dict(ex.DEFAULT_VARIANTS)
+        if not args.quick:  # the paper's accumulating traces too (the preset uses replacing)
+            variants["reward_guided_accumulating"] = {"reward_guided": True, "trace_mode": "accumulating"}
+            variants["no_reward_guided_accumulating"] = {"reward_guided": False, "trace_mode": "accumulating"}
+
+        r = ex.model_selection("planar", goals=20, runs=runs_grid, seed=seed, name="planar_grid", history=False,
+                               **kw)
+        b = r.best
+        _say(args, f"planar_grid: {len(r.cells)} cells x {r.summary['goals']} goals x {runs_grid} run(s); best "
+                   f"T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, error "
+                   f"{_fmt(b['error_mm_mean'])} +- {_fmt(b['error_mm_sd'])} mm, episodes "
+                   f"{_fmt(b['episodes_mean'], '.1f')}  [{r.wall_time:.1f} s]")
+        s = ex.workspace_sweep("planar", seed=seed, name="planar_sweep", **kw)
+        _say(args, _line("planar_sweep", s.summary) + f"  [{s.wall_time:.1f} s]")
+        p = ex.repeatability("planar", runs=runs_repeat, seed=seed, name="planar_repeat", **kw)
+        _say(args, _line("planar_repeat", p.summary) + f"; reached in all {runs_repeat} runs: "
+                   f"{p.summary['reached_all_runs']}/{p.summary['targets']}  [{p.wall_time:.1f} s]")
+        a = ex.ablation("planar", goals=20, runs=runs_ablation, seed=seed, variants=variants,
+                        name="planar_ablation", **kw)
+        for vname, v in a.variants.items():
+            _say(args, f"planar_ablation {vname}: reached per run {v['reached_per_run']}, converged per run "
+                       f"{v['converged_per_run']}, repeatable {v['repeatable']}, mean episodes "
+                       f"{_fmt(v['episodes_mean'], '.1f')}, median accumulated |reward| "
+                       f"{v['accumulated_abs_reward_median']:.3g}")
+        _say(args, f"planar_ablation: [{a.wall_time:.1f} s]")
+        if not args.quick:
+            g = ex.model_selection("baxter", goals=20, runs=5, seed=seed, name="baxter_grid", history=False, **kw)
+            b = g.best
+            _say(args, f"baxter_grid: best T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, "
+                       f"episodes {_fmt(b['episodes_mean'], '.1f')}  [{g.wall_time:.1f} s]")
+        bx = ex.workspace_sweep("baxter", n=50 if args.quick else 150, seed=seed, name="baxter_sweep", **kw)
+        _say(args, _line("baxter_sweep", bx.summary) + f"  [{bx.wall_time:.1f} s]")
+        if not args.quick:
+            bp = ex.repeatability("baxter", n=150, runs=5, seed=seed, name="baxter_repeat", **kw)
+            _say(args, _line("baxter_repeat", bp.summary) + f"; reached in all 5 runs: "
+                       f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]")
+
+        # Fig. 3 / Figs. 6-7: time one typical solve alone, on one thread
+        for name, res in (("planar_sweep", s), ("baxter_sweep", bx)):
+            row = plots.example_row(res.rows)
+            t0 = time.perf_counter()
+            again = ex.rerun_row(row)
+            wall = time.perf_counter() - t0
+            ex.record_time(out, f"{name}_example", wall, target_index=row["target_index"],
+                           actions=row["actions"], reproduced=ex.rows_match(again, row))
+    finally:
+        if args.backend == "ray":
+            backends.ray_shutdown()
+    t_exp = time.perf_counter() - t_start
+    ex.record_time(out, "experiments_total", t_exp, mode=mode, backend=args.backend,
+                   threads=args.threads or os.cpu_count())
+    figs = plots.make_all(out)
+    path = report.write_report(out)
+    total = time.perf_counter() - t_start
+    ex.record_time(out, "reproduce_total", total, mode=mode, backend=args.backend,
+                   threads=args.threads or os.cpu_count())
+    report.write_report(out)  # again, with the total time
+    _say(args, f"wrote {len(figs)} figures and {path}  [total {total:.1f} s]")
+    return 0
+
+
+# --------------------------------------------------------------------------- experiment
+
+
+def _robot_and_config(parser, args):
+    from .backends import config_from_dict, robot_spec
+    from .experiment import default_config
+
+    try:
+        spec = robot_spec(args.robot, base_link=args.base_link, tip_link=args.tip_link)
+    except (ValueError, RuntimeError, FileNotFoundError) as e:
+        parser.error(f"--robot: {e}")
+    cfg = default_config(spec)
+    if args.set:
+        try:
+            cfg = config_from_dict({**cfg.to_dict(), **dict(args.set)})
+            cfg.validate()
+        except (ValueError, TypeError, AttributeError) as e:
+            parser.error(f"--set: {e}")
+    return spec, cfg
+
+
+def _targets_arg(parser, args, spec):
+    from .targets import load_targets, planar_workspace, random_reachable
+    from .backends import robot_from_spec
+
+    text = args.targets
+    if text is None:
+        return None
+    if text == "workspace":
+        if spec["kind"] != "planar":
+            parser.error("--targets workspace is only for planar robots; use random:N or a file")
+        return planar_workspace(args.n or 142, length=float(spec.get("length", 1.0)))
+    if text.startswith("random:"):
+        try:
+            n = int(text.split(":", 1)[1])
+        except ValueError:
+            parser.error(f"--targets random:N needs an integer N, got {text!r}")
+        if n < 1:
+            parser.error(f"--targets random:N needs N >= 1, got {n}")
+        return random_reachable(robot_from_spec(spec), n, seed=args.seed)
+    try:
+        return load_targets(text)
+    except (ValueError, FileNotFoundError, OSError) as e:
+        parser.error(f"--targets: {e}")
+
+
+def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from . import experiment as ex
+
+    _check_run_options(parser, args)
+    spec, cfg = _robot_and_config(parser, args)
+    kw = {**_run_kwargs(args), "out_dir": Path(args.out), "config": cfg, "seed": args.seed}
+    try:
+        if args.which == "grid":
+            r = ex.model_selection(spec, tilings=args.tilings, alphas=args.alphas, goals=args.goals, runs=args.runs,
+                                   name=args.name or "model_selection", **kw)
+            for c in r.cells:
+                _say(args, _line(f"T={c['tilings']} alpha={c['alpha']:g}", c))
+            b = r.best
+            _say(args, f"best: T={b['tilings']} alpha={b['alpha']:g}")
+        elif args.which in ("sweep", "repeat"):
+            targets = _targets_arg(parser, args, spec)
+            if args.which == "sweep":
+                r = ex.workspace_sweep(spec, targets=targets, n=args.n, name=args.name or "workspace_sweep", **kw)
+            else:
+                r = ex.repeatability(spec, targets=targets, n=args.n, runs=args.runs,
+                                     name=args.name or "repeatability", **kw)
+            _say(args, _line(r.name, r.summary))
+            if args.which == "repeat":
+                _say(args, f"reached in all {args.runs} runs: {r.summary['reached_all_runs']}/{r.summary['targets']}, "
+                           f"same targets every run: {r.summary['same_targets_every_run']}")
+        else:
+            r = ex.ablation(spec, goals=args.goals, runs=args.runs, name=args.name or "ablation", **kw)
+            for vname, v in r.variants.items():
+                _say(args, _line(vname, v) + f"; reached per run {v['reached_per_run']}, repeatable {v['repeatable']}, "
+                           f"median accumulated |reward| {v['accumulated_abs_reward_median']:.3g}")
+    finally:
+        if args.backend == "ray":
+            from . import backends
+
+            backends.ray_shutdown()
+    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]")
+    return 0
+
+
+# --------------------------------------------------------------------------- plot
+
+
+def _plot(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from . import plots, report
+
+    src = Path(args.results)
+    if not src.is_dir():
+        parser.error(f"RESULTS {args.results!r} is not a directory")
+    if not any(src.glob("*.json")):
+        parser.error(f"RESULTS {args.results!r} holds no result .json file (run reproduce or experiment first)")
+    figs = plots.make_all(src)
+    path = report.write_report(src)
+    if not args.quiet:
+        for f in figs:
+            print(f)
+        print(path)
+    return 0
+
+
+# --------------------------------------------------------------------------- main
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m marl_ik_cpp", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=__version__)
     sub = parser.add_subparsers(dest="command", required=True)
+
     demo = sub.add_parser("demo", help="solve one planar and one Baxter target and print the results")
     demo.add_argument("--seed", type=int, default=1)
-    demo.set_defaults(run=_demo)
-    args = parser.parse_args(argv)
-    return args.run(args)
+    demo.set_defaults(run=lambda a, p: _demo(a), subparser=demo)
+
+    rep = sub.add_parser("reproduce", help="run every experiment of the paper, draw the figures, write report.md")
+    rep.add_argument("--quick", action="store_true", help="smaller runs (under a minute)")
+    _add_run_options(rep)
+    rep.set_defaults(run=_reproduce, subparser=rep)
+
+    exp = sub.add_parser("experiment", help="run one experiment")
+    esub = exp.add_subparsers(dest="which", required=True)
+    helps = {"grid": "Table 1: grid search over tilings x alpha on random goals",
+             "sweep": "one run over a target set (planar workspace, random reachable, or a file)",
+             "repeat": "the same targets over several seeds",
+             "ablation": "Table 2: with and without the reward-guided mechanism"}
+    for which, text in helps.items():
+        e = esub.add_parser(which, help=text, description=text)
+        e.add_argument("--robot", default="planar",
+                       help="planar, planar:N, planar:N:LENGTH, baxter, or a URDF file (default: planar)")
+        e.add_argument("--base-link", default=None, help="base link of a URDF robot")
+        e.add_argument("--tip-link", default=None, help="tip link of a URDF robot")
+        e.add_argument("--set", action="append", type=_setting, default=[], metavar="KEY=VALUE",
+                       help="override a SolverConfig field, e.g. --set alpha=0.05 --set trace_mode=accumulating")
+        e.add_argument("--name", default=None, help="base name of the output files")
+        if which == "grid":
+            e.add_argument("--tilings", type=_int_list, default=[2, 4, 8, 16, 32], help="e.g. 2,4,8,16,32")
+            e.add_argument("--alphas", type=_float_list, default=[0.25, 0.16, 0.08, 0.05, 0.025],
+                           help="e.g. 0.25,0.16,0.08,0.05,0.025")
+        if which in ("grid", "ablation"):
+            e.add_argument("--goals", type=_positive_int, default=20, help="random reachable goals (default 20)")
+        if which in ("sweep", "repeat"):
+            e.add_argument("--targets", default=None,
+                           help="workspace (planar), random:N, or a file (.csv/.txt/.npy/.json); default: "
+                                "the 142-point workspace for planar arms, random:150 otherwise")
+            e.add_argument("--n", type=_positive_int, default=None, help="number of generated targets")
+        if which in ("grid", "repeat", "ablation"):
+            e.add_argument("--runs", type=_positive_int, default=1 if which == "grid" else 5,
+                           help="seeds per target")
+        _add_run_options(e)
+        e.set_defaults(run=_experiment, subparser=e)
+
+    plot = sub.add_parser("plot", help="draw the figures and report.md of a results directory")
+    plot.add_argument("results", metavar="RESULTS", help="directory written by reproduce or experiment")
+    plot.add_argument("--quiet", action="store_true")
+    plot.set_defaults(run=_plot, subparser=plot)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.run(args, args.subparser)
 
 
 if __name__ == "__main__":

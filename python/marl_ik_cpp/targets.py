@@ -1,5 +1,13 @@
-"""Reproducible target sets: every target is the tip position of a joint vector,
-so every target is reachable by construction."""
+"""Reproducible target sets.
+
+- :func:`random_reachable`: the tip positions of random in-limit joint vectors,
+  reachable by construction (the paper's "random goals", and the 150 Baxter
+  targets).
+- :func:`planar_workspace`: a deterministic sunflower (Vogel / Fibonacci) spiral
+  of points spread evenly over the reachable disk of a planar arm (the paper's
+  142 workspace points).
+- :func:`load_targets` / :func:`save_targets`: any target file (CSV, NPY, JSON).
+"""
 
 from __future__ import annotations
 
@@ -7,7 +15,16 @@ import numpy as np
 
 from ._core import Robot
 
-__all__ = ["random_reachable"]
+__all__ = [
+    "GOLDEN_ANGLE",
+    "load_targets",
+    "planar_workspace",
+    "random_reachable",
+    "save_targets",
+]
+
+#: The golden angle pi * (3 - sqrt(5)) [rad], the angular step of the sunflower spiral.
+GOLDEN_ANGLE = float(np.pi * (3.0 - np.sqrt(5.0)))
 
 
 def random_reachable(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
@@ -27,3 +44,101 @@ def random_reachable(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
         q[locked] = rest[locked]
         targets[i] = robot.fk(q)
     return targets
+
+
+def planar_workspace(
+    n: int = 142,
+    *,
+    length: float = 1.0,
+    r_min: float = 0.05,
+    r_max: float = 0.95,
+) -> np.ndarray:
+    """``n`` targets [m] spread evenly over the annulus ``r_min*length <= |p| <= r_max*length``.
+
+    A sunflower (Vogel) spiral: point k (k = 0 .. n-1) has radius
+    ``sqrt(a^2 + (k + 0.5) / n * (b^2 - a^2))`` with ``a = r_min*length`` and
+    ``b = r_max*length`` (equal area per point, so the density is uniform over the
+    annulus) and angle ``k * GOLDEN_ANGLE`` (137.5 deg), measured from +x. The set
+    depends on nothing but the arguments: no random numbers.
+
+    The defaults cover the reachable disk of a planar arm of total ``length``
+    (every |p| <= length is reachable when the joints turn through +-180 deg),
+    leaving out 5 % at the centre and at the rim, where the arm is folded on
+    itself or fully stretched. Returns shape (n, 3) with z = 0.
+    """
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    if not np.isfinite(length) or length <= 0.0:
+        raise ValueError(f"length must be > 0, got {length}")
+    if not 0.0 <= r_min < r_max <= 1.0:
+        raise ValueError(f"need 0 <= r_min < r_max <= 1, got r_min={r_min}, r_max={r_max}")
+    k = np.arange(n, dtype=float)
+    a, b = r_min * length, r_max * length
+    radius = np.sqrt(a * a + (k + 0.5) / n * (b * b - a * a))
+    angle = k * GOLDEN_ANGLE
+    out = np.zeros((n, 3))
+    out[:, 0] = radius * np.cos(angle)
+    out[:, 1] = radius * np.sin(angle)
+    return out
+
+
+def load_targets(path) -> np.ndarray:
+    """Targets [m] from a file, shape (N, 3) (a 2-column file gets z = 0).
+
+    - ``.npy``: an array of shape (N, 2) or (N, 3);
+    - ``.json``: a list of [x, y(, z)] or an object with a ``"targets"`` list;
+    - anything else (``.csv``, ``.txt``): one target per line, values separated by
+      commas or whitespace; a first line that is not numbers (a header) and
+      lines starting with ``#`` are skipped.
+    """
+    import json
+    from pathlib import Path
+
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"target file not found: {p}")
+    suffix = p.suffix.lower()
+    if suffix == ".npy":
+        data = np.load(p, allow_pickle=False)
+    elif suffix == ".json":
+        obj = json.loads(p.read_text())
+        if isinstance(obj, dict):
+            if "targets" not in obj:
+                raise ValueError(f"{p}: a JSON object must hold a 'targets' list")
+            obj = obj["targets"]
+        data = np.asarray(obj, dtype=float)
+    else:
+        rows = []
+        for lineno, line in enumerate(p.read_text().splitlines(), start=1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            fields = line.replace(",", " ").split()
+            try:
+                rows.append([float(v) for v in fields])
+            except ValueError:
+                if not rows and lineno == 1:  # a header
+                    continue
+                raise ValueError(f"{p}:{lineno}: not a row of numbers: {line!r}") from None
+        data = np.asarray(rows, dtype=float)
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2 or data.shape[1] not in (2, 3) or data.shape[0] == 0:
+        raise ValueError(f"{p}: targets must have shape (N, 2) or (N, 3) with N >= 1, got {data.shape}")
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"{p}: targets must be finite")
+    if data.shape[1] == 2:
+        data = np.column_stack([data, np.zeros(len(data))])
+    return data
+
+
+def save_targets(path, targets) -> None:
+    """Writes targets [m], shape (N, 2) or (N, 3), as CSV with an ``x,y,z`` header."""
+    t = np.asarray(targets, dtype=float)
+    if t.ndim != 2 or t.shape[1] not in (2, 3):
+        raise ValueError(f"targets must have shape (N, 2) or (N, 3), got {t.shape}")
+    if t.shape[1] == 2:
+        t = np.column_stack([t, np.zeros(len(t))])
+    with open(path, "w") as f:
+        f.write("x,y,z\n")
+        for row in t:
+            f.write(",".join(repr(float(v)) for v in row) + "\n")

@@ -1,0 +1,341 @@
+"""Where the solves of an experiment run: on local threads or as Ray tasks.
+
+An experiment is a list of :class:`Task` s, each one solve with its own explicit
+seed. A solve depends on nothing but (robot, config, target, seed), so the rows
+are the same whatever backend, thread count or chunking runs them:
+
+- ``"threads"`` (default): consecutive tasks that share robot and config and have
+  consecutive seeds are grouped into batches and handed to
+  ``Solver.solve_many`` (which solves row i with seed + i on a C++ thread pool,
+  the GIL released).
+- ``"ray"``: the same batches become Ray tasks (one CPU each, ``solve_many``
+  with one thread inside). By default a local Ray cluster is started; pass
+  ``ray_address`` (e.g. ``"auto"`` or ``"ray://head:10001"``) to use an existing
+  one. Every node needs ``marl_ik_cpp`` installed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from ._core import OffsetMode, RangeMode, Robot, SolveResult, Solver, SolverConfig, TraceMode
+
+__all__ = [
+    "BACKENDS",
+    "Task",
+    "config_dict",
+    "config_from_dict",
+    "make_progress",
+    "robot_from_spec",
+    "robot_spec",
+    "run_tasks",
+    "solve_batch",
+]
+
+BACKENDS = ("threads", "ray")
+
+_ENUMS = {"trace_mode": TraceMode, "offsets": OffsetMode, "ranges": RangeMode}
+
+
+# --------------------------------------------------------------------------- robots, configs
+
+
+def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None) -> dict:
+    """A plain, JSON-able description of a robot, from which :func:`robot_from_spec` rebuilds it.
+
+    Accepts a spec dict (returned normalised), or a string: ``"planar"`` (6 joints,
+    1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``, ``"baxter"`` (the shipped left
+    arm), or the path of a URDF file (then ``base_link`` and ``tip_link`` are needed).
+    """
+    if isinstance(robot, dict):
+        spec = dict(robot)
+        robot_from_spec(spec)  # validates
+        return spec
+    if isinstance(robot, Robot):
+        raise TypeError("pass a robot spec (a string or dict, see robot_spec), not a Robot: rows must "
+                        "record how to rebuild the robot")
+    if not isinstance(robot, str) or not robot:
+        raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or a URDF path, got {robot!r}")
+    if robot == "baxter" or robot == "baxter_left_arm":
+        return {"kind": "baxter_left_arm"}
+    if robot == "planar" or robot.startswith("planar:"):
+        parts = robot.split(":")
+        try:
+            n = int(parts[1]) if len(parts) > 1 else 6
+            length = float(parts[2]) if len(parts) > 2 else 1.0
+        except ValueError:
+            raise ValueError(f"robot 'planar:N:LENGTH' needs an integer N and a number LENGTH, got {robot!r}") from None
+        if len(parts) > 3:
+            raise ValueError(f"robot 'planar:N:LENGTH' has at most two fields, got {robot!r}")
+        spec = {"kind": "planar", "n_joints": n, "length": length}
+        robot_from_spec(spec)
+        return spec
+    if not os.path.isfile(robot):
+        raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or an existing URDF file, got {robot!r}")
+    if not base_link or not tip_link:
+        raise ValueError("a URDF robot needs base_link and tip_link")
+    spec = {"kind": "urdf", "path": os.path.abspath(robot), "base_link": base_link, "tip_link": tip_link}
+    robot_from_spec(spec)
+    return spec
+
+
+def robot_from_spec(spec: dict) -> Robot:
+    """The robot a :func:`robot_spec` dict describes."""
+    kind = spec.get("kind")
+    if kind == "planar":
+        return Robot.planar(n_joints=int(spec.get("n_joints", 6)), length=float(spec.get("length", 1.0)))
+    if kind == "baxter_left_arm":
+        return Robot.baxter_left_arm()
+    if kind == "urdf":
+        return Robot.from_urdf(spec["path"], base_link=spec["base_link"], tip_link=spec["tip_link"])
+    if kind == "urdf_string":
+        return Robot.from_urdf_string(spec["xml"], base_link=spec["base_link"], tip_link=spec["tip_link"])
+    raise ValueError(f"unknown robot kind {kind!r} in robot spec {spec!r}")
+
+
+def config_from_dict(d: dict) -> SolverConfig:
+    """The SolverConfig of a ``SolverConfig.to_dict()`` dict (enum fields may be names)."""
+    cfg = SolverConfig()
+    values = dict(d)
+    for key, value in values.items():
+        if key in _ENUMS and isinstance(value, str):
+            try:
+                value = getattr(_ENUMS[key], value)
+            except AttributeError:
+                names = ", ".join(_ENUMS[key].__members__)
+                raise ValueError(f"{key} must be one of {names}, got {value!r}") from None
+        elif key == "tiles":
+            value = [int(v) for v in value]
+        if not hasattr(cfg, key):
+            raise ValueError(f"SolverConfig has no field {key!r}")
+        setattr(cfg, key, value)
+    return cfg
+
+
+def config_dict(config: SolverConfig) -> dict:
+    """config.to_dict() with JSON types only (tuples as lists), as rows store it."""
+    return json.loads(json.dumps(config.to_dict()))
+
+
+def _key(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True)
+
+
+# --------------------------------------------------------------------------- tasks and rows
+
+
+@dataclass
+class Task:
+    """One solve: robot spec, config dict, target [m] (3,), its seed, and labels for the row."""
+
+    robot: dict
+    config: dict
+    target: Sequence[float]
+    seed: int
+    labels: dict = field(default_factory=dict)
+
+
+def _num(v) -> float | int:
+    """A float, or an int when it is integral (rewards are whole levels): shorter JSON, equal value."""
+    f = float(v)
+    return int(f) if f.is_integer() and abs(f) < 2**53 else f
+
+
+def _history(res: SolveResult) -> dict:
+    h = res.history
+    return {
+        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
+        "best_reward": [_num(v) for v in h["best_reward"]],
+        "steps": [int(v) for v in h["steps"]],
+        "epsilon": [float(v) for v in h["epsilon"]],
+        "reached_goal": [bool(v) for v in h["reached_goal"]],
+    }
+
+
+def result_fields(res: SolveResult, history: bool = True) -> dict:
+    """The plain-value fields of a SolveResult (SolveResult itself does not pickle);
+    the per-episode history too unless history=False."""
+    hist = _history(res)
+    out = {
+        "status": res.status.name,
+        "reached": bool(res.reached),
+        "converged": res.status.name == "converged",
+        "error": float(res.error),
+        "episodes": int(res.episodes),
+        "actions": int(res.actions),
+        "fk_evaluations": int(res.fk_evaluations),
+        "goal_hits": int(res.goal_hits),
+        "accumulated_abs_reward": float(sum(abs(v) for v in hist["accumulated_reward"])),
+        "q": [float(v) for v in res.q],
+        "position": [float(v) for v in res.position],
+    }
+    if history:
+        out["history"] = hist
+    return out
+
+
+_SOLVERS: dict = {}
+
+
+def _solver(robot: dict, config: dict) -> Solver:
+    key = (_key(robot), _key(config))
+    s = _SOLVERS.get(key)
+    if s is None:
+        if len(_SOLVERS) > 64:
+            _SOLVERS.clear()
+        s = _SOLVERS[key] = Solver(robot_from_spec(robot), config_from_dict(config))
+    return s
+
+
+def solve_batch(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
+                history: bool = True) -> list[dict]:
+    """Solves targets[i] with seed + i; returns one result-field dict per target.
+
+    This is the unit of work of both backends (a Ray task runs exactly this)."""
+    solver = _solver(robot, config)
+    results = solver.solve_many(np.asarray(targets, dtype=float), seed=int(seed), threads=int(threads))
+    return [result_fields(r, history) for r in results]
+
+
+def _batches(tasks: Sequence[Task], max_size: int) -> list[list[int]]:
+    """Groups task indices into runs that share robot and config and have consecutive seeds."""
+    out: list[list[int]] = []
+    prev_key = None
+    for i, t in enumerate(tasks):
+        key = (_key(t.robot), _key(t.config))
+        if (out and key == prev_key and len(out[-1]) < max_size
+                and t.seed == tasks[out[-1][-1]].seed + 1):
+            out[-1].append(i)
+        else:
+            out.append([i])
+        prev_key = key
+    return out
+
+
+# --------------------------------------------------------------------------- progress
+
+
+def make_progress(total: int, desc: str, enabled: bool | None):
+    """A tqdm bar over `total` solves; enabled=None shows it only on a TTY."""
+    from tqdm import tqdm
+
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    return tqdm(total=total, desc=desc, unit="solve", disable=not enabled, leave=False, dynamic_ncols=True)
+
+
+# --------------------------------------------------------------------------- backends
+
+
+def _run_threads(tasks, batches, threads, history, bar) -> list:
+    out: list = [None] * len(tasks)
+    for idx in batches:
+        t0 = tasks[idx[0]]
+        fields = solve_batch(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, threads, history)
+        for i, f in zip(idx, fields):
+            out[i] = f
+        bar.update(len(idx))
+    return out
+
+
+_RAY_STARTED_HERE = False
+
+
+def ray_init(address: str | None = None, num_cpus: int | None = None) -> None:
+    """Connects to Ray once per process: to `address` if given, else starts a local
+    cluster with `num_cpus` CPUs. An already initialised Ray is used as it is."""
+    global _RAY_STARTED_HERE
+    try:
+        import ray
+    except ImportError as e:  # pragma: no cover - depends on the extra
+        raise RuntimeError("the ray backend needs Ray: pip install 'marl_ik_cpp[ray]'") from e
+    if ray.is_initialized():
+        return
+    import logging
+
+    kwargs: dict = {"logging_level": logging.WARNING, "log_to_driver": True}
+    if address:
+        ray.init(address=address, **kwargs)
+    else:
+        ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, **kwargs)
+        _RAY_STARTED_HERE = True
+
+
+def ray_shutdown() -> None:
+    """Shuts Ray down if this process started the local cluster (ray_init without address)."""
+    global _RAY_STARTED_HERE
+    if _RAY_STARTED_HERE:
+        import ray
+
+        ray.shutdown()
+        _RAY_STARTED_HERE = False
+
+
+def _run_ray(tasks, batches, address, num_cpus, history, bar) -> list:
+    import ray
+
+    ray_init(address, num_cpus)
+    remote = ray.remote(num_cpus=1, max_retries=2)(solve_batch)
+    pending = {}
+    for idx in batches:
+        t0 = tasks[idx[0]]
+        ref = remote.remote(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, 1, history)
+        pending[ref] = idx
+    out: list = [None] * len(tasks)
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        for ref in done:
+            idx = pending.pop(ref)
+            for i, f in zip(idx, ray.get(ref)):
+                out[i] = f
+            bar.update(len(idx))
+    return out
+
+
+def run_tasks(
+    tasks: Sequence[Task],
+    *,
+    backend: str = "threads",
+    threads: int | None = None,
+    ray_address: str | None = None,
+    progress: bool | None = None,
+    desc: str = "solving",
+    batch_size: int | None = None,
+    history: bool = True,
+) -> list[dict]:
+    """Solves every task; returns, in task order, a row per task: its labels, the
+    seed, robot, config and target, then the result fields.
+
+    threads: C++ threads for the thread backend (None: all cores); for a local
+    Ray cluster, its CPU count. The rows do not depend on backend, threads or
+    batch_size. history=False leaves the per-episode history out of the rows.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    if ray_address and backend != "ray":
+        raise ValueError("ray_address is only used with backend='ray'")
+    n_threads = threads or os.cpu_count() or 1
+    if batch_size is None:
+        batch_size = 32 if backend == "threads" else 8
+    batches = _batches(tasks, max(1, batch_size))
+    with make_progress(len(tasks), desc, progress) as bar:
+        if backend == "threads":
+            fields = _run_threads(tasks, batches, n_threads, history, bar)
+        else:
+            fields = _run_ray(tasks, batches, ray_address, threads, history, bar)
+    rows = []
+    for t, f in zip(tasks, fields):
+        row = dict(t.labels)
+        target = [float(v) for v in t.target]
+        row.update({"seed": int(t.seed), "target": target, "robot": t.robot, "config": t.config})
+        row.update(f)
+        rows.append(row)
+    return rows

@@ -1,0 +1,425 @@
+"""Figures of the experiments (matplotlib, Agg backend, PNG).
+
+Every function takes rows or a result document as written by
+:mod:`marl_ik_cpp.experiment` (so figures can be redrawn from the files alone)
+and a PNG path. :func:`make_all` draws every figure that the result files of a
+directory allow, named ``<experiment>_<figure>.png``:
+
+==========================  =====================================================
+figure                      paper counterpart
+==========================  =====================================================
+``*_workspace.png``         Fig. 2: the workspace, targets reached and missed (for
+                            a repeatability run: by the number of runs reached)
+``*_example.png``           Fig. 3 (and Figs. 6-7 for the Baxter): the arm at a
+                            solution, its policy development, its accumulated reward
+``*_policy.png``            Fig. 5: best reward over episodes, one line per goal
+``*_accumulated_reward.png`` Fig. 4: accumulated |reward| over episodes per goal
+``*_budget.png``            (ours) goals converged within an episode budget
+``*_error_histogram.png``   (ours) the final error of every solve
+``*_heatmap.png``           Table 1: the T x alpha grid search
+==========================  =====================================================
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ._core import Robot  # noqa: E402
+from .backends import robot_from_spec  # noqa: E402
+
+__all__ = [
+    "arm_points",
+    "example_row",
+    "make_all",
+    "plot_ablation_accumulated",
+    "plot_ablation_budget",
+    "plot_ablation_policy",
+    "plot_accumulated_reward",
+    "plot_arm",
+    "plot_best_reward",
+    "plot_error_histogram",
+    "plot_example",
+    "plot_grid_heatmap",
+    "plot_repeat_workspace",
+    "plot_workspace",
+]
+
+_OK, _MISS = "#1a9850", "#d73027"
+_BAXTER_LINKS = ("left_upper_shoulder", "left_lower_shoulder", "left_upper_elbow", "left_lower_elbow",
+                 "left_upper_forearm", "left_lower_forearm", "left_wrist", "left_gripper")
+
+
+def _obj(v):
+    return json.loads(v) if isinstance(v, str) else v
+
+
+def _save(fig, path) -> str:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return str(path)
+
+
+def _radius(rows: Sequence[Mapping]) -> float:
+    return float(_obj(rows[0]["config"])["target_radius"])
+
+
+# --------------------------------------------------------------------------- arm geometry
+
+
+def arm_points(spec: Mapping, q: Sequence[float]) -> np.ndarray:
+    """Positions [m] of the joints and the tip at joint values q, shape (k, 3), base first.
+
+    Planar arms: the tips of the partial arms of 1..n links. The Baxter (and any
+    URDF robot from the shipped Baxter text): forward kinematics of the partial
+    chains base -> each link, via Robot.from_urdf_string. Other robots: the
+    first joint origin and the tip only."""
+    spec = _obj(spec)
+    q = np.asarray(_obj(q), dtype=float)
+    kind = spec.get("kind")
+    if kind == "planar":
+        n, length = int(spec.get("n_joints", 6)), float(spec.get("length", 1.0))
+        pts = [np.zeros(3)]
+        for k in range(1, n + 1):
+            pts.append(Robot.planar(n_joints=k, length=length * k / n).fk(q[:k]))
+        return np.array(pts)
+    robot = robot_from_spec(spec)
+    if kind == "baxter_left_arm":
+        xml = Robot.baxter_left_arm_urdf()
+        pts = [np.zeros(3), np.array(robot.first_joint_origin)]
+        for link in _BAXTER_LINKS[1:]:
+            part = Robot.from_urdf_string(xml, base_link="base", tip_link=link)
+            pts.append(part.fk(q[:part.n_joints]))
+        return np.array(pts)
+    return np.array([np.zeros(3), np.array(robot.first_joint_origin), robot.fk(q)])
+
+
+def plot_arm(ax, spec: Mapping, q, *, color="#225ea8", label=None, alpha=1.0) -> None:
+    """Draws the arm at q on a 2-D axis (planar) or a 3-D axis."""
+    p = arm_points(spec, q)
+    if getattr(ax, "name", "") == "3d":
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+    else:
+        ax.plot(p[:, 0], p[:, 1], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+
+
+# --------------------------------------------------------------------------- single experiments
+
+
+def plot_workspace(rows: Sequence[Mapping], path, *, title: str | None = None) -> str:
+    """Fig. 2: targets reached (green) and missed (red) in run 0; the arm at rest.
+    2-D for a planar arm, 3-D otherwise."""
+    rows = [r for r in rows if r.get("run", 0) == 0]
+    spec = _obj(rows[0]["robot"])
+    t = np.array([_obj(r["target"]) for r in rows])
+    ok = np.array([bool(r["reached"]) for r in rows])
+    rest = robot_from_spec(spec).rest
+    radius_mm = 1000 * _radius(rows)
+    label_ok, label_miss = f"reached ({ok.sum()})", f"missed ({(~ok).sum()})"
+    if spec.get("kind") == "planar":
+        fig, ax = plt.subplots(figsize=(6, 6))
+        length = float(spec.get("length", 1.0))
+        ax.add_patch(plt.Circle((0, 0), length, fill=False, ls="--", color="0.6", label="reach"))
+        plot_arm(ax, spec, rest, color="0.3", label="rest pose")
+        ax.scatter(t[ok, 0], t[ok, 1], s=18, color=_OK, label=label_ok, zorder=3)
+        ax.scatter(t[~ok, 0], t[~ok, 1], s=30, marker="x", color=_MISS, label=label_miss, zorder=4)
+        ax.set_aspect("equal")
+        ax.set_xlim(-1.1 * length, 1.1 * length)
+        ax.set_ylim(-1.1 * length, 1.1 * length)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        fig = plt.figure(figsize=(7, 6))
+        ax = fig.add_subplot(projection="3d")
+        plot_arm(ax, spec, rest, color="0.3", label="rest pose")
+        ax.scatter(t[ok, 0], t[ok, 1], t[ok, 2], s=12, color=_OK, label=label_ok)
+        ax.scatter(t[~ok, 0], t[~ok, 1], t[~ok, 2], s=24, marker="x", color=_MISS, label=label_miss)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(title or f"{len(rows)} targets, reached = within {radius_mm:g} mm")
+    return _save(fig, path)
+
+
+def plot_repeat_workspace(rows: Sequence[Mapping], path) -> str:
+    """Repeatability: each target coloured by the number of runs that reached it."""
+    runs = 1 + max(int(r.get("run", 0)) for r in rows)
+    first = {}
+    counts: dict[int, int] = {}
+    for r in rows:
+        i = int(r["target_index"])
+        first.setdefault(i, r)
+        counts[i] = counts.get(i, 0) + bool(r["reached"])
+    idx = sorted(first)
+    spec = _obj(rows[0]["robot"])
+    t = np.array([_obj(first[i]["target"]) for i in idx])
+    c = np.array([counts[i] for i in idx])
+    cmap = plt.get_cmap("RdYlGn", runs + 1)
+    planar = spec.get("kind") == "planar"
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection=None if planar else "3d")
+    rest = robot_from_spec(spec).rest
+    plot_arm(ax, spec, rest, color="0.3", label="rest pose")
+    if planar:
+        sc = ax.scatter(t[:, 0], t[:, 1], c=c, cmap=cmap, vmin=-0.5, vmax=runs + 0.5, s=22, zorder=3)
+        ax.set_aspect("equal")
+    else:
+        sc = ax.scatter(t[:, 0], t[:, 1], t[:, 2], c=c, cmap=cmap, vmin=-0.5, vmax=runs + 0.5, s=14)
+        ax.set_zlabel("z [m]")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    fig.colorbar(sc, ax=ax, ticks=range(runs + 1), shrink=0.7, label="runs that reached the target")
+    ax.set_title(f"{len(idx)} targets x {runs} runs: reached in every run {(c == runs).sum()}, "
+                 f"in none {(c == 0).sum()}", fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
+    return _save(fig, path)
+
+
+def example_row(rows: Sequence[Mapping]) -> Mapping:
+    """A typical solve: among the converged rows of run 0, the one with the median
+    number of episodes (ties: the lowest target index); else the first row."""
+    cand = [r for r in rows if r.get("run", 0) == 0 and r["converged"]] or list(rows)
+    cand = sorted(cand, key=lambda r: (r["episodes"], r["target_index"]))
+    return cand[len(cand) // 2]
+
+
+def plot_example(row: Mapping, path, *, wall_s: float | None = None) -> str:
+    """Fig. 3: the arm at its solution (top), best reward over episodes (centre),
+    accumulated |reward| over episodes (bottom)."""
+    spec = _obj(row["robot"])
+    q, target = _obj(row["q"]), np.array(_obj(row["target"]))
+    h = row["history"]
+    planar = spec.get("kind") == "planar"
+    fig = plt.figure(figsize=(6.5, 10))
+    gs = fig.add_gridspec(3, 1, height_ratios=[1.6, 1, 1])
+    ax = fig.add_subplot(gs[0], projection=None if planar else "3d")
+    rest = robot_from_spec(spec).rest
+    plot_arm(ax, spec, rest, color="0.7", label="rest pose")
+    plot_arm(ax, spec, q, label="solution")
+    err_mm = 1000 * float(row["error"])
+    if planar:
+        ax.plot(*target[:2], "*", color=_MISS, ms=12, label="target")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        ax.scatter(*target, marker="*", color=_MISS, s=120, label="target")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    t = f"target {np.round(target, 3).tolist()} m: error {err_mm:.1f} mm, {row['episodes']} episodes, " \
+        f"{row['actions']} actions"
+    if wall_s is not None:
+        t += f", {wall_s * 1000:.0f} ms"
+    ax.set_title(t, fontsize=9)
+    ax.legend(fontsize=8)
+    ep = np.arange(1, len(h["best_reward"]) + 1)
+    ax2 = fig.add_subplot(gs[1])
+    ax2.plot(ep, h["best_reward"], "-o", ms=3)
+    ax2.set_ylabel("best reward so far")
+    ax2.set_yscale("symlog", linthresh=1.0)
+    ax2.set_title("policy development", fontsize=9)
+    ax3 = fig.add_subplot(gs[2])
+    ax3.plot(ep, np.cumsum(np.abs(h["accumulated_reward"])), "-o", ms=3)
+    ax3.set_ylabel("accumulated |reward|")
+    ax3.set_xlabel("episode")
+    for a in (ax2, ax3):
+        a.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def _goal_lines(ax, rows, key, *, cumulative=False):
+    for r in rows:
+        y = np.asarray(r["history"][key], dtype=float)
+        if cumulative:
+            y = np.cumsum(np.abs(y))
+        ax.plot(np.arange(1, len(y) + 1), y, lw=1, alpha=0.75)
+    ax.grid(alpha=0.3)
+
+
+def plot_best_reward(rows: Sequence[Mapping], path, *, title: str = "policy development") -> str:
+    """Fig. 5 style: best reward over episodes, one line per goal (run 0)."""
+    rows = [r for r in rows if r.get("run", 0) == 0]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    _goal_lines(ax, rows, "best_reward")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("episode")
+    ax.set_ylabel("best reward so far")
+    ax.set_title(f"{title}: {len(rows)} goals", fontsize=10)
+    return _save(fig, path)
+
+
+def plot_accumulated_reward(rows: Sequence[Mapping], path, *, title: str = "accumulated |reward|") -> str:
+    """Fig. 4 style: accumulated |reward| over episodes, one line per goal (run 0)."""
+    rows = [r for r in rows if r.get("run", 0) == 0]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    _goal_lines(ax, rows, "accumulated_reward", cumulative=True)
+    ax.set_xlabel("episode")
+    ax.set_ylabel("accumulated |reward|")
+    ax.set_title(f"{title}: {len(rows)} goals", fontsize=10)
+    return _save(fig, path)
+
+
+def plot_error_histogram(groups: Mapping[str, Sequence[Mapping]], path, *, cap_mm: float = 40.0) -> str:
+    """Final error of every solve, one histogram per group; errors above cap_mm go in the last bin."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    bins = np.linspace(0, cap_mm, 41)
+    radius = None
+    for name, rows in groups.items():
+        e = np.minimum(1000 * np.array([float(r["error"]) for r in rows]), cap_mm - 1e-9)
+        radius = 1000 * _radius(rows)
+        ax.hist(e, bins=bins, alpha=0.6, label=f"{name} (n={len(e)}, median {np.median(e):.1f} mm)")
+    if radius is not None:
+        ax.axvline(radius, color="k", ls="--", lw=1, label=f"target radius {radius:g} mm")
+    ax.set_xlabel(f"final error [mm] (errors above {cap_mm:g} mm are in the last bin)")
+    ax.set_ylabel("solves")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_grid_heatmap(summary: Mapping, path, *, paper_choice=(4, 0.16)) -> str:
+    """Table 1: goals reached and mean episodes of every (T, alpha) cell; the best cell
+    framed in black, the paper's choice in blue."""
+    tilings, alphas = summary["tilings"], summary["alphas"]
+    cells = {(c["tilings"], c["alpha"]): c for c in summary["cells"]}
+    reached = np.array([[cells[(t, a)]["reached"] / cells[(t, a)]["n"] for a in alphas] for t in tilings])
+    episodes = np.array([[cells[(t, a)]["episodes_mean"] if cells[(t, a)]["episodes_mean"] is not None
+                          else np.nan for a in alphas] for t in tilings])
+    errors = np.array([[cells[(t, a)]["error_mm_mean"] if cells[(t, a)]["error_mm_mean"] is not None
+                        else np.nan for a in alphas] for t in tilings])
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    data = [(reached, "goals reached (fraction)", "RdYlGn", "{:.2f}", (0.0, 1.0)),
+            (episodes, "mean episodes to convergence", "viridis_r", "{:.1f}", (None, None)),
+            (errors, "mean error of reached [mm]", "magma_r", "{:.2f}", (None, None))]
+    best = (summary["best"]["tilings"], summary["best"]["alpha"])
+    for ax, (m, label, cmap, fmt, (vmin, vmax)) in zip(axes, data):
+        im = ax.imshow(m, cmap=cmap, aspect="auto", vmin=vmin, vmax=vmax)
+        fig.colorbar(im, ax=ax, shrink=0.8)
+        ax.set_xticks(range(len(alphas)), [f"{a:g}" for a in alphas])
+        ax.set_yticks(range(len(tilings)), [str(t) for t in tilings])
+        ax.set_xlabel("alpha")
+        ax.set_ylabel("tilings T")
+        ax.set_title(label, fontsize=10)
+        for i in range(len(tilings)):
+            for j in range(len(alphas)):
+                if np.isfinite(m[i, j]):
+                    ax.text(j, i, fmt.format(m[i, j]), ha="center", va="center", fontsize=8,
+                            bbox={"facecolor": "white", "alpha": 0.7, "lw": 0, "pad": 1.5})
+        for (t, a), color in ((paper_choice, "#2166ac"), (best, "k")):
+            if t in tilings and a in alphas:
+                i, j = tilings.index(t), alphas.index(a)
+                ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, ec=color, lw=2.5))
+    fig.suptitle(f"grid search on {summary['goals']} goals x {summary['runs']} run(s): best cell T={best[0]}, "
+                 f"alpha={best[1]:g} (black); paper's T=4, alpha=0.16 (blue)", fontsize=10)
+    return _save(fig, path)
+
+
+# --------------------------------------------------------------------------- ablation
+
+
+def _variant_rows(rows, name, run=0):
+    return [r for r in rows if r.get("variant") == name and r.get("run", 0) == run]
+
+
+def plot_ablation_accumulated(doc: Mapping, path) -> str:
+    """Fig. 4: accumulated |reward| over episodes per goal, one panel per variant,
+    all panels on the scale of the largest (as the paper scales its top panel)."""
+    names = list(doc["summary"]["variants"])
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 3.2 * len(names)), sharex=True, sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, name in zip(axes, names):
+        rows = _variant_rows(doc["rows"], name)
+        _goal_lines(ax, rows, "accumulated_reward", cumulative=True)
+        v = doc["summary"]["variants"][name]
+        ax.set_title(f"{name}: converged {v['converged_per_run'][0]}/{len(rows)} (run 0), "
+                     f"median accumulated |reward| {v['accumulated_abs_reward_median']:.3g}", fontsize=9)
+        ax.set_ylabel("accumulated |reward|")
+    axes[-1].set_xlabel("episode")
+    return _save(fig, path)
+
+
+def plot_ablation_policy(doc: Mapping, path) -> str:
+    """Fig. 5: best reward over episodes per goal, one panel per variant (run 0)."""
+    names = list(doc["summary"]["variants"])
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 3.2 * len(names)), sharex=True, sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, name in zip(axes, names):
+        rows = _variant_rows(doc["rows"], name)
+        _goal_lines(ax, rows, "best_reward")
+        v = doc["summary"]["variants"][name]
+        ep = v["episodes_mean"]
+        ax.set_title(f"{name}: mean episodes to convergence "
+                     f"{ep:.1f}" if ep is not None else f"{name}: none converged", fontsize=9)
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_ylabel("best reward so far")
+    axes[-1].set_xlabel("episode")
+    return _save(fig, path)
+
+
+def plot_ablation_budget(doc: Mapping, path) -> str:
+    """Goals converged (solid) and first reached (dashed) within each episode budget,
+    mean over the runs, per variant."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    goals = doc["summary"]["goals"]
+    for name, v in doc["summary"]["variants"].items():
+        c = v["budget_curve"]
+        line, = ax.plot(c["budgets"], c["converged_mean"], "-o", ms=4, label=f"{name}: converged")
+        ax.plot(c["budgets"], c["reached_goal_mean"], "--", color=line.get_color(), label=f"{name}: goal reached")
+    ax.axhline(goals, color="0.5", lw=0.8)
+    ax.set_xlabel("episode budget")
+    ax.set_ylabel(f"goals (of {goals}), mean over {doc['summary']['runs']} runs")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+# --------------------------------------------------------------------------- all
+
+
+def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None) -> list[str]:
+    """Draws every figure the result JSON files in results_dir allow; returns the PNG paths."""
+    src = Path(results_dir)
+    out = Path(out_dir) if out_dir is not None else src
+    if timings is None:
+        tp = src / "timings.json"
+        timings = json.loads(tp.read_text()) if tp.is_file() else {}
+    written: list[str] = []
+    docs = []
+    for p in sorted(src.glob("*.json")):
+        try:
+            doc = json.loads(p.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            continue
+        if isinstance(doc, dict) and "kind" in doc and "rows" in doc and doc["rows"]:
+            docs.append(doc)
+    for doc in docs:
+        name, kind, rows = doc["experiment"], doc["kind"], doc["rows"]
+        if kind == "model_selection":
+            written.append(plot_grid_heatmap(doc["summary"], out / f"{name}_heatmap.png"))
+        elif kind == "repeatability":
+            written.append(plot_repeat_workspace(rows, out / f"{name}_workspace.png"))
+            written.append(plot_error_histogram({name: rows}, out / f"{name}_error_histogram.png"))
+        elif kind == "workspace_sweep":
+            written.append(plot_workspace(rows, out / f"{name}_workspace.png"))
+            ex = example_row(rows)
+            wall = (timings.get(f"{name}_example") or {}).get("wall_s")
+            written.append(plot_example(ex, out / f"{name}_example.png", wall_s=wall))
+            written.append(plot_best_reward(rows, out / f"{name}_policy.png"))
+            written.append(plot_accumulated_reward(rows, out / f"{name}_accumulated_reward.png"))
+            written.append(plot_error_histogram({name: rows}, out / f"{name}_error_histogram.png"))
+        elif kind == "ablation":
+            written.append(plot_ablation_accumulated(doc, out / f"{name}_accumulated_reward.png"))
+            written.append(plot_ablation_policy(doc, out / f"{name}_policy.png"))
+            written.append(plot_ablation_budget(doc, out / f"{name}_budget.png"))
+            groups = {v: [r for r in rows if r.get("variant") == v] for v in doc["summary"]["variants"]}
+            written.append(plot_error_histogram(groups, out / f"{name}_error_histogram.png"))
+    return written
