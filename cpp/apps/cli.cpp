@@ -183,6 +183,10 @@ bool read_override_flag(const std::string& flag, ArgReader& in, ConfigOverrides&
     c.trace_mode = parse_trace_mode(in.value(flag, "accumulating|replacing"));
   } else if (flag == "--no-reward-guided") {
     c.no_reward_guided = true;
+  } else if (flag == "--attempts") {
+    c.attempts = parse_int(in.value(flag, "N"), flag);
+  } else if (flag == "--max-seconds") {
+    c.max_seconds = parse_double(in.value(flag, "S"), flag);
   } else {
     return false;
   }
@@ -362,6 +366,9 @@ const char* const kConfigHelp =
     "  --radius R       target radius [m]\n"
     "  --traces accumulating|replacing   eligibility trace rule\n"
     "  --no-reward-guided   start every episode at the rest pose\n"
+    "  --attempts N     beyond the paper: fresh learners (new seeds) tried in turn\n"
+    "                   until one reaches the goal (default 1, the paper)\n"
+    "  --max-seconds S  time budget per solve [s] (status time_limit; default none)\n"
     "  --seed N         random seed, a non-negative integer (default 0)\n"
     "  --threads N      sweep: worker threads, 0 = all cores (default); solve ignores it\n";
 
@@ -467,6 +474,8 @@ void apply_overrides(const ConfigOverrides& o, SolverConfig& c) {
   if (o.lambda) c.lambda = *o.lambda;
   if (o.gamma) c.gamma = *o.gamma;
   if (o.radius) c.target_radius = *o.radius;
+  if (o.attempts) c.attempts = *o.attempts;
+  if (o.max_seconds) c.max_seconds = *o.max_seconds;
   if (o.trace_mode) c.trace_mode = *o.trace_mode;
   if (o.no_reward_guided) c.reward_guided = false;
 }

@@ -64,6 +64,8 @@ struct ConfigOverrides {
   std::optional<double> radius;         ///< --radius, target_radius [m]
   std::optional<TraceMode> trace_mode;  ///< --traces accumulating|replacing
   bool no_reward_guided = false;        ///< --no-reward-guided
+  std::optional<int> attempts;          ///< --attempts, fresh learners tried in turn
+  std::optional<double> max_seconds;    ///< --max-seconds, time budget per solve [s]
 };
 
 /// A parsed command line.

@@ -81,6 +81,7 @@ void SolverConfig::validate() const {
   detail::require_finite("reward_quantum", reward_quantum);
   if (reward_quantum <= 0.0) fail("reward_quantum must be > 0, got ", reward_quantum);
   require_at_least("greedy_after", greedy_after, 1);
+  require_at_least("attempts", attempts, 1);
   detail::require_finite("divergence_limit", divergence_limit);
   if (divergence_limit <= 0.0) fail("divergence_limit must be > 0, got ", divergence_limit);
   detail::require_finite("max_seconds", max_seconds);

@@ -122,10 +122,62 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   return results;
 }
 
+namespace {
+
+/// The seed of attempt k of a solve seeded `seed`: attempt 0 uses the seed
+/// itself; later ones a SplitMix64 mix of it, so that they do not collide with
+/// the seed + i of neighbouring targets in solve_many.
+uint64_t attempt_seed(uint64_t seed, int attempt) {
+  if (attempt == 0) return seed;
+  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * static_cast<uint64_t>(attempt);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+bool ends_the_solve(Status s) {
+  return s == Status::Converged || s == Status::Reached || s == Status::Interrupted ||
+         s == Status::TimeLimit || s == Status::OutOfReach;
+}
+
+}  // namespace
+
 SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                         const std::atomic<bool>* stop) const {
-  using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
+  SolveResult res;
+  for (int attempt = 0; attempt < config_.attempts; ++attempt) {
+    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start);
+    for (EpisodeRecord& e : next.history) e.attempt = attempt;
+    if (attempt == 0) {
+      res = std::move(next);
+    } else {
+      // Keep the closer pose with its status; add up the work of every attempt.
+      res.episodes += next.episodes;
+      res.actions += next.actions;
+      res.fk_evaluations += next.fk_evaluations;
+      res.goal_hits += next.goal_hits;
+      res.history.insert(res.history.end(), next.history.begin(), next.history.end());
+      const bool interrupted = next.status == Status::Interrupted || next.status == Status::TimeLimit;
+      if (next.error < res.error || next.reached) {
+        res.q = next.q;
+        res.position = next.position;
+        res.error = next.error;
+        res.reached = next.reached;
+        res.status = next.status;
+      } else if (interrupted) {
+        res.status = next.status;
+      }
+    }
+    res.attempts = attempt + 1;
+    if (ends_the_solve(res.status)) break;
+  }
+  res.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return res;
+}
+
+SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                                const std::atomic<bool>* stop, Clock::time_point start) const {
   const SolverConfig& c = config_;
   const int T = coder_.tilings();
   const int n_agents = robot_.n_active();
@@ -276,7 +328,6 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   } else {
     res.status = Status::NotReached;
   }
-  res.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return res;
 }
 

@@ -45,6 +45,7 @@ class _ConfigFields(TypedDict, total=False):
     stop_on_convergence: bool
     divergence_limit: float
     max_seconds: float
+    attempts: int
 
 # --- enums ------------------------------------------------------------------
 
@@ -406,6 +407,11 @@ class SolverConfig:
     @divergence_limit.setter
     def divergence_limit(self, value: _Float) -> None: ...
     @property
+    def attempts(self) -> int:
+        """Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper)."""
+    @attempts.setter
+    def attempts(self, value: _Int) -> None: ...
+    @property
     def max_seconds(self) -> float:
         """Wall-time budget per solve [s], 0 = none; when it runs out the status is time_limit."""
     @max_seconds.setter
@@ -447,6 +453,9 @@ class SolveResult:
     def goal_hits(self) -> int:
         """Episodes that ended in the goal."""
     @property
+    def attempts(self) -> int:
+        """Attempts made (config.attempts is the most)."""
+    @property
     def target_distance(self) -> float:
         """|target - first joint origin| [m]."""
     @property
@@ -457,7 +466,7 @@ class SolveResult:
         """Wall time of the solve [s]."""
     @property
     def history(self) -> numpy.typing.NDArray[numpy.void]:
-        """Per-episode record array, shape (episodes,), fields accumulated_reward, best_reward, steps, epsilon, reached_goal."""
+        """Per-episode record array, shape (episodes,), fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt."""
     def __repr__(self) -> str:
         """SolveResult(status=..., error=... mm, reached=..., episodes=..., actions=..., q=[...])."""
 

@@ -152,6 +152,7 @@ py::dict config_to_dict(const SolverConfig& c) {
   d["reward_guided"] = c.reward_guided;
   d["greedy_after"] = c.greedy_after;
   d["stop_on_convergence"] = c.stop_on_convergence;
+  d["attempts"] = c.attempts;
   d["divergence_limit"] = c.divergence_limit;
   d["max_seconds"] = c.max_seconds;
   return d;
@@ -207,7 +208,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  PYBIND11_NUMPY_DTYPE(EpisodeRecord, accumulated_reward, best_reward, steps, epsilon, reached_goal);
+  PYBIND11_NUMPY_DTYPE(EpisodeRecord, accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt);
 
   py::enum_<Status>(m, "Status", "Outcome of a solve.")
       .value("converged", Status::Converged, "a greedy episode reached the goal")
@@ -330,6 +331,8 @@ PYBIND11_MODULE(_core, m) {
   validated_field(cfg, "greedy_after", &SolverConfig::greedy_after, "K: epsilon = 0 after K goal hits (>= 1).");
   validated_field(cfg, "stop_on_convergence", &SolverConfig::stop_on_convergence,
                   "Stop at the first greedy episode that reaches the goal.");
+  validated_field(cfg, "attempts", &SolverConfig::attempts,
+                  "Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper).");
   validated_field(cfg, "divergence_limit", &SolverConfig::divergence_limit,
                   "|TD error| above this ends the solve as diverged (> 0).");
   validated_field(cfg, "max_seconds", &SolverConfig::max_seconds,
@@ -347,13 +350,14 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("actions", &SolveResult::actions, "Actions taken over all episodes.")
       .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
       .def_readonly("goal_hits", &SolveResult::goal_hits, "Episodes that ended in the goal.")
+      .def_readonly("attempts", &SolveResult::attempts, "Attempts made (config.attempts is the most).")
       .def_readonly("target_distance", &SolveResult::target_distance,
                     "|target - first joint origin| [m].")
       .def_readonly("reach", &SolveResult::reach, "The robot's reach bound [m] (Robot.reach).")
       .def_readonly("seconds", &SolveResult::seconds, "Wall time of the solve [s].")
       .def_property_readonly(
           "history", [](const SolveResult& r) { return history_array(r.history); },
-          "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal.")
+          "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt.")
       .def("__repr__", [](const SolveResult& r) {
         std::ostringstream out;
         out.precision(6);

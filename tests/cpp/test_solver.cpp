@@ -563,3 +563,55 @@ TEST(SolverValidation, NegativeMaxSecondsIsRejectedByName) {
     EXPECT_NE(std::string(e.what()).find("max_seconds"), std::string::npos) << e.what();
   }
 }
+
+// --- attempts: fresh learners until one reaches the goal (beyond the paper) -------------
+
+TEST(Solver, OneAttemptIsThePaperAndTheDefault) {
+  EXPECT_EQ(SolverConfig::paper_planar().attempts, 1);
+  EXPECT_EQ(SolverConfig::paper_baxter().attempts, 1);
+}
+
+TEST(Solver, FurtherAttemptsRunOnlyWhileTheGoalIsMissed) {
+  // A budget too small for one attempt: every attempt runs, and their work adds up.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 2;
+  config.steps = 5;
+  config.attempts = 3;
+  const Solver solver(Robot::planar(), config);
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.0, 0.6), 4);
+  EXPECT_EQ(res.attempts, 3);
+  EXPECT_EQ(res.episodes, 6);
+  EXPECT_EQ(res.actions, 30);
+  ASSERT_EQ(res.history.size(), 6u);
+  EXPECT_EQ(res.history[0].attempt, 0);
+  EXPECT_EQ(res.history[5].attempt, 2);
+  // A target the first attempt reaches makes no second attempt, and equals one attempt.
+  SolverConfig easy = SolverConfig::paper_planar();
+  easy.attempts = 3;
+  const Robot arm = Robot::planar();
+  const Eigen::Vector3d target = arm.fk((Eigen::VectorXd(6) << 0.4, -0.3, 0.5, 0.2, -0.6, 0.3).finished());
+  const SolveResult once = Solver(arm, SolverConfig::paper_planar()).solve(target, 1);
+  const SolveResult up_to_three = Solver(arm, easy).solve(target, 1);
+  ASSERT_TRUE(once.reached);
+  EXPECT_EQ(up_to_three.attempts, 1);
+  EXPECT_EQ(up_to_three.q, once.q);
+  EXPECT_EQ(up_to_three.actions, once.actions);
+}
+
+TEST(Solver, AttemptsKeepTheClosestPoseAndStayDeterministic) {
+  SolverConfig config = SolverConfig::paper_baxter();
+  config.episodes = 3;
+  config.attempts = 2;
+  const Solver solver(Robot::baxter_left_arm(), config);
+  const Robot& baxter = solver.robot();
+  const Eigen::Vector3d target = baxter.fk(baxter_q());
+  const SolveResult a = solver.solve(target, 9);
+  const SolveResult b = solver.solve(target, 9);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.actions, b.actions);
+  SolverConfig first_only = config;
+  first_only.attempts = 1;
+  const SolveResult first = Solver(baxter, first_only).solve(target, 9);
+  EXPECT_LE(a.error, first.error);
+  EXPECT_NEAR((baxter.fk(a.q) - target).norm(), a.error, 1e-12);
+}

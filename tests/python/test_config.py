@@ -188,7 +188,7 @@ def test_to_dict_holds_every_field_as_plain_values() -> None:
         "tilings", "tiles", "offsets", "ranges", "r_min", "r_max", "theta_min", "theta_max", "alpha",
         "epsilon", "lambda_", "gamma", "trace_mode", "trace_cutoff", "actions", "episodes", "steps",
         "target_radius", "reward_quantum", "reward_guided", "greedy_after", "stop_on_convergence",
-        "divergence_limit", "max_seconds",
+        "divergence_limit", "max_seconds", "attempts",
     }
     assert d["tiles"] == (30, 6, 20)
     assert d["offsets"] == "asymmetric"

@@ -14,7 +14,7 @@ import pytest
 import marl_ik_cpp as mik
 from marl_ik_cpp.targets import random_reachable
 
-HISTORY_FIELDS = ("accumulated_reward", "best_reward", "steps", "epsilon", "reached_goal")
+HISTORY_FIELDS = ("accumulated_reward", "best_reward", "steps", "epsilon", "reached_goal", "attempt")
 SIXTEEN_MB = 16 * 1024 * 1024
 
 # Joint vectors inside the limits whose tips are test targets.
@@ -482,3 +482,19 @@ def test_solve_many_on_eight_threads_sharing_one_robot_equals_sequential_solves(
         assert np.array_equal(alone.q, result.q), i
         assert alone.error == result.error and alone.actions == result.actions, i
         assert np.array_equal(alone.history, result.history), i
+
+
+def test_attempts_reach_baxter_targets_the_first_learner_misses(baxter_robot: mik.Robot) -> None:
+    # Beyond the paper: on 20 random reachable targets, every target the first
+    # learner misses gets up to two more fresh learners; none reached is lost.
+    targets = mik.targets.random_reachable(baxter_robot, 20, seed=1)
+    once = mik.Solver(baxter_robot, mik.SolverConfig.paper_baxter()).solve_many(targets, seed=0, threads=2)
+    thrice = mik.Solver(baxter_robot, mik.SolverConfig.paper_baxter().replace(attempts=3)).solve_many(
+        targets, seed=0, threads=2)
+    for a, b in zip(once, thrice):
+        if a.reached:
+            assert b.attempts == 1 and np.array_equal(a.q, b.q)
+        else:
+            assert b.attempts > 1 and b.error <= a.error
+    assert sum(r.reached for r in thrice) >= sum(r.reached for r in once)
+    assert set(thrice[0].history.dtype.names) >= {"attempt"}

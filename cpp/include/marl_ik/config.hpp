@@ -54,6 +54,9 @@ struct SolverConfig {
   int greedy_after = 3;       ///< K: epsilon = 0 once the goal has been reached K times
   bool stop_on_convergence = true;  ///< stop at the first greedy episode that reaches the goal
 
+  // --- beyond the paper ---
+  int attempts = 1;  ///< fresh learners (new seeds) tried in turn until one reaches the goal; 1 = the paper
+
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)

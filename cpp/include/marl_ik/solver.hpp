@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -36,6 +37,7 @@ struct EpisodeRecord {
   int steps = 0;                    ///< actions taken in the episode
   double epsilon = 0.0;             ///< exploration rate at the start of the episode
   bool reached_goal = false;        ///< the episode ended in the goal
+  int attempt = 0;                  ///< which attempt of the solve (config.attempts) it belongs to
 };
 
 /// What a solve returns. q is the best configuration found: the one that reached
@@ -47,10 +49,12 @@ struct SolveResult {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
   double error = 0.0;          ///< |position - target| [m]
   bool reached = false;        ///< error <= target_radius
-  int episodes = 0;            ///< episodes run: the episodes to convergence when Converged with stop_on_convergence
+  int episodes = 0;            ///< episodes run over all attempts: with one attempt and
+                               ///< stop_on_convergence, the episodes to convergence when Converged
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
+  int attempts = 1;            ///< attempts made (config.attempts is the most)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
@@ -89,9 +93,13 @@ class Solver {
   std::size_t learner_bytes() const;
 
  private:
+  using Clock = std::chrono::steady_clock;
   struct Workspace;  // the mutable learner state of one thread (solver.cpp)
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop) const;
+  /// One attempt: a fresh learner seeded `seed`; `start` is when the solve began.
+  SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                          const std::atomic<bool>* stop, Clock::time_point start) const;
 
   Robot robot_;
   SolverConfig config_;
