@@ -1,32 +1,23 @@
-# The two commands of the README:
-#   make reproduce   set up (Debian packages, Python package) and run the main job
-#   make test        set up, then run every test: ctest and pytest
+# Shortcuts for the scripts in scripts/; the README's two commands are
+#   bash scripts/reproduce.sh     set up, then run the paper's reproduction
+#   bash scripts/test.sh          set up, then run ctest and pytest
 PYTHON ?= python3
-JOBS ?= 2
-CTEST_BUILD ?= build/ctest
 
-.PHONY: setup system-deps python-package reproduce test ctest pytest bench clean
+.PHONY: setup reproduce test bench clean
 
-setup: system-deps python-package
+setup:
+	PYTHON=$(PYTHON) bash scripts/setup.sh
 
-system-deps:
-	bash scripts/install-debian-deps.sh
+reproduce:
+	PYTHON=$(PYTHON) bash scripts/reproduce.sh
 
-python-package:
-	$(PYTHON) -m pip install --quiet ".[test,ray]"
+test:
+	PYTHON=$(PYTHON) bash scripts/test.sh
 
-reproduce: setup
-	$(PYTHON) -m marl_ik_cpp reproduce --out results
-
-ctest:
-	cmake -S . -B $(CTEST_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DMARL_IK_BUILD_TESTS=ON
-	cmake --build $(CTEST_BUILD) -j $(JOBS)
-	ctest --test-dir $(CTEST_BUILD) --output-on-failure -j $(JOBS)
-
-pytest:
-	$(PYTHON) -m pytest -q
-
-test: setup ctest pytest
+bench:
+	cmake -S . -B build/bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DMARL_IK_BUILD_BENCH=ON -DMARL_IK_BUILD_TESTS=OFF
+	cmake --build build/bench -j 2
+	$(PYTHON) bench/compare.py --build build/bench
 
 clean:
 	rm -rf build

@@ -226,12 +226,16 @@ BENCHMARK(BM_LearnerBytes)->ArgName("robot")->Arg(0)->Arg(1)->Iterations(1);
 
 // --- threads --------------------------------------------------------------------
 
-/// solve_many on 20 fixed targets with `threads` threads (wall time).
+/// Targets of the thread benchmarks: enough that the longest solve (the Baxter's
+/// run up to 300 episodes, several times the median) does not decide the wall time.
+constexpr int kThreadTargets = 64;
+
+/// solve_many on kThreadTargets fixed targets with `threads` threads (wall time).
 void BM_SolveMany(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   const marl_ik::Solver solver(robot(which), preset(which));
-  const Eigen::MatrixXd targets = reachable_targets(robot(which), 20, 3);
+  const Eigen::MatrixXd targets = reachable_targets(robot(which), kThreadTargets, 3);
   for (auto _ : state) {
     auto results = solver.solve_many(targets, 1, threads);
     benchmark::DoNotOptimize(results.data());
@@ -248,7 +252,7 @@ BENCHMARK(BM_SolveMany)->ArgNames({"robot", "threads"})
 void BM_SolveManySpeedup(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   const marl_ik::Solver solver(robot(which), preset(which));
-  const Eigen::MatrixXd targets = reachable_targets(robot(which), 20, 3);
+  const Eigen::MatrixXd targets = reachable_targets(robot(which), kThreadTargets, 3);
   double one = 0.0, two = 0.0;
   for (auto _ : state) {
     auto start = Clock::now();
