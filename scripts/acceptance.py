@@ -1,6 +1,6 @@
 """Measures the learner issue's acceptance numbers:
 
-  python scripts/acceptance.py [--n 100] [--seed 0] [--threads 2]
+  python scripts/acceptance.py [--n 100] [--seed 0] [--threads 2] [--attempts 1]
 
 Targets are FK of uniform in-limit joint angles (marl_ik_cpp.targets.random_reachable).
 Prints reached-within-radius counts, mean error, determinism checks.
@@ -26,7 +26,7 @@ def run(name: str, robot: mik.Robot, config: mik.SolverConfig, n: int, seed: int
     errors = np.array([r.error for r in results])
     reached = sum(r.reached for r in results)
     statuses = {s.name: sum(r.status == s for r in results) for s in mik.Status.__members__.values()}
-    print(f"{name}: reached {reached}/{n} within {config.target_radius * 1000:g} mm "
+    print(f"{name} (attempts={config.attempts}): reached {reached}/{n} within {config.target_radius * 1000:g} mm "
           f"({100.0 * reached / n:.0f}%), mean error of reached "
           f"{errors[errors <= config.target_radius].mean() * 1000:.2f} mm, "
           f"median episodes {np.median([r.episodes for r in results]):.0f}, statuses {statuses}, "
@@ -46,10 +46,12 @@ def main() -> None:
     parser.add_argument("--n", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--attempts", type=int, default=1, help="SolverConfig.attempts (1 = the paper)")
     args = parser.parse_args()
-    run("planar", mik.Robot.planar(n_joints=6, length=1.0), mik.SolverConfig.paper_planar(),
-        args.n, args.seed, args.threads)
-    run("baxter", mik.Robot.baxter_left_arm(), mik.SolverConfig.paper_baxter(), args.n, args.seed, args.threads)
+    run("planar", mik.Robot.planar(n_joints=6, length=1.0),
+        mik.SolverConfig.paper_planar().replace(attempts=args.attempts), args.n, args.seed, args.threads)
+    run("baxter", mik.Robot.baxter_left_arm(),
+        mik.SolverConfig.paper_baxter().replace(attempts=args.attempts), args.n, args.seed, args.threads)
 
 
 if __name__ == "__main__":
