@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -17,21 +19,8 @@ using marl_ik::JointAgent;
 using marl_ik::Rng;
 using marl_ik::TraceMode;
 
-template <typename E, typename F>
-std::string error_message(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an exception";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using marl_ik::testing::contains;
+using marl_ik::testing::error_message;
 
 // A state of 4 tilings of 10 tiles each: one feature per tiling.
 constexpr int kTilings = 4;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,21 +29,8 @@ constexpr double kFkTolerance = 1e-6;  // [m] per coordinate, the reference file
 
 /// Runs f, expects it to throw E and returns the message ("" if nothing was thrown).
 /// An exception of another type escapes and fails the test.
-template <typename E, typename F>
-std::string error_message(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an exception";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using marl_ik::testing::contains;
+using marl_ik::testing::error_message;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -29,21 +31,8 @@ using marl_ik::SolverConfig;
 using marl_ik::Status;
 using marl_ik::TraceMode;
 
-template <typename E, typename F>
-std::string error_message(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an exception";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using marl_ik::testing::contains;
+using marl_ik::testing::error_message;
 
 /// Joint vectors inside the limits whose tips are the test targets.
 Eigen::VectorXd planar_q(int which) {

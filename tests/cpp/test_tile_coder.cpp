@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -20,21 +22,8 @@ using marl_ik::Robot;
 using marl_ik::SphericalRanges;
 using marl_ik::TileCoder;
 
-template <typename E, typename F>
-std::string error_message(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an exception";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << text << "\" does not contain \"" << part << "\"";
-}
+using marl_ik::testing::contains;
+using marl_ik::testing::error_message;
 
 /// Table 1 tiling of the planar arm: R in [0, 1] m with 40 tiles, 24 azimuth tiles.
 TileCoder planar_coder(int tilings = 4, OffsetMode mode = OffsetMode::Uniform) {
