@@ -2,11 +2,14 @@
 
   python -m marl_ik_cpp demo
   python -m marl_ik_cpp reproduce [--quick] [--out DIR] [--backend threads|ray] [--ray-address ADDR]
-                                  [--threads N] [--quiet] [--seed S]
-  python -m marl_ik_cpp experiment grid|sweep|repeat|ablation [options]
+                                  [--threads N] [--quiet] [--seed S] [--resume]
+  python -m marl_ik_cpp experiment grid|sweep|repeat|ablation [options] [--resume]
   python -m marl_ik_cpp plot RESULTS
 
-Bad arguments print a message and exit with code 2.
+Bad arguments, and the errors of the solver (a missing URDF, an unknown link, a
+bad config value, a malformed target file), print "error: <message>" and exit
+with code 2. The result files are written as the rows come in: after Ctrl-C
+(exit code 130) or a crash, the same command with --resume carries on.
 """
 
 from __future__ import annotations
@@ -98,6 +101,10 @@ def _add_run_options(p: argparse.ArgumentParser, *, out_default: str = "results"
                    help="threads (or local Ray CPUs); default: all cores")
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary lines")
+    p.add_argument("--resume", action="store_true",
+                   help="carry on an interrupted run in --out: keep the rows already written (after checking "
+                        "that they belong to this experiment), solve the rest; the files end up as an "
+                        "uninterrupted run's")
 
 
 def _check_run_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
@@ -114,7 +121,11 @@ def _check_run_options(parser: argparse.ArgumentParser, args: argparse.Namespace
 
 def _run_kwargs(args) -> dict:
     return {"backend": args.backend, "threads": args.threads, "ray_address": args.ray_address,
-            "progress": False if args.quiet else None}
+            "progress": False if args.quiet else None, "resume": args.resume}
+
+
+def _resumed(r) -> str:
+    return f" (resumed: {r.resumed}/{len(r.rows)} rows were done)" if r.resumed else ""
 
 
 def _say(args, text: str) -> None:
@@ -145,10 +156,11 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
     _check_run_options(parser, args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for old in out.iterdir():  # stale files of another mode would end up in the report
-        if old.is_file() and (old.name in ("timings.json", "report.md")
-                              or any(old.name.startswith(n + "_") or old.stem == n for n in REPRODUCE_NAMES)):
-            old.unlink()
+    if not args.resume:  # stale files of another mode would end up in the report, or be resumed later
+        for old in out.iterdir():
+            if old.is_file() and (old.name in ("timings.json", "timings.json.tmp", "report.md")
+                                  or any(old.name.startswith((n + "_", n + ".")) for n in REPRODUCE_NAMES)):
+                old.unlink()
     kw = {**_run_kwargs(args), "out_dir": out}
     seed = args.seed
     mode = "quick" if args.quick else "full"
@@ -168,12 +180,12 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
         _say(args, f"planar_grid: {len(r.cells)} cells x {r.summary['goals']} goals x {runs_grid} run(s); best "
                    f"T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, error "
                    f"{_fmt(b['error_mm_mean'])} +- {_fmt(b['error_mm_sd'])} mm, episodes "
-                   f"{_fmt(b['episodes_mean'], '.1f')}  [{r.wall_time:.1f} s]")
+                   f"{_fmt(b['episodes_mean'], '.1f')}  [{r.wall_time:.1f} s]{_resumed(r)}")
         s = ex.workspace_sweep("planar", seed=seed, name="planar_sweep", **kw)
-        _say(args, _line("planar_sweep", s.summary) + f"  [{s.wall_time:.1f} s]")
+        _say(args, _line("planar_sweep", s.summary) + f"  [{s.wall_time:.1f} s]{_resumed(s)}")
         p = ex.repeatability("planar", runs=runs_repeat, seed=seed, name="planar_repeat", **kw)
         _say(args, _line("planar_repeat", p.summary) + f"; reached in all {runs_repeat} runs: "
-                   f"{p.summary['reached_all_runs']}/{p.summary['targets']}  [{p.wall_time:.1f} s]")
+                   f"{p.summary['reached_all_runs']}/{p.summary['targets']}  [{p.wall_time:.1f} s]{_resumed(p)}")
         a = ex.ablation("planar", goals=20, runs=runs_ablation, seed=seed, variants=variants,
                         name="planar_ablation", **kw)
         for vname, v in a.variants.items():
@@ -181,21 +193,30 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
                        f"{v['converged_per_run']}, repeatable {v['repeatable']}, mean episodes "
                        f"{_fmt(v['episodes_mean'], '.1f')}, median accumulated |reward| "
                        f"{v['accumulated_abs_reward_median']:.3g}")
-        _say(args, f"planar_ablation: [{a.wall_time:.1f} s]")
+        _say(args, f"planar_ablation: [{a.wall_time:.1f} s]{_resumed(a)}")
         if not args.quick:
             g = ex.model_selection("baxter", goals=20, runs=5, seed=seed, name="baxter_grid", history=False, **kw)
             b = g.best
             _say(args, f"baxter_grid: best T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, "
-                       f"episodes {_fmt(b['episodes_mean'], '.1f')}  [{g.wall_time:.1f} s]")
+                       f"episodes {_fmt(b['episodes_mean'], '.1f')}  [{g.wall_time:.1f} s]{_resumed(g)}")
         bx = ex.workspace_sweep("baxter", n=50 if args.quick else 150, seed=seed, name="baxter_sweep", **kw)
-        _say(args, _line("baxter_sweep", bx.summary) + f"  [{bx.wall_time:.1f} s]")
+        _say(args, _line("baxter_sweep", bx.summary) + f"  [{bx.wall_time:.1f} s]{_resumed(bx)}")
+        results = [r, s, p, a, bx]
         if not args.quick:
             bp = ex.repeatability("baxter", n=150, runs=5, seed=seed, name="baxter_repeat", **kw)
             _say(args, _line("baxter_repeat", bp.summary) + f"; reached in all 5 runs: "
-                       f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]")
+                       f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]{_resumed(bp)}")
+            results += [g, bp]
+        # --resume of a finished directory: nothing solved, so the timings (and the report) stay
+        nothing_new = all(x.resumed == len(x.rows) for x in results)
+        keep = [k for k in ("planar_sweep_example", "baxter_sweep_example", "experiments_total", "reproduce_total")
+                if nothing_new and ex._has_time(out, k)]
+        resumed = {"resumed": True} if any(x.resumed for x in results) else {}
 
         # Fig. 3 / Figs. 6-7: time one typical solve alone, on one thread
         for name, res in (("planar_sweep", s), ("baxter_sweep", bx)):
+            if f"{name}_example" in keep:
+                continue
             row = plots.example_row(res.rows)
             t0 = time.perf_counter()
             again = ex.rerun_row(row)
@@ -206,13 +227,15 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
         if args.backend == "ray":
             backends.ray_shutdown()
     t_exp = time.perf_counter() - t_start
-    ex.record_time(out, "experiments_total", t_exp, mode=mode, backend=args.backend,
-                   threads=args.threads or os.cpu_count())
+    if "experiments_total" not in keep:
+        ex.record_time(out, "experiments_total", t_exp, mode=mode, backend=args.backend,
+                       threads=args.threads or os.cpu_count(), **resumed)
     figs = plots.make_all(out)
     path = report.write_report(out)
     total = time.perf_counter() - t_start
-    ex.record_time(out, "reproduce_total", total, mode=mode, backend=args.backend,
-                   threads=args.threads or os.cpu_count())
+    if "reproduce_total" not in keep:
+        ex.record_time(out, "reproduce_total", total, mode=mode, backend=args.backend,
+                       threads=args.threads or os.cpu_count(), **resumed)
     report.write_report(out)  # again, with the total time
     _say(args, f"wrote {len(figs)} figures and {path}  [total {total:.1f} s]")
     return 0
@@ -228,14 +251,14 @@ def _robot_and_config(parser, args):
     try:
         spec = robot_spec(args.robot, base_link=args.base_link, tip_link=args.tip_link)
     except (ValueError, RuntimeError, FileNotFoundError) as e:
-        parser.error(f"--robot: {e}")
+        raise ValueError(f"--robot: {e}") from None  # main prints "error: ..." and exits 2
     cfg = default_config(spec)
     if args.set:
         try:
             cfg = config_from_dict({**cfg.to_dict(), **dict(args.set)})
             cfg.validate()
         except (ValueError, TypeError, AttributeError) as e:
-            parser.error(f"--set: {e}")
+            raise ValueError(f"--set: {e}") from None
     return spec, cfg
 
 
@@ -261,7 +284,7 @@ def _targets_arg(parser, args, spec):
     try:
         return load_targets(text)
     except (ValueError, FileNotFoundError, OSError) as e:
-        parser.error(f"--targets: {e}")
+        raise ValueError(f"--targets: {e}") from None
 
 
 def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -299,7 +322,7 @@ def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
             from . import backends
 
             backends.ray_shutdown()
-    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]")
+    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]{_resumed(r)}")
     return 0
 
 
@@ -380,9 +403,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _resume_hint(argv: list[str]) -> str:
+    cmd = ["python -m marl_ik_cpp", *(a if a and all(c.isalnum() or c in "-_=.,:/+" for c in a) else repr(a)
+                                      for a in argv)]
+    if "--resume" not in argv:
+        cmd.append("--resume")
+    return " ".join(cmd)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Runs the command line; returns the exit code (0, 2 on an error, 130 on Ctrl-C)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
-    return args.run(args, args.subparser)
+    try:
+        return args.run(args, args.subparser)
+    except KeyboardInterrupt:
+        if args.command in ("reproduce", "experiment"):
+            print(f"\ninterrupted: the rows done so far are kept in {args.out}; to carry on, run\n"
+                  f"  {_resume_hint(argv)}", file=sys.stderr)
+        else:
+            print("\ninterrupted", file=sys.stderr)
+        return 130
+    except (ValueError, RuntimeError, OSError) as e:  # FileNotFoundError is an OSError
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -5,13 +5,18 @@ seed. A solve depends on nothing but (robot, config, target, seed), so the rows
 are the same whatever backend, thread count or chunking runs them:
 
 - ``"threads"`` (default): consecutive tasks that share robot and config and have
-  consecutive seeds are grouped into batches and handed to
-  ``Solver.solve_many`` (which solves row i with seed + i on a C++ thread pool,
-  the GIL released).
+  consecutive seeds are grouped into batches (of max(32, 4 x threads) tasks)
+  and handed, one batch after the other, to ``Solver.solve_many`` (which solves
+  row i with seed + i on a C++ thread pool, the GIL released).
 - ``"ray"``: the same batches become Ray tasks (one CPU each, ``solve_many``
   with one thread inside). By default a local Ray cluster is started; pass
   ``ray_address`` (e.g. ``"auto"`` or ``"ray://head:10001"``) to use an existing
   one. Every node needs ``marl_ik_cpp`` installed.
+
+Both backends hand each finished row to an optional ``on_row`` callback, in
+task order (a reorder buffer holds rows that finish before an earlier one), as
+soon as the row and every earlier one are done: the experiments write their
+result files incrementally through it.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import json
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -28,10 +33,13 @@ from ._core import OffsetMode, RangeMode, Robot, SolveResult, Solver, SolverConf
 
 __all__ = [
     "BACKENDS",
+    "RESULT_FIELDS",
     "Task",
+    "check_run_arguments",
     "config_dict",
     "config_from_dict",
     "make_progress",
+    "make_row",
     "robot_from_spec",
     "robot_spec",
     "run_tasks",
@@ -77,6 +85,8 @@ def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str
         robot_from_spec(spec)
         return spec
     if not os.path.isfile(robot):
+        if robot.lower().endswith((".urdf", ".xml")) or os.sep in robot:
+            raise FileNotFoundError(f"URDF file not found: {robot!r}")
         raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or an existing URDF file, got {robot!r}")
     if not base_link or not tip_link:
         raise ValueError("a URDF robot needs base_link and tip_link")
@@ -158,6 +168,12 @@ def _history(res: SolveResult) -> dict:
     }
 
 
+#: The result fields of a row, in the order :func:`result_fields` gives them
+#: ("history" follows them when the row has it).
+RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations", "goal_hits",
+                 "accumulated_abs_reward", "q", "position")
+
+
 def result_fields(res: SolveResult, history: bool = True) -> dict:
     """The plain-value fields of a SolveResult (SolveResult itself does not pickle);
     the per-episode history too unless history=False."""
@@ -191,6 +207,16 @@ def _solver(robot: dict, config: dict) -> Solver:
             _SOLVERS.clear()
         s = _SOLVERS[key] = Solver(robot_from_spec(robot), config_from_dict(config))
     return s
+
+
+def make_row(task: Task, fields: dict) -> dict:
+    """The row of a task: its labels, the seed, target, robot and config, then `fields`
+    (the result fields, as :func:`result_fields` returns them)."""
+    row = dict(task.labels)
+    row.update({"seed": int(task.seed), "target": [float(v) for v in task.target], "robot": task.robot,
+                "config": task.config})
+    row.update(fields)
+    return row
 
 
 def solve_batch(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
@@ -233,15 +259,32 @@ def make_progress(total: int, desc: str, enabled: bool | None):
 # --------------------------------------------------------------------------- backends
 
 
-def _run_threads(tasks, batches, threads, history, bar) -> list:
-    out: list = [None] * len(tasks)
+class _InOrder:
+    """Reorder buffer: collects rows in any order, passes them on in task order.
+
+    put(i, row) stores row i; every row whose predecessors have all arrived goes
+    to `callback(i, row)` at once, in index order."""
+
+    def __init__(self, n: int, callback: Callable[[int, dict], None] | None):
+        self.rows: list = [None] * n
+        self.next = 0
+        self._callback = callback
+
+    def put(self, i: int, row: dict) -> None:
+        self.rows[i] = row
+        while self.next < len(self.rows) and self.rows[self.next] is not None:
+            if self._callback is not None:
+                self._callback(self.next, self.rows[self.next])
+            self.next += 1
+
+
+def _run_threads(tasks, batches, threads, history, bar, sink: _InOrder) -> None:
     for idx in batches:
         t0 = tasks[idx[0]]
         fields = solve_batch(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, threads, history)
         for i, f in zip(idx, fields):
-            out[i] = f
+            sink.put(i, make_row(tasks[i], f))
         bar.update(len(idx))
-    return out
 
 
 _RAY_STARTED_HERE = False
@@ -277,25 +320,41 @@ def ray_shutdown() -> None:
         _RAY_STARTED_HERE = False
 
 
-def _run_ray(tasks, batches, address, num_cpus, history, bar) -> list:
+def _run_ray(tasks, batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
     import ray
 
     ray_init(address, num_cpus)
     remote = ray.remote(num_cpus=1, max_retries=2)(solve_batch)
     pending = {}
-    for idx in batches:
-        t0 = tasks[idx[0]]
-        ref = remote.remote(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, 1, history)
-        pending[ref] = idx
-    out: list = [None] * len(tasks)
-    while pending:
-        done, _ = ray.wait(list(pending), num_returns=1)
-        for ref in done:
-            idx = pending.pop(ref)
-            for i, f in zip(idx, ray.get(ref)):
-                out[i] = f
-            bar.update(len(idx))
-    return out
+    try:
+        for idx in batches:
+            t0 = tasks[idx[0]]
+            ref = remote.remote(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, 1, history)
+            pending[ref] = idx
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                idx = pending.pop(ref)
+                for i, f in zip(idx, ray.get(ref)):
+                    sink.put(i, make_row(tasks[i], f))
+                bar.update(len(idx))
+    except BaseException:  # Ctrl-C or a failed task: drop the tasks not yet done
+        for ref in pending:
+            try:
+                ray.cancel(ref, force=True)
+            except Exception:  # noqa: BLE001 - best effort; the task may have finished
+                pass
+        raise
+
+
+def check_run_arguments(backend: str, threads: int | None, ray_address: str | None) -> None:
+    """Raises ValueError for a backend, thread count or Ray address that run_tasks refuses."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    if ray_address and backend != "ray":
+        raise ValueError("ray_address is only used with backend='ray'")
 
 
 def run_tasks(
@@ -308,34 +367,30 @@ def run_tasks(
     desc: str = "solving",
     batch_size: int | None = None,
     history: bool = True,
+    on_row: Callable[[int, dict], None] | None = None,
 ) -> list[dict]:
-    """Solves every task; returns, in task order, a row per task: its labels, the
-    seed, robot, config and target, then the result fields.
+    """Solves every task; returns, in task order, a row per task (:func:`make_row`):
+    its labels, the seed, robot, config and target, then the result fields.
 
     threads: C++ threads for the thread backend (None: all cores); for a local
     Ray cluster, its CPU count. The rows do not depend on backend, threads or
     batch_size. history=False leaves the per-episode history out of the rows.
+
+    on_row(i, row), if given, receives each row in task order as soon as it and
+    every earlier row are done (the thread backend solves batches of
+    `batch_size` tasks one after the other; Ray batches may finish in any order).
+    An exception (e.g. KeyboardInterrupt) stops the run; the rows passed to
+    on_row before it are complete.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    if threads is not None and threads < 1:
-        raise ValueError(f"threads must be >= 1, got {threads}")
-    if ray_address and backend != "ray":
-        raise ValueError("ray_address is only used with backend='ray'")
+    check_run_arguments(backend, threads, ray_address)
     n_threads = threads or os.cpu_count() or 1
-    if batch_size is None:
-        batch_size = 32 if backend == "threads" else 8
+    if batch_size is None:  # small enough that rows land on disk as the run goes, big enough to keep threads busy
+        batch_size = max(32, 4 * n_threads) if backend == "threads" else 8
     batches = _batches(tasks, max(1, batch_size))
+    sink = _InOrder(len(tasks), on_row)
     with make_progress(len(tasks), desc, progress) as bar:
         if backend == "threads":
-            fields = _run_threads(tasks, batches, n_threads, history, bar)
+            _run_threads(tasks, batches, n_threads, history, bar, sink)
         else:
-            fields = _run_ray(tasks, batches, ray_address, threads, history, bar)
-    rows = []
-    for t, f in zip(tasks, fields):
-        row = dict(t.labels)
-        target = [float(v) for v in t.target]
-        row.update({"seed": int(t.seed), "target": target, "robot": t.robot, "config": t.config})
-        row.update(f)
-        rows.append(row)
-    return rows
+            _run_ray(tasks, batches, ray_address, threads, history, bar, sink)
+    return sink.rows

@@ -8,6 +8,8 @@ import sys
 
 import pytest
 
+import marl_ik_cpp as mik
+
 FAST = ["--set", "episodes=40", "--quiet", "--threads", "2"]
 
 
@@ -93,3 +95,112 @@ def test_out_that_is_a_file_exits_two(tmp_path):
     f.write_text("x")
     r = run("experiment", "sweep", "--out", f)
     assert r.returncode == 2 and "not a directory" in r.stderr
+
+
+# --------------------------------------------------------------------------- errors of the solver: "error: ..." and 2
+
+
+def _bad_input(tmp_path, kind: str) -> tuple:
+    """(command line, expected message) of a bad input of the given kind."""
+    if kind == "missing_urdf":
+        return (("--robot", tmp_path / "no_such_arm.urdf", "--base-link", "base", "--tip-link", "tool0"),
+                f"URDF file not found: '{tmp_path / 'no_such_arm.urdf'}'")
+    if kind == "malformed_urdf":
+        (tmp_path / "broken.urdf").write_text("<robot name='x'><link name=")
+        return (("--robot", tmp_path / "broken.urdf", "--base-link", "base", "--tip-link", "tip"),
+                f"failed to parse URDF '{tmp_path / 'broken.urdf'}'")
+    if kind == "unknown_tip":
+        (tmp_path / "baxter.urdf").write_text(mik.Robot.baxter_left_arm_urdf())
+        return (("--robot", tmp_path / "baxter.urdf", "--base-link", "base", "--tip-link", "tool0"),
+                "tip_link 'tool0' is not a link of")
+    if kind == "unknown_base":
+        (tmp_path / "baxter.urdf").write_text(mik.Robot.baxter_left_arm_urdf())
+        return (("--robot", tmp_path / "baxter.urdf", "--base-link", "world", "--tip-link", "left_wrist"),
+                "links: base, left_arm_mount")
+    if kind == "targets_bad_row":
+        (tmp_path / "bad.csv").write_text("x,y\n0.1,0.2\n0.3,oops\n")
+        return ("--targets", tmp_path / "bad.csv"), "bad.csv:3: not a row of numbers"
+    if kind == "targets_bad_shape":
+        (tmp_path / "wide.csv").write_text("0.1,0.2,0.3,0.4\n")
+        return ("--targets", tmp_path / "wide.csv"), "targets must have shape (N, 2) or (N, 3)"
+    if kind == "targets_not_finite":
+        (tmp_path / "nan.csv").write_text("0.1,nan\n")
+        return ("--targets", tmp_path / "nan.csv"), "targets must be finite"
+    if kind == "targets_bad_json":
+        (tmp_path / "t.json").write_text("[[0.1, 0.2],")
+        return ("--targets", tmp_path / "t.json"), "--targets:"
+    if kind == "targets_empty":
+        (tmp_path / "empty.csv").write_text("x,y\n")
+        return ("--targets", tmp_path / "empty.csv"), "with N >= 1"
+    raise AssertionError(kind)
+
+
+@pytest.mark.parametrize("kind", ["missing_urdf", "malformed_urdf", "unknown_tip", "unknown_base", "targets_bad_row",
+                                  "targets_bad_shape", "targets_not_finite", "targets_bad_json", "targets_empty"])
+def test_bad_inputs_print_the_error_and_exit_two(tmp_path, kind):
+    args, message = _bad_input(tmp_path, kind)
+    r = run("experiment", "sweep", *args, "--out", tmp_path / "out", *FAST, cwd=tmp_path)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert r.stderr.startswith("error: ") and message in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr and "usage:" not in r.stderr
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize(
+    "setting, message",
+    [
+        ("episodes=0", "episodes must be >= 1, got 0"),
+        ("steps=0", "steps must be >= 1"),
+        ("tilings=0", "tilings must be >= 1"),
+        ("alpha=0", "alpha"),
+        ("alpha=1.5", "alpha"),
+        ("epsilon=1.5", "epsilon"),
+        ("gamma=-0.1", "gamma"),
+        ("lambda_=2", "lambda"),
+        ("target_radius=0", "target_radius"),
+        ("tiles=[0,6,20]", "tile"),
+        ("actions=[]", "action"),
+        ("trace_mode=sticky", "trace_mode must be one of"),
+    ],
+)
+def test_out_of_range_config_overrides_exit_two(tmp_path, setting, message):
+    r = run("experiment", "sweep", "--n", "2", "--set", setting, "--quiet", "--out", tmp_path, cwd=tmp_path)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert r.stderr.startswith("error: --set: ") and message in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("exc", [ValueError("bad value from the core"), RuntimeError("the core failed"),
+                                 FileNotFoundError("URDF file not found: 'x.urdf'")])
+def test_errors_raised_while_running_print_error_and_exit_two(monkeypatch, capsys, tmp_path, exc):
+    from marl_ik_cpp import __main__ as cli
+    from marl_ik_cpp import experiment as ex
+
+    def fail(*a, **k):
+        raise exc
+
+    monkeypatch.setattr(ex, "workspace_sweep", fail)
+    assert cli.main(["experiment", "sweep", "--quiet", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {exc}\n"
+
+
+def test_ctrl_c_exits_130_with_a_resume_hint(monkeypatch, capsys, tmp_path):
+    from marl_ik_cpp import __main__ as cli
+    from marl_ik_cpp import experiment as ex
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ex, "workspace_sweep", interrupted)
+    argv = ["experiment", "sweep", "--n", "5", "--quiet", "--out", str(tmp_path / "my out")]
+    assert cli.main(argv) == 130
+    err = capsys.readouterr().err
+    assert "interrupted: the rows done so far are kept in" in err
+    assert f"python -m marl_ik_cpp experiment sweep --n 5 --quiet --out '{tmp_path / 'my out'}' --resume" in err
+
+
+def test_resume_is_an_option_of_reproduce_and_experiment():
+    for sub in (("reproduce", "--help"), ("experiment", "sweep", "--help"), ("experiment", "grid", "--help")):
+        r = run(*sub)
+        assert r.returncode == 0 and "--resume" in r.stdout
