@@ -29,6 +29,7 @@ option(MARL_IK_BUILD_PYTHON "Build the Python module _core" ${_marl_ik_default_p
 option(MARL_IK_BUILD_APPS "Build the marl_ik executable" ON)
 option(MARL_IK_BUILD_TESTS "Build the GoogleTest suite" ${_marl_ik_default_tests})
 option(MARL_IK_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(MARL_IK_BUILD_FUZZERS "Build the libFuzzer programs of tests/fuzz (clang only)" OFF)
 
 include(cmake/Dependencies.cmake)
 
@@ -79,6 +80,9 @@ if(MARL_IK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(examples)
   add_subdirectory(tests/cpp)
+endif()
+if(MARL_IK_BUILD_TESTS OR MARL_IK_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(MARL_IK_BUILD_BENCH)

@@ -156,6 +156,14 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   robot.upper_.resize(n);
   for (int i = 0; i < n; ++i) {
     const auto joint = model->getJoint(robot.joint_names_[i]);
+    if (joint) {
+      const urdf::Vector3& axis = joint->axis;
+      const double norm = std::sqrt(axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
+      if (!(norm > 1e-12) || !std::isfinite(norm)) {
+        fail("joint '", robot.joint_names_[i], "' in '", source, "' has axis (", axis.x, ", ", axis.y, ", ",
+             axis.z, "): a movable joint needs a non-zero, finite axis");
+      }
+    }
     // Revolute and prismatic joints take the URDF's limits. A continuous joint
     // gets [-pi, pi] unless its <limit> gives a range (lower < upper).
     double lo = -M_PI, hi = M_PI;
@@ -184,7 +192,9 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
 }
 
 Robot Robot::planar(int n_joints, double length) {
-  if (n_joints < 1) fail("n_joints must be >= 1, got ", n_joints);
+  if (n_joints < 1 || n_joints > kMaxPlanarJoints) {
+    fail("n_joints must be in [1, ", kMaxPlanarJoints, "], got ", n_joints);
+  }
   detail::require_finite("length", length);
   if (length <= 0.0) fail("length must be > 0, got ", length);
   auto chain = std::make_shared<KDL::Chain>();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <thread>
 
 #include "marl_ik/agent.hpp"
@@ -59,7 +60,13 @@ struct Solver::Workspace {
 };
 
 Solver::Solver(Robot robot, SolverConfig config)
-    : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {}
+    : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {
+  // Weight indices are feature * n_actions + action, in 32 bits.
+  const int64_t weights = int64_t{coder_.n_features()} * static_cast<int64_t>(config_.actions.size());
+  if (weights > int64_t{std::numeric_limits<int32_t>::max()}) {
+    detail::fail("tilings x tiles x actions = ", weights, " weights per agent, more than an int32 index holds");
+  }
+}
 
 std::size_t Solver::learner_bytes() const {
   JointAgent probe(coder_.n_features(), static_cast<int>(config_.actions.size()), config_.trace_mode);

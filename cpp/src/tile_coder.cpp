@@ -71,13 +71,24 @@ TileCoder::TileCoder(int tilings, const std::array<int, 3>& tiles, const Spheric
     lows_[2] = ranges.theta_min;
     widths_[2] = (ranges.theta_max - ranges.theta_min) / tiles[2];
   }
-  tiles_per_tiling_ = 1;
+  // Counted in 64 bits: the feature indices are int32, so their number must fit.
+  int64_t per_tiling = 1;
   for (int d = 0; d < dims_; ++d) {
     const bool periodic = d == 1;
-    positions_[d] = (periodic || tiles[d] == 1) ? tiles[d] : tiles[d] + 1;
-    stride_[d] = tiles_per_tiling_;
-    tiles_per_tiling_ *= positions_[d];
+    const int64_t positions = (periodic || tiles[d] == 1) ? int64_t{tiles[d]} : int64_t{tiles[d]} + 1;
+    if (positions > kMaxFeatures || per_tiling * positions > kMaxFeatures) {
+      detail::fail("tiles (", tiles[0], ", ", tiles[1], ", ", tiles[2], ") give more than ", kMaxFeatures,
+                   " tiles per tiling");
+    }
+    positions_[d] = static_cast<int>(positions);
+    stride_[d] = static_cast<int>(per_tiling);
+    per_tiling *= positions;
   }
+  if (per_tiling * tilings > kMaxFeatures) {
+    detail::fail("tilings (", tilings, ") x ", per_tiling, " tiles per tiling = ", per_tiling * tilings,
+                 " features, more than the ", kMaxFeatures, " allowed");
+  }
+  tiles_per_tiling_ = static_cast<int>(per_tiling);
   offsets_.resize(tilings_, dims_);
   for (int k = 0; k < tilings_; ++k) {
     for (int d = 0; d < dims_; ++d) {

@@ -472,6 +472,16 @@ TEST(RobotValidation, PlanarRejectsZeroJointsAndNegativeLength) {
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::planar(0); }), "n_joints"));
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::planar(6, -1.0); }), "length"));
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::planar(6, 0.0); }), "length"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::planar(200000000); }),
+                       "n_joints must be in [1, 1024], got 200000000"));
+}
+
+TEST(RobotValidation, JointWithZeroAxisIsRejectedByName) {
+  std::string xml = kSpinSlideUrdf;
+  xml.replace(xml.find("<axis xyz=\"1 0 0\"/>"), 19, "<axis xyz=\"0 0 0\"/>");
+  const std::string message = error_message<std::invalid_argument>(
+      [&] { Robot::from_urdf_string(xml, "base", "tip", "zero_axis.urdf"); });
+  EXPECT_TRUE(contains(message, "joint 'slide' in 'zero_axis.urdf' has axis (0, 0, 0)"));
 }
 
 }  // namespace

@@ -329,4 +329,21 @@ TEST(SphericalRanges, EstimateRejectsZeroSamples) {
                        "samples"));
 }
 
+TEST(TileCoder, FeatureCountsThatOverflowAreRejectedByName) {
+  const SphericalRanges ranges;
+  const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] {
+                         TileCoder(2182403, {40, 24, 1}, ranges, origin, true, OffsetMode::Uniform);
+                       }),
+                       "tilings (2182403) x 984 tiles per tiling"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] {
+                         TileCoder(1, {50000, 50000, 1}, ranges, origin, false, OffsetMode::Uniform);
+                       }),
+                       "tiles (50000, 50000, 1) give more than"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] {
+                         TileCoder(1, {2147483647, 1, 1}, ranges, origin, false, OffsetMode::Uniform);
+                       }),
+                       "tiles (2147483647, 1, 1)"));
+}
+
 }  // namespace

@@ -283,3 +283,11 @@ def test_enum_names() -> None:
     assert list(mik.TraceMode.__members__) == ["accumulating", "replacing"]
     assert list(mik.OffsetMode.__members__) == ["uniform", "asymmetric"]
     assert list(mik.RangeMode.__members__) == ["given", "estimate"]
+
+
+def test_feature_counts_that_overflow_are_refused_by_name() -> None:
+    arm = mik.Robot.planar()
+    with pytest.raises(ValueError, match=r"tilings \(2182403\) x 984 tiles per tiling"):
+        mik.Solver(arm, mik.SolverConfig(tilings=2182403))
+    with pytest.raises(ValueError, match=r"tiles \(50000, 50000, 1\) give more than"):
+        mik.Solver(mik.Robot.baxter_left_arm(), mik.SolverConfig.paper_baxter().replace(tiles=(50000, 50000, 1)))

@@ -468,3 +468,19 @@ def test_limits_with_wrong_size_or_nan_name_the_argument() -> None:
 def test_planar_rejects_bad_sizes_by_name(kwargs: dict[str, Any], field: str) -> None:
     with pytest.raises(ValueError, match=rf"^{field} must"):
         mik.Robot.planar(**kwargs)
+
+
+def test_planar_arm_with_too_many_joints_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"n_joints must be in \[1, 1024\], got 200000000"):
+        mik.Robot.planar(n_joints=200000000)
+
+
+def test_joint_with_zero_axis_is_refused_by_name() -> None:
+    xml = mik.Robot.baxter_left_arm_urdf().replace(
+        '<joint name="left_e1" type="revolute">\n    <parent link="left_upper_elbow"/>\n    <child link="left_lower_elbow"/>\n'
+        '    <origin xyz="0.069 0 0.26242" rpy="-1.57079632679 -1.57079632679 0"/>\n    <axis xyz="0 0 1"/>',
+        '<joint name="left_e1" type="revolute">\n    <parent link="left_upper_elbow"/>\n    <child link="left_lower_elbow"/>\n'
+        '    <origin xyz="0.069 0 0.26242" rpy="-1.57079632679 -1.57079632679 0"/>\n    <axis xyz="0 0 0"/>')
+    assert "0 0 0" in xml
+    with pytest.raises(ValueError, match=r"joint 'left_e1' in 'x.urdf' has axis \(0, 0, 0\)"):
+        mik.Robot.from_urdf_string(xml, base_link="base", tip_link="left_gripper", source="x.urdf")

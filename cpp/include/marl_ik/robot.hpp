@@ -19,6 +19,9 @@ namespace marl_ik {
 /// included; a locked joint stays at its rest value.
 class Robot {
  public:
+  /// The most joints planar() builds.
+  static constexpr int kMaxPlanarJoints = 1024;
+
   /// Load the chain base_link -> tip_link from a URDF file.
   /// Limits come from the URDF; continuous joints get [-pi, pi] [rad] unless
   /// their <limit> gives a range. Fixed joints are folded into a compact chain.

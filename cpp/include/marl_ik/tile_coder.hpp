@@ -41,7 +41,13 @@ struct SphericalRanges {
 /// with a single tile is not shifted. Immutable and thread-safe.
 class TileCoder {
  public:
+  /// The most features (tilings x tiles per tiling) a coder may have: feature and
+  /// weight indices are 32-bit, and each feature costs every agent one weight per action.
+  static constexpr int64_t kMaxFeatures = int64_t{1} << 24;
+
   /// tiles: (n_r, n_phi, n_theta), each >= 1; n_theta is ignored when planar.
+  /// Throws std::invalid_argument naming `tilings` or `tiles` if they give more
+  /// than kMaxFeatures features.
   TileCoder(int tilings, const std::array<int, 3>& tiles, const SphericalRanges& ranges,
             const Eigen::Vector3d& origin, bool planar, OffsetMode offsets);
 
