@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Sanitizer builds of the C++ tests (docs/reliability.md):
+#  1. build/asan: every C++ test (GoogleTest suites, the marl_ik command-line
+#     tests, the fuzz corpus replays) built by gcc with AddressSanitizer (with
+#     LeakSanitizer) and UndefinedBehaviorSanitizer, any report fatal, run by ctest;
+#  2. build/tsan: a ThreadSanitizer build of the same tests, run once: first
+#     the threaded solver tests by name (solve_many, stop flag set from another
+#     thread), then the whole suite, then an 8-thread `marl_ik sweep`.
+# Every step is bounded by `timeout`. Environment: JOBS (default 2),
+# MARL_IK_CMAKE_ARGS (extra CMake arguments, split at spaces).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+jobs=${JOBS:-2}
+read -r -a extra_cmake <<< "${MARL_IK_CMAKE_ARGS:-}"
+generator=()
+if command -v ninja >/dev/null; then generator=(-G Ninja); fi
+
+# bounded SECONDS COMMAND...: runs COMMAND, killed after SECONDS.
+bounded() {
+  local seconds=$1 rc=0
+  shift
+  echo "+ [at most ${seconds}s] $*"
+  timeout --kill-after=10 "$seconds" "$@" || rc=$?
+  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
+    echo "sanitizers.sh: timed out after ${seconds}s: $*" >&2
+  fi
+  return "$rc"
+}
+
+# configure DIR FLAGS [CMAKE ARGS...]: a Debug build with asserts on (Eigen's
+# index checks included), -O1 so that the sanitized tests stay fast.
+configure() {
+  local dir=$1 flags=$2
+  shift 2
+  bounded 300 cmake -S . -B "$dir" "${generator[@]}" \
+    -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+    -DCMAKE_SHARED_LINKER_FLAGS="$flags" \
+    -DMARL_IK_BUILD_PYTHON=OFF -DMARL_IK_BUILD_APPS=ON "$@" "${extra_cmake[@]}"
+}
+
+start=$SECONDS
+
+# --- 1. AddressSanitizer + UndefinedBehaviorSanitizer, all C++ tests ---------
+echo "== ASan + UBSan: build/asan"
+configure build/asan "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+  -DMARL_IK_BUILD_TESTS=ON
+export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+bounded 900 cmake --build build/asan -j "$jobs"
+failed=()
+if bounded 600 ctest --test-dir build/asan --output-on-failure -j "$jobs" --timeout 300; then
+  echo "== ASan + UBSan: passed ($((SECONDS - start))s so far)"
+else
+  echo "== ASan + UBSan: FAILED; the reports are above ($((SECONDS - start))s so far)" >&2
+  failed+=("ASan+UBSan")
+fi
+unset ASAN_OPTIONS UBSAN_OPTIONS
+
+# --- 2. ThreadSanitizer: the C++ tests once, and an 8-thread sweep -----------
+echo "== TSan: build/tsan"
+configure build/tsan "-fsanitize=thread" -DMARL_IK_BUILD_TESTS=ON
+bounded 900 cmake --build build/tsan -j "$jobs"
+# KDL, urdfdom and console_bridge are Debian's uninstrumented builds. Every
+# suppression in .ci/tsan.supp must be documented there and in docs/reliability.md.
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:report_signal_unsafe=1:suppressions=$root/.ci/tsan.supp"
+# First the tests that start threads (solve_many on 1, 2 and 0 = all cores,
+# a stop flag set from another thread), by name so that the log shows them;
+# then the whole suite, which includes the 2-thread `marl_ik sweep` test (not
+# the fuzz corpus replays: one thread, and ASan + UBSan above ran them).
+tsan_ok=1
+bounded 600 build/tsan/tests/cpp/test_solver --gtest_filter='*SolveMany*:*Thread*:*thread*:*StopFlag*' ||
+  tsan_ok=0
+bounded 900 ctest --test-dir build/tsan --output-on-failure -j "$jobs" --timeout 300 -E '^fuzz_replay_' ||
+  tsan_ok=0
+# solve_many through the executable: 8 workers sharing one Robot and Solver.
+targets=build/tsan/tsan_targets.csv
+{
+  echo "x,y"
+  for i in $(seq 0 15); do echo "0.$((i % 8 + 1)),-0.$((15 - i % 9))"; done
+} > "$targets"
+bounded 300 build/tsan/marl_ik sweep --robot planar --targets "$targets" \
+  --out build/tsan/tsan_sweep.csv --threads 8 --episodes 100 || tsan_ok=0
+unset TSAN_OPTIONS
+if [ "$tsan_ok" -eq 1 ]; then
+  echo "== TSan: passed"
+else
+  echo "== TSan: FAILED; the reports are above" >&2
+  failed+=("TSan")
+fi
+
+if [ "${#failed[@]}" -ne 0 ]; then
+  echo "sanitizers.sh: FAILED: ${failed[*]} ($((SECONDS - start))s)" >&2
+  exit 1
+fi
+echo "sanitizers.sh: all passed in $((SECONDS - start))s"

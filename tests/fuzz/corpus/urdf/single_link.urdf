@@ -1,0 +1,1 @@
+<robot name="lonely"><link name="base"/></robot>
