@@ -6,6 +6,8 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include "marl_ik/agent.hpp"
@@ -59,8 +61,46 @@ struct Solver::Workspace {
   std::vector<JointAgent> agents;
 };
 
+/// Workspaces not in use, kept for the next solve so that a solve does not
+/// allocate (and the kernel zero) megabytes of weights each time. A solve
+/// borrows one for its duration; there are at most as many as solves that
+/// ran at the same time.
+struct Solver::WorkspacePool {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Workspace>> idle;
+};
+
+/// A workspace borrowed from the pool for one scope.
+class Solver::Lease {
+ public:
+  explicit Lease(const Solver& solver) : pool_(*solver.pool_) {
+    {
+      std::lock_guard<std::mutex> lock(pool_.mutex);
+      if (!pool_.idle.empty()) {
+        ws_ = std::move(pool_.idle.back());
+        pool_.idle.pop_back();
+      }
+    }
+    if (!ws_) ws_ = std::make_unique<Workspace>(solver);
+  }
+  ~Lease() {
+    std::lock_guard<std::mutex> lock(pool_.mutex);
+    pool_.idle.push_back(std::move(ws_));
+  }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  Workspace& operator*() { return *ws_; }
+
+ private:
+  WorkspacePool& pool_;
+  std::unique_ptr<Workspace> ws_;
+};
+
 Solver::Solver(Robot robot, SolverConfig config)
-    : robot_(std::move(robot)), config_(std::move(config)), coder_(make_coder(robot_, config_)) {
+    : robot_(std::move(robot)),
+      config_(std::move(config)),
+      coder_(make_coder(robot_, config_)),
+      pool_(std::make_shared<WorkspacePool>()) {
   // Weight indices are feature * n_actions + action, in 32 bits.
   const int64_t weights = int64_t{coder_.n_features()} * static_cast<int64_t>(config_.actions.size());
   if (weights > int64_t{std::numeric_limits<int32_t>::max()}) {
@@ -90,8 +130,8 @@ Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::s
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
                           const std::atomic<bool>* stop) const {
   const Eigen::Vector3d checked = check_target(target, "target");
-  Workspace ws(*this);
-  return run(checked, seed, ws, stop);
+  Lease ws(*this);
+  return run(checked, seed, *ws, stop);
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
@@ -110,9 +150,9 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   std::atomic<bool> failed{false};
   auto work = [&]() {
     try {
-      Workspace ws(*this);
+      Lease ws(*this);
       for (int i = next++; i < n && !failed; i = next++) {
-        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), ws, stop);
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), *ws, stop);
       }
     } catch (...) {
       if (!failed.exchange(true)) error = std::current_exception();

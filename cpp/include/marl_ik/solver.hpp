@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,7 +64,9 @@ struct SolveResult {
 
 /// Solves position IK for one robot and config. Immutable after construction
 /// and safe to share between threads: each solve owns its learner state and
-/// its own RNG seeded by `seed`, so a seed always gives the same result.
+/// its own RNG seeded by `seed`, so a seed always gives the same result. The
+/// learner state's memory is kept in a pool between solves (reset to zero before
+/// each one), at most one per solve running at the same time.
 class Solver {
  public:
   /// Validates the config against the robot (throws std::invalid_argument) and
@@ -94,7 +97,9 @@ class Solver {
 
  private:
   using Clock = std::chrono::steady_clock;
-  struct Workspace;  // the mutable learner state of one thread (solver.cpp)
+  struct Workspace;      // the mutable learner state of one solve (solver.cpp)
+  struct WorkspacePool;  // idle workspaces, reused by later solves
+  class Lease;           // a workspace borrowed from the pool
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop) const;
   /// One attempt: a fresh learner seeded `seed`; `start` is when the solve began.
@@ -104,6 +109,7 @@ class Solver {
   Robot robot_;
   SolverConfig config_;
   TileCoder coder_;
+  std::shared_ptr<WorkspacePool> pool_;  // shared by copies: their workspaces fit either
 };
 
 }  // namespace marl_ik
