@@ -44,7 +44,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 BAXTER_URDF = ROOT / "cpp" / "data" / "baxter_left_arm.urdf"
 ROBOTS = ("planar", "baxter")
-SOLVERS = ("ours", "nelder_mead", "kdl_lma", "kdl_nr_jl", "trac_ik")
+SOLVERS = ("ours", "ours_attempts3", "nelder_mead", "kdl_lma", "kdl_nr_jl", "trac_ik")
 MICRO_ARGS = ["--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"]
 
 
@@ -85,12 +85,12 @@ def reset_peak_rss() -> bool:
 # Each returns a list of rows: dict(index, error [m], seconds, fk), fk None when unknown.
 
 
-def run_ours(robot_name: str, targets: np.ndarray) -> list[dict]:
+def run_ours(robot_name: str, targets: np.ndarray, attempts: int = 1) -> list[dict]:
     import marl_ik_cpp as mik
 
     robot = make_robot(robot_name)
     cfg = mik.SolverConfig.paper_planar() if robot_name == "planar" else mik.SolverConfig.paper_baxter()
-    solver = mik.Solver(robot, cfg)
+    solver = mik.Solver(robot, cfg.replace(attempts=attempts))
     rows = []
     for i, t in enumerate(targets):
         start = time.perf_counter()
@@ -199,9 +199,10 @@ def run_kdl(build: Path, robot_name: str, targets_csv: Path) -> tuple[dict[str, 
 
 def worker(solver: str, robot_name: str, targets_csv: Path) -> None:
     targets = np.loadtxt(targets_csv, delimiter=",", ndmin=2)
-    fn = dict(ours=run_ours, nelder_mead=run_nelder_mead, trac_ik=run_trac_ik)[solver]
+    fn = dict(ours=run_ours, ours_attempts3=lambda r, t: run_ours(r, t, attempts=3),
+              nelder_mead=run_nelder_mead, trac_ik=run_trac_ik)[solver]
     # Imports and set-up happen before the baseline: warm the modules with one target's set-up.
-    if solver == "ours":
+    if solver in ("ours", "ours_attempts3"):
         import marl_ik_cpp  # noqa: F401
     elif solver == "nelder_mead":
         import marl_ik_cpp  # noqa: F401
@@ -438,6 +439,8 @@ def write_doc(args, command, info, micro, micro_load, summaries, trac_note, comp
           f"seed={args.seed})`; every solver gets the same targets, one at a time, on one thread.", "",
           "- **ours**: `Solver(robot, SolverConfig.paper_planar() / paper_baxter()).solve(target, seed=i)`, timed "
           "in Python around the call.",
+          "- **ours_attempts3**: the same with `attempts=3` (beyond the paper): a fresh learner with a new seed, "
+          "up to three in all, while the goal is missed.",
           "- **nelder_mead**: `scipy.optimize.minimize(method=\"Nelder-Mead\")` on |fk(q) - target| from the rest "
           "pose, joint-limit bounds, xatol = fatol = 1e-6, maxiter = 200 x active joints; FK calls counted by a "
           "wrapper around `Robot.fk` (Python).",
