@@ -19,16 +19,7 @@ read -r -a extra_cmake <<< "${MARL_IK_CMAKE_ARGS:-}"
 generator=()
 if command -v ninja >/dev/null; then generator=(-G Ninja); fi
 
-bounded() {
-  local limit=$1 rc=0
-  shift
-  echo "+ [at most ${limit}s] $*"
-  timeout --kill-after=10 "$limit" "$@" || rc=$?
-  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
-    echo "fuzz.sh: timed out after ${limit}s: $*" >&2
-  fi
-  return "$rc"
-}
+source .ci/lib.sh  # bounded SECONDS COMMAND... (the cd above put us at the repository root)
 
 apt_install() {
   local sudo=""

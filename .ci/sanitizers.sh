@@ -16,17 +16,7 @@ read -r -a extra_cmake <<< "${MARL_IK_CMAKE_ARGS:-}"
 generator=()
 if command -v ninja >/dev/null; then generator=(-G Ninja); fi
 
-# bounded SECONDS COMMAND...: runs COMMAND, killed after SECONDS.
-bounded() {
-  local seconds=$1 rc=0
-  shift
-  echo "+ [at most ${seconds}s] $*"
-  timeout --kill-after=10 "$seconds" "$@" || rc=$?
-  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
-    echo "sanitizers.sh: timed out after ${seconds}s: $*" >&2
-  fi
-  return "$rc"
-}
+source .ci/lib.sh  # bounded SECONDS COMMAND... (the cd above put us at the repository root)
 
 # configure DIR FLAGS [CMAKE ARGS...]: a Debug build with asserts on (Eigen's
 # index checks included), -O1 so that the sanitized tests stay fast.

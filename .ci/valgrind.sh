@@ -15,16 +15,7 @@ read -r -a extra_cmake <<< "${MARL_IK_CMAKE_ARGS:-}"
 generator=()
 if command -v ninja >/dev/null; then generator=(-G Ninja); fi
 
-bounded() {
-  local seconds=$1 rc=0
-  shift
-  echo "+ [at most ${seconds}s] $*"
-  timeout --kill-after=10 "$seconds" "$@" || rc=$?
-  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
-    echo "valgrind.sh: timed out after ${seconds}s: $*" >&2
-  fi
-  return "$rc"
-}
+source .ci/lib.sh  # bounded SECONDS COMMAND... (the cd above put us at the repository root)
 
 if ! command -v valgrind >/dev/null; then
   echo "valgrind.sh: installing Debian's valgrind"
