@@ -185,7 +185,7 @@ Result run_interruptible(const std::function<Result(const std::atomic<bool>*)>& 
     }
   }
   worker.join();
-  return done.get();  // rethrows the solver's exception, if any
+  return done.get();  // rethrows the solver's exception (e.g. its input checks), if any
 }
 
 py::array history_array(const std::vector<EpisodeRecord>& h) {
@@ -396,7 +396,7 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init<Robot, SolverConfig>(), py::arg("robot"), py::arg("config") = SolverConfig::paper_planar())
       .def("solve",
            [](const Solver& s, const py::object& target, uint64_t seed) {
-             const Eigen::Vector3d t = s.check_target(to_vector(target, "target"), "target");
+             const Eigen::VectorXd t = to_vector(target, "target");
              return run_interruptible<SolveResult>(
                  [&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
            },
@@ -406,10 +406,6 @@ PYBIND11_MODULE(_core, m) {
       .def("solve_many",
            [](const Solver& s, const py::object& targets, uint64_t seed, int threads) {
              const Eigen::MatrixXd t = to_matrix(targets, "targets");
-             for (Eigen::Index i = 0; i < t.rows(); ++i) {  // bad rows raise before any thread starts
-               s.check_target(t.row(i).transpose(), "targets[" + std::to_string(i) + "]");
-             }
-             if (threads < 0) throw py::value_error("threads must be >= 0, got " + std::to_string(threads));
              return run_interruptible<std::vector<SolveResult>>(
                  [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
            },
