@@ -27,8 +27,6 @@ constexpr double kFkTolerance = 1e-6;  // [m] per coordinate, the reference file
 
 // --- helpers ---------------------------------------------------------------
 
-/// Runs f, expects it to throw E and returns the message ("" if nothing was thrown).
-/// An exception of another type escapes and fails the test.
 using marl_ik::testing::contains;
 using marl_ik::testing::error_message;
 
@@ -105,26 +103,8 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
 }
 
 /// base --(continuous "spin", z axis, at z = 0.1)--> l1 --(prismatic "slide", x axis, 0..0.5)--> tip
-const char* const kSpinSlideUrdf = R"(<?xml version="1.0"?>
-<robot name="spin_slide">
-  <link name="base"/>
-  <link name="l1"/>
-  <link name="tip"/>
-  <joint name="spin" type="continuous">
-    <parent link="base"/>
-    <child link="l1"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-  </joint>
-  <joint name="slide" type="prismatic">
-    <parent link="l1"/>
-    <child link="tip"/>
-    <origin xyz="0.2 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="0" upper="0.5" effort="1" velocity="1"/>
-  </joint>
-</robot>
-)";
+/// (tests/data/spin_slide.urdf, shared with the Python tests)
+const std::string kSpinSlideUrdf = read_text(kDataDir + "/spin_slide.urdf");
 
 // --- Baxter --------------------------------------------------------------------
 

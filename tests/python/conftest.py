@@ -24,26 +24,8 @@ SHARED = Path(__file__).parents[2].parent / "shared"
 BAXTER_NEUTRAL = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)  # [rad]
 
 # base --(continuous "spin", z axis, at z = 0.1)--> l1 --(prismatic "slide", x axis, 0..0.5)--> tip
-SPIN_SLIDE_URDF = """<?xml version="1.0"?>
-<robot name="spin_slide">
-  <link name="base"/>
-  <link name="l1"/>
-  <link name="tip"/>
-  <joint name="spin" type="continuous">
-    <parent link="base"/>
-    <child link="l1"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-  </joint>
-  <joint name="slide" type="prismatic">
-    <parent link="l1"/>
-    <child link="tip"/>
-    <origin xyz="0.2 0 0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
-    <limit lower="0" upper="0.5" effort="1" velocity="1"/>
-  </joint>
-</robot>
-"""
+# (shared with the C++ tests)
+SPIN_SLIDE_URDF = (DATA_DIR / "spin_slide.urdf").read_text()
 
 
 @pytest.fixture(scope="session")
