@@ -35,6 +35,7 @@
 #include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 
+#include "marl_ik/models/kdl_chain.hpp"
 #include "marl_ik/robot.hpp"
 
 namespace {
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
     targets = read_targets(file);
   }
 
-  const KDL::Chain& chain = robot.chain();
+  const KDL::Chain& chain = *marl_ik::kdl_chain(robot);  // both robots are KDL chains
   const KDL::JntArray rest = to_kdl(robot.rest());
   const KDL::JntArray q_min = to_kdl(robot.lower());
   const KDL::JntArray q_max = to_kdl(robot.upper());

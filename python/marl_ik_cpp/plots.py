@@ -94,12 +94,12 @@ def arm_points(spec: Mapping, q: Sequence[float]) -> np.ndarray:
     robot = robot_from_spec(spec)
     if kind == "baxter_left_arm":
         xml = Robot.baxter_left_arm_urdf()
-        pts = [np.zeros(3), np.array(robot.first_joint_origin)]
+        pts = [np.zeros(3), np.array(robot.origin)]
         for link in _BAXTER_LINKS[1:]:
             part = Robot.from_urdf_string(xml, base_link="base", tip_link=link)
             pts.append(part.fk(q[:part.n_joints]))
         return np.array(pts)
-    return np.array([np.zeros(3), np.array(robot.first_joint_origin), robot.fk(q)])
+    return np.array([np.zeros(3), np.array(robot.origin), robot.fk(q)])
 
 
 def plot_arm(ax, spec: Mapping, q, *, color="#225ea8", label=None, alpha=1.0) -> None:

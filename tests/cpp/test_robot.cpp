@@ -166,7 +166,7 @@ TEST(Robot, BaxterLocksWristRollLeavingSixActiveJoints) {
 }
 
 TEST(Robot, BaxterFirstJointOriginIsShoulder) {
-  const Eigen::Vector3d origin = Robot::baxter_left_arm().first_joint_origin();
+  const Eigen::Vector3d origin = Robot::baxter_left_arm().origin();
   expect_near(origin, Eigen::Vector3d(0.064027, 0.259027, 0.129626), 1e-6, "left_s0 origin");
 }
 
@@ -195,7 +195,7 @@ TEST(Robot, OriginalBaxterUrdfMatchesShippedModel) {
   EXPECT_EQ(original.lower(), shipped.lower());
   EXPECT_EQ(original.upper(), shipped.upper());
   EXPECT_EQ(original.name(), "baxter");  // from_urdf names the robot after the file stem
-  expect_near(original.first_joint_origin(), shipped.first_joint_origin(), 1e-12, "first joint");
+  expect_near(original.origin(), shipped.origin(), 1e-12, "first joint");
 
   for (const FkCase& c : load_fk_cases()) {
     expect_near(original.fk(c.q), c.tip, kFkTolerance, "original vs reference");
@@ -244,7 +244,7 @@ TEST(Robot, PlanarArmHasSymmetricLimitsZeroRestAndNoLockedJoint) {
   EXPECT_EQ(arm.lower(), Eigen::VectorXd::Constant(4, -M_PI));
   EXPECT_EQ(arm.upper(), Eigen::VectorXd::Constant(4, M_PI));
   EXPECT_EQ(arm.rest(), Eigen::VectorXd::Zero(4));
-  EXPECT_EQ(arm.first_joint_origin(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(arm.origin(), Eigen::Vector3d::Zero());
   EXPECT_EQ(arm.name(), "planar-4");
   EXPECT_EQ(arm.base_link(), "base");
   EXPECT_EQ(arm.tip_link(), "tip");
@@ -271,7 +271,7 @@ TEST(Robot, ContinuousJointGetsPlusMinusPiAndPrismaticJointWorks) {
   EXPECT_DOUBLE_EQ(robot.upper()[1], 0.5);
   EXPECT_EQ(robot.rest(), Eigen::Vector2d::Zero());
   EXPECT_EQ(robot.name(), "marl_ik_spin_slide");  // the file stem
-  expect_near(robot.first_joint_origin(), Eigen::Vector3d(0.0, 0.0, 0.1), 1e-12, "spin origin");
+  expect_near(robot.origin(), Eigen::Vector3d(0.0, 0.0, 0.1), 1e-12, "spin origin");
   // The slide extends the 0.2 m link by 0.3 m; the spin turns it a quarter turn to +y.
   expect_near(robot.fk(Eigen::Vector2d(0.0, 0.0)), Eigen::Vector3d(0.2, 0.0, 0.1), 1e-12, "zeros");
   expect_near(robot.fk(Eigen::Vector2d(M_PI / 2, 0.3)), Eigen::Vector3d(0.0, 0.5, 0.1), 1e-12,

@@ -142,7 +142,7 @@ TEST(Solver, PlanarPresetCodesPlaneWithGivenRanges) {
 TEST(Solver, BaxterPresetEstimatesRangesAboutShoulder) {
   const Solver& solver = baxter_solver();
   EXPECT_EQ(solver.tile_coder().dims(), 3);
-  EXPECT_EQ(solver.tile_coder().origin(), solver.robot().first_joint_origin());
+  EXPECT_EQ(solver.tile_coder().origin(), solver.robot().origin());
   EXPECT_GT(solver.tile_coder().ranges().r_max, 1.1);
   EXPECT_LT(solver.tile_coder().ranges().r_max, 1.35);
 }
@@ -538,7 +538,7 @@ TEST(Robot, ReachBoundsEveryTipPosition) {
     return t;
   }();
   for (int i = 0; i < tips.rows(); ++i) {
-    EXPECT_LE((tips.row(i).transpose() - baxter.first_joint_origin()).norm(), baxter.reach());
+    EXPECT_LE((tips.row(i).transpose() - baxter.origin()).norm(), baxter.reach());
   }
 }
 

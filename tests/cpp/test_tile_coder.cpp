@@ -291,7 +291,7 @@ TEST(TileCoder, RejectsBadArgumentsByName) {
 
 TEST(SphericalRanges, EstimateForPlanarArmReachesUnitRadius) {
   const Robot arm = Robot::planar();
-  const SphericalRanges ranges = SphericalRanges::estimate(arm, arm.first_joint_origin());
+  const SphericalRanges ranges = SphericalRanges::estimate(arm, arm.origin());
   EXPECT_GE(ranges.r_max, 0.98);
   EXPECT_LE(ranges.r_max, 1.05);
   EXPECT_GE(ranges.r_min, 0.0);
@@ -303,8 +303,8 @@ TEST(SphericalRanges, EstimateForPlanarArmReachesUnitRadius) {
 
 TEST(SphericalRanges, EstimateIsDeterministic) {
   const Robot arm = Robot::planar();
-  const SphericalRanges a = SphericalRanges::estimate(arm, arm.first_joint_origin());
-  const SphericalRanges b = SphericalRanges::estimate(arm, arm.first_joint_origin());
+  const SphericalRanges a = SphericalRanges::estimate(arm, arm.origin());
+  const SphericalRanges b = SphericalRanges::estimate(arm, arm.origin());
   EXPECT_EQ(a.r_min, b.r_min);
   EXPECT_EQ(a.r_max, b.r_max);
   EXPECT_EQ(a.theta_min, b.theta_min);
@@ -313,7 +313,7 @@ TEST(SphericalRanges, EstimateIsDeterministic) {
 
 TEST(SphericalRanges, EstimateForBaxterCoversItsReach) {
   const Robot baxter = Robot::baxter_left_arm();
-  const SphericalRanges ranges = SphericalRanges::estimate(baxter, baxter.first_joint_origin(), 2000);
+  const SphericalRanges ranges = SphericalRanges::estimate(baxter, baxter.origin(), 2000);
   // The reference reach from the shoulder (20000 samples) is 0.031 .. 1.278 m.
   EXPECT_GT(ranges.r_max, 1.1);
   EXPECT_LT(ranges.r_max, 1.35);

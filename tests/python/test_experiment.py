@@ -297,4 +297,4 @@ def test_arm_points_end_at_the_tip():
     baxter = mik.Robot.baxter_left_arm()
     pts = plots.arm_points({"kind": "baxter_left_arm"}, baxter.rest)
     assert np.allclose(pts[-1], baxter.fk(baxter.rest))
-    assert np.allclose(pts[1], baxter.first_joint_origin)
+    assert np.allclose(pts[1], baxter.origin)

@@ -84,11 +84,11 @@ def test_baxter_locks_left_w2_leaving_six_active_joints(baxter_robot: mik.Robot)
     assert baxter_robot.active_joints == [0, 1, 2, 3, 4, 5]
 
 
-def test_baxter_first_joint_origin_is_shoulder(
+def test_baxter_origin_is_shoulder(
     baxter_robot: mik.Robot, fk_reference: dict[str, Any]
 ) -> None:
     shoulder = fk_reference["workspace_samples"]["s0_origin_in_base"]
-    np.testing.assert_allclose(baxter_robot.first_joint_origin, shoulder, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(baxter_robot.origin, shoulder, rtol=0, atol=1e-12)
 
 
 def test_left_w2_does_not_move_the_tip(baxter_robot: mik.Robot) -> None:
@@ -112,7 +112,7 @@ def test_original_baxter_urdf_matches_shipped_model(
     assert original.joint_names == baxter_robot.joint_names
     assert np.array_equal(original.lower, baxter_robot.lower)
     assert np.array_equal(original.upper, baxter_robot.upper)
-    np.testing.assert_allclose(original.first_joint_origin, baxter_robot.first_joint_origin, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(original.origin, baxter_robot.origin, rtol=0, atol=1e-12)
     for case in fk_reference["cases"]:
         np.testing.assert_allclose(original.fk(case["q"]), case["tip"], rtol=0, atol=FK_TOLERANCE)
         np.testing.assert_allclose(original.fk(case["q"]), baxter_robot.fk(case["q"]), rtol=0, atol=1e-12)
@@ -161,7 +161,7 @@ def test_planar_arm_has_symmetric_limits_zero_rest_and_no_locked_joint() -> None
     assert arm.upper.tolist() == [math.pi] * 4
     assert arm.rest.tolist() == [0.0] * 4
     assert arm.locked_joints == []
-    assert arm.first_joint_origin.tolist() == [0.0, 0.0, 0.0]
+    assert arm.origin.tolist() == [0.0, 0.0, 0.0]
     assert arm.name == "planar-4"
     assert arm.base_link == "base"
     assert arm.tip_link == "tip"
@@ -216,7 +216,7 @@ def test_from_urdf_continuous_joint_gets_plus_minus_pi_and_prismatic_keeps_its_l
     assert robot.base_link == "base"
     assert robot.tip_link == "tip"
     assert not robot.is_planar
-    np.testing.assert_allclose(robot.first_joint_origin, [0.0, 0.0, 0.1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.origin, [0.0, 0.0, 0.1], rtol=0, atol=1e-12)
     # The slide extends the 0.2 m link by 0.3 m; the spin turns it a quarter turn to +y.
     np.testing.assert_allclose(robot.fk([0.0, 0.0]), [0.2, 0.0, 0.1], rtol=0, atol=1e-12)
     np.testing.assert_allclose(robot.fk([math.pi / 2, 0.3]), [0.0, 0.5, 0.1], rtol=0, atol=1e-12)

@@ -60,7 +60,7 @@ def test_baxter_coder_has_three_dimensions_about_the_shoulder(baxter_solver: mik
     assert coder.tiles_per_tiling == 31 * 6 * 21
     assert coder.n_features == 4 * 31 * 6 * 21
     assert coder.widths.shape == (3,)
-    assert np.array_equal(coder.origin, baxter_solver.robot.first_joint_origin)
+    assert np.array_equal(coder.origin, baxter_solver.robot.origin)
     ranges = coder.ranges
     # Estimated from FK: the reference reach from the shoulder is 0.031 .. 1.278 m.
     assert 1.1 < ranges["r_max"] < 1.35

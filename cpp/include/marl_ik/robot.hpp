@@ -1,26 +1,49 @@
 #pragma once
 /// \file robot.hpp
-/// The robot model: a KDL chain with joint limits, a rest pose and locked joints.
+/// An arm as the solver sees it: actuator names, limits, a rest pose, locked
+/// actuators, a reach bound and a task-space dimension, around a forward model
+/// (forward_model.hpp) that maps actuator values to the tip position.
 
 #include <Eigen/Core>
-#include <kdl/chain.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/jntarray.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "marl_ik/forward_model.hpp"
+
 namespace marl_ik {
 
-/// An immutable serial manipulator. Cheap to copy (the chain is shared) and
-/// safe to share between threads: every method is const and FK builds its
-/// own KDL solver. Joint vectors always have size n_joints(), locked joints
-/// included; a locked joint stays at its rest value.
+/// What every arm has besides its forward model; the input of Robot::from_model.
+struct ArmDescription {
+  std::vector<std::string> joint_names;  ///< actuator names, size n_joints, distinct
+  Eigen::VectorXd lower;                 ///< lower limits [rad or m], size n_joints
+  Eigen::VectorXd upper;                 ///< upper limits [rad or m], size n_joints
+  Eigen::VectorXd rest;                  ///< [rad or m]; empty: 0 where the limits allow it, else mid-range
+  int dims = 3;                          ///< task space: 3, or 2 for an arm moving in the x-y plane
+  std::optional<Eigen::Vector3d> origin;  ///< [m] centre of the tile coding and the reach bound
+  std::optional<double> reach;            ///< [m] bound on |tip - origin|
+  std::string name = "robot";             ///< short name for messages and reports
+  std::string base_link = "base";         ///< base frame name
+  std::string tip_link = "tip";           ///< tip frame name
+};
+
+/// Parameters of Robot::continuum, a constant-curvature continuum arm (models/continuum.hpp).
+struct ContinuumParams;
+
+/// An immutable arm. Cheap to copy (the model is shared) and safe to share
+/// between threads: every method is const and each FK evaluation uses its own
+/// workspace. Joint vectors always have size n_joints(), locked joints included;
+/// a locked joint stays at its rest value.
 class Robot {
  public:
   /// The most joints planar() builds.
   static constexpr int kMaxPlanarJoints = 1024;
+  /// FK samples behind an estimated origin and reach (from_model without them).
+  static constexpr int kEstimateSamples = 1024;
+
+  // --- KDL chains (models/kdl_chain.cpp) ---
 
   /// Load the chain base_link -> tip_link from a URDF file.
   /// Limits come from the URDF; continuous joints get [-pi, pi] [rad] unless
@@ -34,14 +57,27 @@ class Robot {
   static Robot from_urdf_string(const std::string& xml, const std::string& base_link,
                                 const std::string& tip_link,
                                 const std::string& source = "<urdf string>");
-  /// A planar arm in the x-y plane: n_joints revolute z-axis joints, equal links of
-  /// total `length` [m], base at the origin, joints in [-pi, pi], rest all zeros.
+  /// A planar arm in the x-y plane (dims() == 2): n_joints revolute z-axis joints, equal
+  /// links of total `length` [m], base at the origin, joints in [-pi, pi], rest all zeros.
   static Robot planar(int n_joints = 6, double length = 1.0);
   /// The shipped Baxter left arm (base -> left_gripper), rest = the neutral pose
   /// (0, -0.55, 0, 0.75, 0, 1.26, 0) [rad], left_w2 locked (it does not move the tip).
   static Robot baxter_left_arm();
   /// The shipped Baxter left arm URDF text.
   static const std::string& baxter_left_arm_urdf();
+
+  // --- any other forward model ---
+
+  /// A constant-curvature continuum arm (models/continuum.cpp).
+  static Robot continuum(const ContinuumParams& params);
+  /// An arm around any forward model. Throws std::invalid_argument naming the
+  /// field of `arm` that does not fit the model (sizes, limits, rest, dims,
+  /// origin, reach). Without arm.origin / arm.reach they come from the model's
+  /// proven bound, else they are estimated from kEstimateSamples FK samples
+  /// (reach_estimated() is then true; see docs/arms.md).
+  static Robot from_model(std::shared_ptr<const ForwardModel> model, ArmDescription arm);
+
+  // --- copies ---
 
   /// Copy with another rest pose [rad], size n_joints, inside the limits.
   Robot with_rest(const Eigen::VectorXd& rest) const;
@@ -50,76 +86,97 @@ class Robot {
   /// Copy with other joint limits [rad or m], each of size n_joints, lower <= upper.
   Robot with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const;
 
+  // --- forward kinematics ---
+
   /// Tip position [m] in the base frame for joint values q, size n_joints.
   /// Throws std::invalid_argument (naming `q`) on a wrong size or a non-finite value.
   Eigen::Vector3d fk(const Eigen::VectorXd& q) const;
+  /// The arm's shape at q [m], shape 3 x K: base, joint origins / section ends, tip
+  /// (see ForwardModelWorkspace::points). Checks q as fk does.
+  Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section = 1) const;
 
-  /// Number of movable joints in the chain (locked ones included).
+  // --- what every arm has ---
+
+  /// Number of actuators (locked ones included).
   int n_joints() const { return static_cast<int>(joint_names_.size()); }
   /// Number of unlocked joints, one learning agent each.
   int n_active() const { return static_cast<int>(active_.size()); }
-  /// Joint names in chain order, size n_joints.
+  /// Joint (actuator) names, size n_joints.
   const std::vector<std::string>& joint_names() const { return joint_names_; }
-  /// Lower / upper joint limits [rad], size n_joints.
+  /// Lower / upper joint limits [rad or m], size n_joints.
   const Eigen::VectorXd& lower() const { return lower_; }
   const Eigen::VectorXd& upper() const { return upper_; }
-  /// Rest pose [rad], size n_joints: where every episode without a better start begins.
+  /// Rest pose [rad or m], size n_joints: where every episode without a better start begins.
   const Eigen::VectorXd& rest() const { return rest_; }
   /// Locked flag per joint, size n_joints.
   const std::vector<bool>& locked() const { return locked_; }
-  /// Indices of the unlocked joints, in chain order, size n_active.
+  /// Indices of the unlocked joints, in order, size n_active.
   const std::vector<int>& active_joints() const { return active_; }
-  /// True for arms built by planar(): tip motion stays in the x-y plane.
-  bool is_planar() const { return planar_; }
-  /// Origin of the first movable joint [m] in the base frame.
-  const Eigen::Vector3d& first_joint_origin() const { return first_joint_origin_; }
-  /// An upper bound on the distance [m] from first_joint_origin() to the tip over
-  /// all joint values: the sum of the distances between consecutive joint axes
-  /// (exact for the planar arm), plus the stroke of prismatic joints.
+  /// Task-space dimension: 2 (the tip moves in the x-y plane, z = 0) or 3.
+  int dims() const { return dims_; }
+  /// dims() == 2.
+  bool is_planar() const { return dims_ == 2; }
+  /// Centre [m] of the spherical tile coding and of the reach bound (KDL chains:
+  /// the first movable joint's origin; continuum arms: the base).
+  const Eigen::Vector3d& origin() const { return origin_; }
+  /// A bound on |tip - origin()| [m] over all joint values within the limits.
   double reach() const { return reach_; }
-  /// Base and tip link names (planar arms: "base" and "tip").
+  /// True if origin() and reach() were estimated from FK samples, not proven.
+  bool reach_estimated() const { return reach_estimated_; }
+  /// Base and tip frame names (planar arms: "base" and "tip").
   const std::string& base_link() const { return base_link_; }
   const std::string& tip_link() const { return tip_link_; }
   /// A short human-readable name ("planar-6", "baxter_left_arm", file stem, ...).
   const std::string& name() const { return name_; }
-  /// The underlying KDL chain: one segment per movable joint (fixed URDF joints
-  /// are folded into their neighbours), so FK does no work for fixed frames.
-  const KDL::Chain& chain() const { return *chain_; }
+  /// The forward model.
+  const ForwardModel& model() const { return *model_; }
+  /// The shared forward model (for workspaces that outlive a Robot copy).
+  const std::shared_ptr<const ForwardModel>& model_ptr() const { return model_; }
+  /// False if solves on this robot must run one at a time (see ForwardModel::concurrent).
+  bool concurrent() const { return model_->concurrent(); }
+  /// 16 hex digits identifying the model's content (URDF text, parameters), the names,
+  /// limits, rest, locks, dims, origin and reach: equal robots, equal fingerprints.
+  /// Empty for a model without content (a function).
+  std::string fingerprint() const;
 
  private:
   Robot() = default;
-  void finish();  // derives active_, first_joint_origin_ and reach_ after construction
+  void finish();  // derives active_ after a change of locks
 
-  std::shared_ptr<const KDL::Chain> chain_;
+  std::shared_ptr<const ForwardModel> model_;
   std::vector<std::string> joint_names_;
   Eigen::VectorXd lower_, upper_, rest_;
   std::vector<bool> locked_;
   std::vector<int> active_;
-  Eigen::Vector3d first_joint_origin_ = Eigen::Vector3d::Zero();
+  int dims_ = 3;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double reach_ = 0.0;
-  bool planar_ = false;
+  bool reach_estimated_ = false;
+  bool origin_given_ = false, reach_given_ = false;  // kept when the limits change
   std::string base_link_, tip_link_, name_;
+
+  void derive_reach();  // origin_ and reach_ from the description, the model, or FK samples
 };
 
-/// Forward kinematics workspace for one thread: holds its own copy of the KDL
-/// chain, its own KDL solver and joint buffer, so the hot loop allocates
-/// nothing. The chain is copied because KDL joints cache their last pose in
-/// mutable members, so two threads must never evaluate the same KDL::Chain.
-/// Not thread-safe; make one per solve. No input checks: the caller passes
-/// vectors of size n_joints.
+/// Forward kinematics workspace for one thread: the model's own workspace and an
+/// evaluation counter, so the hot loop allocates nothing. Not thread-safe; make
+/// one per solve. No input checks: the caller passes vectors of size n_joints.
 class ForwardKinematics {
  public:
   explicit ForwardKinematics(const Robot& robot);
   /// Tip position [m] for q, size n_joints.
-  Eigen::Vector3d position(const Eigen::VectorXd& q);
-  /// Number of FK evaluations made by this workspace.
+  Eigen::Vector3d position(const Eigen::VectorXd& q) {
+    ++evaluations_;
+    return ws_->tip(q);
+  }
+  /// The arm's shape at q [m], shape 3 x K (not counted as an evaluation of the tip).
+  Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section = 1) { return ws_->points(q, per_section); }
+  /// Number of tip evaluations made by this workspace.
   long long evaluations() const { return evaluations_; }
 
  private:
-  KDL::Chain chain_;  // this workspace's own copy; declared before solver_, which refers to it
-  KDL::ChainFkSolverPos_recursive solver_;
-  KDL::JntArray q_;
-  KDL::Frame frame_;
+  std::shared_ptr<const ForwardModel> model_;  // keeps the model alive for ws_
+  std::unique_ptr<ForwardModelWorkspace> ws_;
   long long evaluations_ = 0;
 };
 
