@@ -40,8 +40,10 @@ configure_file(cmake/baxter_urdf.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/b
 
 add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
+  cpp/src/models/kdl_chain.cpp
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
+  cpp/src/learner.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")
@@ -70,7 +72,8 @@ endif()
 if(MARL_IK_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  python_add_library(_core MODULE python/src/bindings.cpp WITH_SOABI)
+  python_add_library(_core MODULE WITH_SOABI
+    python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp)
   target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
   install(TARGETS _core DESTINATION marl_ik_cpp)
   install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)

@@ -1,13 +1,22 @@
 #include "marl_ik/config.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <type_traits>
 
+#include "marl_ik/robot.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
 
 using detail::fail;
+
+// --------------------------------------------------------------------------- presets
 
 SolverConfig SolverConfig::paper_planar() {
   SolverConfig c;  // the defaults are Table 1
@@ -31,69 +40,280 @@ SolverConfig SolverConfig::paper_baxter() {
   return c;
 }
 
-namespace {
+SolverConfig SolverConfig::for_robot(const Robot& robot) {
+  if (robot.is_planar()) {
+    SolverConfig c = paper_planar();
+    // r_max is the arm's reach; the preset's 1 m stays for the paper's 1 m arm, whose
+    // reach is 1 m up to rounding, so that its config is exactly Table 1.
+    if (std::abs(robot.reach() - c.r_max) > 1e-9 * c.r_max) c.r_max = robot.reach();
+    return c;
+  }
+  return paper_baxter();
+}
 
-void require_in(const char* field, double v, double lo, double hi, bool lo_open) {
-  detail::require_finite(field, v);
-  if ((lo_open ? v <= lo : v < lo) || v > hi) {
-    fail(field, " must be in ", lo_open ? "(" : "[", lo, ", ", hi, "], got ", v);
+// --------------------------------------------------------------------------- rules
+
+namespace rule {
+
+void check(const char* name, int value, const AtLeast& r) {
+  if (value < r.min) fail(name, " must be >= ", r.min, ", got ", value);
+}
+
+void check(const char* name, const std::array<int, 3>& value, const EachAtLeast& r) {
+  static const char* const dims[3] = {"n_r", "n_phi", "n_theta"};
+  for (int i = 0; i < 3; ++i) {
+    if (value[i] < r.min) {
+      if (std::string(name) == "tiles") fail(name, "[", i, "] (", dims[i], ") must be >= ", r.min, ", got ", value[i]);
+      fail(name, "[", i, "] must be >= ", r.min, ", got ", value[i]);
+    }
   }
 }
 
-void require_at_least(const char* field, long long v, long long lo) {
-  if (v < lo) fail(field, " must be >= ", lo, ", got ", v);
+void check(const char* name, double value, const Interval& r) {
+  detail::require_finite(name, value);
+  if ((r.lo_open ? value <= r.lo : value < r.lo) || (r.hi_open ? value >= r.hi : value > r.hi)) {
+    fail(name, " must be in ", r.lo_open ? "(" : "[", r.lo, ", ", r.hi, r.hi_open ? ")" : "]", ", got ", value);
+  }
+}
+
+void check(const char* name, double value, const Positive&) {
+  detail::require_finite(name, value);
+  if (value <= 0.0) fail(name, " must be > 0, got ", value);
+}
+
+void check(const char* name, double value, const NonNegative& r) {
+  detail::require_finite(name, value);
+  if (value < 0.0) {
+    if (r.zero_means) fail(name, " must be >= 0 (0 = ", r.zero_means, "), got ", value);
+    fail(name, " must be >= 0, got ", value);
+  }
+}
+
+void check(const char* name, const std::vector<double>& value, const Increments&) {
+  if (value.empty()) fail(name, " must not be empty");
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    detail::require_finite(std::string(name) + "[" + std::to_string(i) + "]", value[i]);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (value[j] == value[i]) fail(name, "[", i, "] = ", value[i], " duplicates ", name, "[", j, "]");
+    }
+  }
+}
+
+}  // namespace rule
+
+void SolverConfig::validate() const {
+  visit_fields([this](const auto& f) { rule::check(f.name, this->*(f.member), f.rule); });
+  // Rules between fields: checked here, when the config is used, so that the
+  // order of assignments never matters.
+  if (ranges == RangeMode::Given) {
+    if (r_max <= r_min) fail("r_max must be > r_min (", r_min, "), got ", r_max);
+    if (theta_max <= theta_min) fail("theta_max must be > theta_min (", theta_min, "), got ", theta_max);
+  }
+}
+
+// --------------------------------------------------------------------------- enums
+
+namespace {
+
+template <typename E>
+struct EnumNames;
+template <>
+struct EnumNames<TraceMode> {
+  static constexpr std::pair<TraceMode, const char*> values[] = {{TraceMode::Accumulating, "accumulating"},
+                                                                 {TraceMode::Replacing, "replacing"}};
+};
+template <>
+struct EnumNames<OffsetMode> {
+  static constexpr std::pair<OffsetMode, const char*> values[] = {{OffsetMode::Uniform, "uniform"},
+                                                                  {OffsetMode::Asymmetric, "asymmetric"}};
+};
+template <>
+struct EnumNames<RangeMode> {
+  static constexpr std::pair<RangeMode, const char*> values[] = {{RangeMode::Given, "given"},
+                                                                 {RangeMode::Estimate, "estimate"}};
+};
+
+template <typename E>
+std::string enum_name(E value) {
+  for (const auto& [v, name] : EnumNames<E>::values) {
+    if (v == value) return name;
+  }
+  return "unknown";
+}
+
+template <typename E>
+E parse_enum(const std::string& text, const std::string& field) {
+  std::string names;
+  for (const auto& [v, name] : EnumNames<E>::values) {
+    if (text == name) return v;
+    names += (names.empty() ? "'" : ", '") + std::string(name) + "'";
+  }
+  fail(field, " must be one of ", names, ", got '", text, "'");
 }
 
 }  // namespace
 
-void SolverConfig::validate() const {
-  require_at_least("tilings", tilings, 1);
-  require_at_least("tiles[0] (n_r)", tiles[0], 1);
-  require_at_least("tiles[1] (n_phi)", tiles[1], 1);
-  require_at_least("tiles[2] (n_theta)", tiles[2], 1);
-  if (ranges == RangeMode::Given) {
-    detail::require_finite("r_min", r_min);
-    detail::require_finite("r_max", r_max);
-    if (r_min < 0.0) fail("r_min must be >= 0, got ", r_min);
-    if (r_max <= r_min) fail("r_max must be > r_min (", r_min, "), got ", r_max);
-    require_in("theta_min", theta_min, 0.0, M_PI, false);
-    require_in("theta_max", theta_max, 0.0, M_PI, false);
-    if (theta_max <= theta_min) fail("theta_max must be > theta_min (", theta_min, "), got ", theta_max);
-  }
-  require_in("alpha", alpha, 0.0, 1.0, true);
-  require_in("epsilon", epsilon, 0.0, 1.0, false);
-  require_in("lambda", lambda, 0.0, 1.0, false);
-  require_in("gamma", gamma, 0.0, 1.0, false);
-  require_in("trace_cutoff", trace_cutoff, 0.0, 1.0, true);
-  if (actions.empty()) fail("actions must not be empty");
-  for (std::size_t i = 0; i < actions.size(); ++i) {
-    detail::require_finite("actions[" + std::to_string(i) + "]", actions[i]);
-    for (std::size_t j = 0; j < i; ++j) {
-      if (actions[j] == actions[i]) {
-        fail("actions[", i, "] = ", actions[i], " duplicates actions[", j, "]");
-      }
-    }
-  }
-  require_at_least("episodes", episodes, 1);
-  require_at_least("steps", steps, 1);
-  detail::require_finite("target_radius", target_radius);
-  if (target_radius <= 0.0) fail("target_radius must be > 0, got ", target_radius);
-  detail::require_finite("reward_quantum", reward_quantum);
-  if (reward_quantum <= 0.0) fail("reward_quantum must be > 0, got ", reward_quantum);
-  require_at_least("greedy_after", greedy_after, 1);
-  require_at_least("attempts", attempts, 1);
-  detail::require_finite("divergence_limit", divergence_limit);
-  if (divergence_limit <= 0.0) fail("divergence_limit must be > 0, got ", divergence_limit);
-  detail::require_finite("max_seconds", max_seconds);
-  if (max_seconds < 0.0) fail("max_seconds must be >= 0 (0 = no limit), got ", max_seconds);
+std::string to_string(TraceMode mode) { return enum_name(mode); }
+std::string to_string(OffsetMode mode) { return enum_name(mode); }
+std::string to_string(RangeMode mode) { return enum_name(mode); }
+TraceMode parse_trace_mode(const std::string& text, const std::string& field) {
+  return parse_enum<TraceMode>(text, field);
+}
+OffsetMode parse_offset_mode(const std::string& text, const std::string& field) {
+  return parse_enum<OffsetMode>(text, field);
+}
+RangeMode parse_range_mode(const std::string& text, const std::string& field) {
+  return parse_enum<RangeMode>(text, field);
 }
 
-std::string to_string(TraceMode mode) {
-  return mode == TraceMode::Accumulating ? "accumulating" : "replacing";
+// --------------------------------------------------------------------------- text and JSON
+
+namespace {
+
+std::string trim(const std::string& text) {
+  const char* space = " \t\r\n";
+  const auto first = text.find_first_not_of(space);
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(space) - first + 1);
 }
-std::string to_string(OffsetMode mode) {
-  return mode == OffsetMode::Uniform ? "uniform" : "asymmetric";
+
+[[noreturn]] void bad_text(const std::string& field, const char* expected, const std::string& text) {
+  fail(field, " must be ", expected, ", got '", text, "'");
 }
-std::string to_string(RangeMode mode) { return mode == RangeMode::Given ? "given" : "estimate"; }
+
+double parse_number(const std::string& field, const std::string& text) {
+  const std::string t = trim(text);
+  char* end = nullptr;
+  errno = 0;
+  const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+  if (t.empty() || end != t.c_str() + t.size() || (errno == ERANGE && std::isinf(v))) {
+    bad_text(field, "a number", text);
+  }
+  return v;
+}
+
+long long parse_integer(const std::string& field, const std::string& text) {
+  const std::string t = trim(text);
+  char* end = nullptr;
+  errno = 0;
+  const long long v = t.empty() ? 0 : std::strtoll(t.c_str(), &end, 10);
+  if (t.empty() || end != t.c_str() + t.size()) bad_text(field, "an integer", text);
+  if (errno == ERANGE || v < INT_MIN || v > INT_MAX) bad_text(field, "an integer within 32 bits", text);
+  return v;
+}
+
+/// "1,2,3" or "[1, 2, 3]" -> the trimmed items.
+std::vector<std::string> list_items(const std::string& text) {
+  std::string t = trim(text);
+  if (t.size() >= 2 && t.front() == '[' && t.back() == ']') t = t.substr(1, t.size() - 2);
+  std::vector<std::string> items;
+  if (trim(t).empty()) return items;
+  std::stringstream in(t);
+  std::string item;
+  while (std::getline(in, item, ',')) items.push_back(trim(item));
+  if (!t.empty() && t.back() == ',') items.push_back("");
+  return items;
+}
+
+std::string unquote(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.size() >= 2 && ((t.front() == '"' && t.back() == '"') || (t.front() == '\'' && t.back() == '\''))) {
+    return t.substr(1, t.size() - 2);
+  }
+  return t;
+}
+
+void from_text(const std::string& field, const std::string& text, int& out) {
+  out = static_cast<int>(parse_integer(field, text));
+}
+void from_text(const std::string& field, const std::string& text, double& out) {
+  out = parse_number(field, text);
+}
+void from_text(const std::string& field, const std::string& text, bool& out) {
+  const std::string t = trim(text);
+  if (t == "true" || t == "True" || t == "1") {
+    out = true;
+  } else if (t == "false" || t == "False" || t == "0") {
+    out = false;
+  } else {
+    bad_text(field, "true or false", text);
+  }
+}
+void from_text(const std::string& field, const std::string& text, std::array<int, 3>& out) {
+  const auto items = list_items(text);
+  if (items.size() != 3) bad_text(field, "3 integers (e.g. 40,24,1)", text);
+  for (int i = 0; i < 3; ++i) out[i] = static_cast<int>(parse_integer(field + "[" + std::to_string(i) + "]", items[i]));
+}
+void from_text(const std::string& field, const std::string& text, std::vector<double>& out) {
+  out.clear();
+  const auto items = list_items(text);
+  for (std::size_t i = 0; i < items.size(); ++i) out.push_back(parse_number(field + "[" + std::to_string(i) + "]", items[i]));
+}
+void from_text(const std::string& field, const std::string& text, TraceMode& out) {
+  out = parse_trace_mode(unquote(text), field);
+}
+void from_text(const std::string& field, const std::string& text, OffsetMode& out) {
+  out = parse_offset_mode(unquote(text), field);
+}
+void from_text(const std::string& field, const std::string& text, RangeMode& out) {
+  out = parse_range_mode(unquote(text), field);
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+std::string to_json_value(int v) { return std::to_string(v); }
+std::string to_json_value(double v) { return json_number(v); }
+std::string to_json_value(bool v) { return v ? "true" : "false"; }
+std::string to_json_value(const std::array<int, 3>& v) {
+  return "[" + std::to_string(v[0]) + "," + std::to_string(v[1]) + "," + std::to_string(v[2]) + "]";
+}
+std::string to_json_value(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + json_number(v[i]);
+  return out + "]";
+}
+template <typename E, typename = std::enable_if_t<std::is_enum_v<E>>>
+std::string to_json_value(E v) {
+  return "\"" + to_string(v) + "\"";
+}
+
+}  // namespace
+
+std::vector<std::string> config_field_names() {
+  std::vector<std::string> names;
+  SolverConfig::visit_fields([&](const auto& f) { names.emplace_back(f.name); });
+  return names;
+}
+
+void set_config_field(SolverConfig& config, const std::string& name, const std::string& text) {
+  const std::string key = name == "lambda" ? "lambda_" : name;
+  bool found = false;
+  SolverConfig::visit_fields([&](const auto& f) {
+    if (found || key != f.name) return;
+    found = true;
+    auto value = config.*(f.member);
+    from_text(f.name, text, value);
+    rule::check(f.name, value, f.rule);
+    config.*(f.member) = value;
+  });
+  if (!found) {
+    std::string names;
+    for (const auto& n : config_field_names()) names += (names.empty() ? "" : ", ") + n;
+    fail("SolverConfig has no field '", name, "'; fields: ", names);
+  }
+}
+
+std::string to_json(const SolverConfig& config) {
+  std::string out = "{";
+  SolverConfig::visit_fields([&](const auto& f) {
+    out += (out.size() > 1 ? ",\"" : "\"") + std::string(f.name) + "\":" + to_json_value(config.*(f.member));
+  });
+  return out + "}";
+}
 
 }  // namespace marl_ik

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "marl_ik/agent.hpp"
+#include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
 #include "validation.hpp"
 
@@ -33,7 +34,7 @@ namespace {
 
 TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
   c.validate();
-  const Eigen::Vector3d origin = robot.first_joint_origin();
+  const Eigen::Vector3d origin = robot.origin();
   SphericalRanges ranges;
   if (c.ranges == RangeMode::Given) {
     ranges = {c.r_min, c.r_max, c.theta_min, c.theta_max};
@@ -43,23 +44,27 @@ TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
   return TileCoder(c.tilings, c.tiles, ranges, origin, robot.is_planar(), c.offsets);
 }
 
+SarsaParams sarsa_params(const SolverConfig& c) {
+  return {c.alpha, c.gamma, c.lambda, c.trace_cutoff, c.divergence_limit};
+}
+
+SarsaTeam make_learner(const Solver& solver) {
+  const SolverConfig& c = solver.config();
+  return SarsaTeam(solver.robot().n_active(), solver.tile_coder().n_features(), static_cast<int>(c.actions.size()),
+                   solver.tile_coder().tilings(), c.trace_mode, sarsa_params(c));
+}
+
 }  // namespace
 
 /// The learner state one thread reuses from solve to solve: its FK workspace
-/// and one agent per unlocked joint. Agents are reset between solves, which
-/// costs only the features the last solve visited.
+/// and the team of agents. Agents are reset between solves, which costs only
+/// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver) : fk(solver.robot()) {
-    const SolverConfig& c = solver.config();
-    agents.reserve(solver.robot().n_active());
-    for (int i = 0; i < solver.robot().n_active(); ++i) {
-      agents.emplace_back(solver.tile_coder().n_features(), static_cast<int>(c.actions.size()),
-                          c.trace_mode);
-    }
-  }
+  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
   ForwardKinematics fk;
-  std::vector<JointAgent> agents;
+  SarsaTeam learner;
 };
+
 
 /// Workspaces not in use, kept for the next solve so that a solve does not
 /// allocate (and the kernel zero) megabytes of weights each time. A solve
@@ -108,10 +113,7 @@ Solver::Solver(Robot robot, SolverConfig config)
   }
 }
 
-std::size_t Solver::learner_bytes() const {
-  JointAgent probe(coder_.n_features(), static_cast<int>(config_.actions.size()), config_.trace_mode);
-  return probe.memory_bytes() * robot_.n_active();
-}
+std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }
 
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
@@ -226,21 +228,18 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
 SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                                 const std::atomic<bool>* stop, Clock::time_point start) const {
   const SolverConfig& c = config_;
-  const int T = coder_.tilings();
   const int n_agents = robot_.n_active();
   const std::vector<int>& joints = robot_.active_joints();
   const Eigen::VectorXd& lower = robot_.lower();
   const Eigen::VectorXd& upper = robot_.upper();
   const Reward reward{c.target_radius, c.reward_quantum};
-  const double trace_decay = c.gamma * c.lambda;
 
   Rng rng(seed);
   ForwardKinematics& fk = ws.fk;
-  std::vector<JointAgent>& agents = ws.agents;
-  for (auto& agent : agents) agent.reset();
+  SarsaTeam& learner = ws.learner;
+  learner.reset();
   const long long fk_before = fk.evaluations();
-  std::vector<int32_t> s(T), s_next(T);
-  std::vector<int> a(n_agents), a_next(n_agents);
+  std::vector<int32_t> s(coder_.tilings());
 
   SolveResult res;
   res.target = target;
@@ -257,7 +256,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   const Eigen::Vector3d rest_p = best_p;
 
   res.reach = robot_.reach();
-  res.target_distance = (target - robot_.first_joint_origin()).norm();
+  res.target_distance = (target - robot_.origin()).norm();
 
   // The caller's stop flag and the time budget are checked every kCheckEvery steps.
   constexpr int kCheckEvery = 128;
@@ -279,7 +278,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   bool converged = false, diverged = false;
   Eigen::VectorXd q(robot_.n_joints());
 
-  if (closest_d > c.target_radius) {
+  if (!reward.reached(closest_d)) {
     for (int episode = 0; episode < c.episodes && !diverged && !must_stop(); ++episode) {
       if (converged && c.stop_on_convergence) break;
       const bool greedy = res.goal_hits >= c.greedy_after;
@@ -293,12 +292,12 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
         p = rest_p;
       }
       coder_.active_features(p, s.data());
-      for (auto& agent : agents) agent.clear_traces();
-      for (int i = 0; i < n_agents; ++i) a[i] = agents[i].choose(s.data(), T, epsilon, rng);
+      learner.begin_episode(s.data(), epsilon, rng);
 
       EpisodeRecord record;
       record.epsilon = epsilon;
       for (int step = 0; step < c.steps && !must_stop(); ++step) {
+        const std::vector<int>& a = learner.actions();
         for (int i = 0; i < n_agents; ++i) {
           const int j = joints[i];
           q[j] = std::clamp(q[j] + c.actions[a[i]], lower[j], upper[j]);
@@ -314,12 +313,8 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
           closest_q = q;
           closest_p = p;
         }
-        for (int i = 0; i < n_agents; ++i) agents[i].visit(s.data(), T, a[i]);
-
-        if (r == 0.0) {  // the goal is terminal: delta = r - Q(s, a)
-          for (int i = 0; i < n_agents; ++i) {
-            agents[i].learn(c.alpha, r - agents[i].value(s.data(), T, a[i]));
-          }
+        if (reward.reached(d)) {  // the goal is terminal
+          learner.learn_terminal(r);
           record.reached_goal = true;
           break;
         }
@@ -329,18 +324,11 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
           best_p = p;
           if (!greedy) epsilon *= 0.5;
         }
-        coder_.active_features(p, s_next.data());
-        for (int i = 0; i < n_agents; ++i) {
-          JointAgent& agent = agents[i];
-          a_next[i] = agent.choose(s_next.data(), T, epsilon, rng);
-          const double delta = r + c.gamma * agent.value(s_next.data(), T, a_next[i]) -
-                               agent.value(s.data(), T, a[i]);
-          if (!std::isfinite(delta) || std::abs(delta) > c.divergence_limit) diverged = true;
-          agent.learn_and_decay(c.alpha, delta, trace_decay, c.trace_cutoff);
+        coder_.active_features(p, s.data());
+        if (!learner.learn_step(r, s.data(), epsilon, rng)) {
+          diverged = true;
+          break;
         }
-        if (diverged) break;
-        std::swap(s, s_next);
-        std::swap(a, a_next);
       }
       record.best_reward = best_seen;
       res.actions += record.steps;
@@ -358,7 +346,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   res.q = closest_q;
   res.position = closest_p;
   res.error = closest_d;
-  res.reached = closest_d <= c.target_radius;
+  res.reached = reward.reached(closest_d);
   res.fk_evaluations = fk.evaluations() - fk_before;
   if (diverged) {
     res.status = Status::Diverged;

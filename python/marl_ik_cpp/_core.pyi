@@ -243,9 +243,9 @@ class Robot:
         """True for arms built by planar(): the tip moves in the x-y plane."""
     @property
     def reach(self) -> float:
-        """Upper bound on the distance [m] from first_joint_origin to the tip."""
+        """Upper bound on the distance [m] from origin to the tip."""
     @property
-    def first_joint_origin(self) -> _Vector:
+    def origin(self) -> _Vector:
         """Origin of the first movable joint [m], shape (3,), the default tile-coder origin."""
     @property
     def base_link(self) -> str:

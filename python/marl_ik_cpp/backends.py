@@ -29,7 +29,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ._core import OffsetMode, RangeMode, Robot, SolveResult, Solver, SolverConfig, TraceMode
+from ._core import Robot, SolveResult, Solver, SolverConfig
 
 __all__ = [
     "BACKENDS",
@@ -47,9 +47,6 @@ __all__ = [
 ]
 
 BACKENDS = ("threads", "ray")
-
-_ENUMS = {"trace_mode": TraceMode, "offsets": OffsetMode, "ranges": RangeMode}
-
 
 # --------------------------------------------------------------------------- robots, configs
 
@@ -110,22 +107,9 @@ def robot_from_spec(spec: dict) -> Robot:
 
 
 def config_from_dict(d: dict) -> SolverConfig:
-    """The SolverConfig of a ``SolverConfig.to_dict()`` dict (enum fields may be names)."""
-    cfg = SolverConfig()
-    values = dict(d)
-    for key, value in values.items():
-        if key in _ENUMS and isinstance(value, str):
-            try:
-                value = getattr(_ENUMS[key], value)
-            except AttributeError:
-                names = ", ".join(_ENUMS[key].__members__)
-                raise ValueError(f"{key} must be one of {names}, got {value!r}") from None
-        elif key == "tiles":
-            value = [int(v) for v in value]
-        if not hasattr(cfg, key):
-            raise ValueError(f"SolverConfig has no field {key!r}")
-        setattr(cfg, key, value)
-    return cfg
+    """The SolverConfig of a ``SolverConfig.to_dict()`` dict (enum fields may be names): every
+    field is set first, then the whole config is validated once."""
+    return SolverConfig.from_dict(dict(d))
 
 
 def config_dict(config: SolverConfig) -> dict:

@@ -12,6 +12,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
+#include "test_helpers.hpp"
 
 namespace {
 
@@ -19,6 +20,8 @@ using marl_ik::OffsetMode;
 using marl_ik::RangeMode;
 using marl_ik::SolverConfig;
 using marl_ik::TraceMode;
+using marl_ik::testing::contains;
+using marl_ik::testing::error_message;
 
 /// Applies `change` to the planar preset and returns validate()'s message ("" if it passed).
 std::string validation_error(const std::function<void(SolverConfig&)>& change) {
@@ -114,8 +117,14 @@ TEST(SolverConfig, GivenRangesMustBeOrdered) {
   EXPECT_TRUE(rejected_naming("theta_max", [](SolverConfig& c) { c.theta_max = c.theta_min; }));
 }
 
-TEST(SolverConfig, EstimatedRangesIgnoreGivenBounds) {
+TEST(SolverConfig, EstimatedRangesIgnoreTheOrderOfGivenBounds) {
   EXPECT_TRUE(accepted([](SolverConfig& c) {
+    c.ranges = RangeMode::Estimate;
+    c.r_min = 2.0;
+    c.r_max = 1.0;
+  }));
+  // A field's own rule holds whatever the mode.
+  EXPECT_TRUE(rejected_naming("r_max", [](SolverConfig& c) {
     c.ranges = RangeMode::Estimate;
     c.r_max = -1.0;
   }));
@@ -229,3 +238,74 @@ TEST(SolverConfig, SolverConstructorValidatesConfig) {
 }
 
 }  // namespace
+
+// --- the field table ------------------------------------------------------------------
+
+TEST(SolverConfigFields, EveryFieldIsDeclaredOnceInOrder) {
+  const std::vector<std::string> names = marl_ik::config_field_names();
+  ASSERT_FALSE(names.empty());
+  EXPECT_EQ(names.front(), "tilings");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) EXPECT_NE(names[i], names[j]);
+  }
+}
+
+TEST(SolverConfigFields, SetFromTextParsesEveryType) {
+  SolverConfig c;
+  marl_ik::set_config_field(c, "tilings", "8");
+  marl_ik::set_config_field(c, "tiles", "[8, 6, 2]");
+  marl_ik::set_config_field(c, "alpha", "0.05");
+  marl_ik::set_config_field(c, "lambda", "0.5");
+  marl_ik::set_config_field(c, "reward_guided", "false");
+  marl_ik::set_config_field(c, "trace_mode", "accumulating");
+  marl_ik::set_config_field(c, "actions", "-0.1,0,0.1");
+  EXPECT_EQ(c.tilings, 8);
+  EXPECT_EQ(c.tiles, (std::array<int, 3>{8, 6, 2}));
+  EXPECT_EQ(c.alpha, 0.05);
+  EXPECT_EQ(c.lambda, 0.5);
+  EXPECT_FALSE(c.reward_guided);
+  EXPECT_EQ(c.trace_mode, marl_ik::TraceMode::Accumulating);
+  EXPECT_EQ(c.actions, (std::vector<double>{-0.1, 0.0, 0.1}));
+}
+
+TEST(SolverConfigFields, SetFromTextNamesTheFieldAndTheText) {
+  SolverConfig c;
+  const auto message = [&](const std::string& name, const std::string& text) {
+    return error_message<std::invalid_argument>([&] { marl_ik::set_config_field(c, name, text); });
+  };
+  EXPECT_EQ(message("tilings", "1.5"), "tilings must be an integer, got '1.5'");
+  EXPECT_EQ(message("alpha", "fast"), "alpha must be a number, got 'fast'");
+  EXPECT_EQ(message("alpha", "2"), "alpha must be in (0, 1], got 2");
+  EXPECT_EQ(message("trace_mode", "replace"),
+            "trace_mode must be one of 'accumulating', 'replacing', got 'replace'");
+  EXPECT_TRUE(contains(message("bogus", "1"), "SolverConfig has no field 'bogus'; fields: tilings, tiles"));
+  EXPECT_EQ(c.tilings, SolverConfig{}.tilings);  // a failed set keeps the old value
+}
+
+TEST(SolverConfigFields, RulesBetweenFieldsDoNotDependOnTheOrderOfAssignments) {
+  SolverConfig c;  // r_min 0, r_max 1
+  marl_ik::set_config_field(c, "r_min", "1.5");
+  marl_ik::set_config_field(c, "r_max", "2");
+  EXPECT_NO_THROW(c.validate());
+  SolverConfig d;
+  marl_ik::set_config_field(d, "r_max", "2");
+  marl_ik::set_config_field(d, "r_min", "1.5");
+  EXPECT_EQ(marl_ik::to_json(c), marl_ik::to_json(d));
+}
+
+TEST(SolverConfigFields, ToJsonHoldsEveryField) {
+  const std::string json = marl_ik::to_json(SolverConfig::paper_baxter());
+  for (const std::string& name : marl_ik::config_field_names()) {
+    EXPECT_TRUE(contains(json, "\"" + name + "\":")) << name;
+  }
+  EXPECT_TRUE(contains(json, "\"tiles\":[30,6,20]"));
+  EXPECT_TRUE(contains(json, "\"offsets\":\"asymmetric\""));
+}
+
+TEST(SolverConfigFields, ForRobotGivesThePaperPresetsForThePapersArms) {
+  EXPECT_EQ(marl_ik::to_json(SolverConfig::for_robot(marl_ik::Robot::planar(6, 1.0))),
+            marl_ik::to_json(SolverConfig::paper_planar()));
+  EXPECT_EQ(marl_ik::to_json(SolverConfig::for_robot(marl_ik::Robot::baxter_left_arm())),
+            marl_ik::to_json(SolverConfig::paper_baxter()));
+  EXPECT_DOUBLE_EQ(SolverConfig::for_robot(marl_ik::Robot::planar(6, 2.0)).r_max, 2.0);
+}

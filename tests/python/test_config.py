@@ -9,6 +9,7 @@ import math
 import pickle
 from typing import Any
 
+import numpy as np
 import pytest
 
 import marl_ik_cpp as mik
@@ -111,7 +112,7 @@ BAD_VALUES = [
     ("alpha", 1.5, r"^alpha must be in \(0, 1\], got 1.5"),
     ("alpha", math.nan, r"^alpha must be finite"),
     ("epsilon", -0.1, r"^epsilon must be in \[0, 1\], got -0.1"),
-    ("lambda_", 1.1, r"^lambda must be in \[0, 1\], got 1.1"),
+    ("lambda_", 1.1, r"^lambda_ must be in \[0, 1\], got 1.1"),
     ("gamma", 2.0, r"^gamma must be in \[0, 1\], got 2"),
     ("trace_cutoff", 0.0, r"^trace_cutoff must be in \(0, 1\]"),
     ("episodes", 0, r"^episodes must be >= 1, got 0"),
@@ -125,7 +126,7 @@ BAD_VALUES = [
     ("actions", [0.1, 0.1], r"^actions\[1\] = 0.1\d* duplicates actions\[0\]"),
     ("actions", [math.nan], r"^actions\[0\] must be finite, got nan"),
     ("r_min", -0.5, r"^r_min must be >= 0"),
-    ("r_max", 0.0, r"^r_max must be > r_min"),
+    ("r_max", 0.0, r"^r_max must be > 0, got 0"),
     ("theta_min", -0.1, r"^theta_min must be in \[0, 3.14"),
     ("theta_max", 4.0, r"^theta_max must be in \[0, 3.14"),
 ]
@@ -155,13 +156,24 @@ def test_failed_set_leaves_the_old_value_unchanged(field: str, value: Any, messa
     c.validate()
 
 
-def test_ranges_fields_are_only_checked_when_ranges_are_given() -> None:
-    c = mik.SolverConfig(ranges=mik.RangeMode.estimate)
-    c.r_max = -1.0  # unused while the ranges are estimated
-    assert c.r_max == -1.0
-    with pytest.raises(ValueError, match=r"^r_min must be >= 0|^r_max must be > r_min"):
-        c.ranges = mik.RangeMode.given
-    assert c.ranges == mik.RangeMode.estimate
+def test_rules_between_fields_wait_for_validate_so_the_order_of_assignments_never_matters() -> None:
+    c = mik.SolverConfig.paper_planar()
+    c.r_min = 1.5  # above r_max = 1 for a moment: no error yet
+    c.r_max = 2.0
+    c.validate()
+    assert (c.r_min, c.r_max) == (1.5, 2.0)
+    c.r_max = 1.0
+    with pytest.raises(ValueError, match=r"^r_max must be > r_min \(1.5\), got 1"):
+        c.validate()
+    with pytest.raises(ValueError, match=r"^r_max must be > r_min"):
+        mik.Solver(mik.Robot.planar(), c)
+
+
+def test_the_order_of_given_ranges_is_not_checked_while_ranges_are_estimated() -> None:
+    c = mik.SolverConfig(ranges=mik.RangeMode.estimate, r_min=2.0, r_max=1.0)
+    c.validate()
+    with pytest.raises(ValueError, match=r"^r_max must be > r_min"):
+        c.replace(ranges="given")
 
 
 def test_validate_passes_silently_on_a_valid_config() -> None:
@@ -169,14 +181,60 @@ def test_validate_passes_silently_on_a_valid_config() -> None:
     mik.SolverConfig.paper_planar().validate()
 
 
-def test_wrong_types_raise_type_error() -> None:
+def test_wrong_types_raise_type_error_naming_the_field_and_the_value() -> None:
     c = mik.SolverConfig()
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"^tiles must be a sequence of 3 integers, got \(1, 2\)"):
         c.tiles = (1, 2)
-    with pytest.raises(TypeError):
-        c.trace_mode = "replacing"  # type: ignore[assignment]
+    with pytest.raises(TypeError, match=r"^tilings must be an integer, got 1.5"):
+        c.tilings = 1.5
+    with pytest.raises(TypeError, match=r"^tilings must be an integer, got True"):
+        c.tilings = True
+    with pytest.raises(TypeError, match=r"^alpha must be a number, got '0.1'"):
+        c.alpha = "0.1"
+    with pytest.raises(TypeError, match=r"^actions must be a sequence of numbers, got 0.1"):
+        c.replace(actions=0.1)
+    with pytest.raises(TypeError, match=r"^actions\[1\] must be a number, got 'x'"):
+        c.actions = [0.1, "x"]
+    with pytest.raises(TypeError, match=r"^episodes must be an integer, got '10'"):
+        mik.SolverConfig.from_dict({"episodes": "10"})
+    with pytest.raises(TypeError, match=r"^reward_guided must be True or False, got 1"):
+        c.reward_guided = 1
+    with pytest.raises(TypeError, match=r"^trace_mode must be a TraceMode or its name, got 3"):
+        c.trace_mode = 3
     assert list(c.tiles) == [40, 24, 1]
-    assert c.trace_mode == mik.TraceMode.replacing
+    assert c.tilings == 4
+
+
+def test_enum_fields_accept_their_names() -> None:
+    c = mik.SolverConfig()
+    c.trace_mode = "accumulating"
+    c.offsets = "asymmetric"
+    assert (c.trace_mode, c.offsets) == (mik.TraceMode.accumulating, mik.OffsetMode.asymmetric)
+    assert mik.SolverConfig(ranges="estimate").ranges == mik.RangeMode.estimate
+    with pytest.raises(ValueError, match=r"^trace_mode must be one of 'accumulating', 'replacing', got 'replace'"):
+        c.trace_mode = "replace"
+
+
+def test_numpy_scalars_are_accepted() -> None:
+    c = mik.SolverConfig(tilings=np.int64(8), alpha=np.float32(0.25), reward_guided=np.bool_(False))
+    assert (c.tilings, c.alpha, c.reward_guided) == (8, 0.25, False)
+    c.actions = np.array([-0.1, 0.1])
+    assert c.actions == [-0.1, 0.1]
+
+
+def test_set_from_text_is_the_command_lines_set() -> None:
+    c = mik.SolverConfig()
+    c.set_from_text("tiles", "8,8,1")
+    c.set_from_text("lambda", "0.5")
+    c.set_from_text("trace_mode", "accumulating")
+    c.set_from_text("actions", "[-0.1, 0, 0.1]")
+    c.set_from_text("reward_guided", "false")
+    assert (list(c.tiles), c.lambda_, c.trace_mode, c.actions, c.reward_guided) == (
+        [8, 8, 1], 0.5, mik.TraceMode.accumulating, [-0.1, 0.0, 0.1], False)
+    with pytest.raises(ValueError, match=r"^tilings must be an integer, got '1.5'"):
+        c.set_from_text("tilings", "1.5")
+    with pytest.raises(ValueError, match=r"^SolverConfig has no field 'bogus'; fields: tilings, tiles"):
+        c.set_from_text("bogus", "1")
 
 
 # --- copies ----------------------------------------------------------------------------------
@@ -274,9 +332,11 @@ def test_repr_shows_the_main_fields() -> None:
     text = repr(mik.SolverConfig.paper_baxter())
     assert text.startswith("SolverConfig(")
     for part in ("tilings=4", "tiles=(30, 6, 20)", "alpha=0.16", "epsilon=0.1", "lambda_=0.9",
-                 "trace_mode='replacing'", "actions=9", "episodes=300", "steps=100",
+                 "trace_mode='replacing'", "actions=[-0.175, -0.0349", "episodes=300", "steps=100",
                  "target_radius=0.008", "reward_guided=True", "ranges='estimate'"):
         assert part in text, part
+    for name in mik.SolverConfig.field_names():
+        assert f"{name}=" in text, name
 
 
 def test_enum_names() -> None:

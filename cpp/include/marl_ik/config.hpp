@@ -2,8 +2,14 @@
 /// \file config.hpp
 /// Every parameter of a solve, with the paper's presets. See docs/algorithm.md
 /// for the reading of the paper behind each field.
+///
+/// The fields are declared once, in SolverConfig::visit_fields: their names,
+/// rules and docs. Validation, to_json / from text (the CLIs' --set), the Python
+/// properties, to_dict / from_dict and the .pyi stub all come from that table,
+/// so a new field takes one declaration (and its line in docs/algorithm.md).
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -12,10 +18,37 @@
 
 namespace marl_ik {
 
+class Robot;
+
 /// Where the tile coder's spherical ranges come from.
 enum class RangeMode {
   Given,     ///< r_min..r_max and theta_min..theta_max below, as the paper enters them by hand
   Estimate,  ///< sampled from the robot's forward kinematics (SphericalRanges::estimate)
+};
+
+/// The rule on one field's value alone; checked when the field is set and by validate().
+namespace rule {
+struct Any {};                                 ///< every value of the type
+struct AtLeast { long long min; };             ///< an integer >= min
+struct EachAtLeast { int min; };               ///< every entry of an integer array >= min
+struct Interval {                              ///< a finite number in an interval
+  double lo, hi;
+  bool lo_open, hi_open;
+};
+struct Positive {};                            ///< a finite number > 0
+struct NonNegative { const char* zero_means; };  ///< a finite number >= 0; zero_means: e.g. "no limit"
+struct Increments {};                          ///< a non-empty list of finite, distinct numbers
+}  // namespace rule
+
+struct SolverConfig;
+
+/// One declared field: its name (Python, --set, JSON), where it lives, its rule and its doc.
+template <typename T, typename Rule>
+struct Field {
+  const char* name;
+  T SolverConfig::*member;
+  Rule rule;
+  const char* doc;
 };
 
 /// Solver parameters. Plain fields with defaults; validate() names the first bad one.
@@ -61,17 +94,97 @@ struct SolverConfig {
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
 
+  /// Calls v(Field{...}) once per field, in declaration order: the one table of fields.
+  template <typename Visitor>
+  static void visit_fields(Visitor&& v) {
+    using namespace rule;
+    using C = SolverConfig;
+    v(Field<int, AtLeast>{"tilings", &C::tilings, {1}, "T, number of offset tilings (>= 1)."});
+    v(Field<std::array<int, 3>, EachAtLeast>{"tiles", &C::tiles, {1},
+                                             "Tiles per tiling in (R, phi, theta), each >= 1."});
+    v(Field<OffsetMode, Any>{"offsets", &C::offsets, {}, "Tiling displacement: uniform or asymmetric."});
+    v(Field<RangeMode, Any>{"ranges", &C::ranges, {},
+                            "Spherical ranges: given (r_min..theta_max) or estimate (from FK samples)."});
+    v(Field<double, NonNegative>{"r_min", &C::r_min, {nullptr}, "[m] lower R of the tilings (ranges = given)."});
+    v(Field<double, Positive>{"r_max", &C::r_max, {}, "[m] upper R of the tilings (ranges = given), > r_min."});
+    v(Field<double, Interval>{"theta_min", &C::theta_min, {0.0, M_PI, false, false},
+                              "[rad] lower zenith angle (ranges = given)."});
+    v(Field<double, Interval>{"theta_max", &C::theta_max, {0.0, M_PI, false, false},
+                              "[rad] upper zenith angle (ranges = given), > theta_min."});
+    v(Field<double, Interval>{"alpha", &C::alpha, {0.0, 1.0, true, false},
+                              "Step size per active feature, in (0, 1]."});
+    v(Field<double, Interval>{"epsilon", &C::epsilon, {0.0, 1.0, false, false},
+                              "Initial exploration rate, in [0, 1]."});
+    v(Field<double, Interval>{"lambda_", &C::lambda, {0.0, 1.0, false, false}, "Trace decay lambda, in [0, 1]."});
+    v(Field<double, Interval>{"gamma", &C::gamma, {0.0, 1.0, false, false}, "Discount, in [0, 1]."});
+    v(Field<TraceMode, Any>{"trace_mode", &C::trace_mode, {}, "accumulating (paper) or replacing traces."});
+    v(Field<double, Interval>{"trace_cutoff", &C::trace_cutoff, {0.0, 1.0, true, false},
+                              "Traces below this are dropped, in (0, 1]."});
+    v(Field<std::vector<double>, Increments>{"actions", &C::actions, {},
+                                             "Joint increments [rad or m]: non-empty, finite, distinct."});
+    v(Field<int, AtLeast>{"episodes", &C::episodes, {1}, "Episodes per target (>= 1)."});
+    v(Field<int, AtLeast>{"steps", &C::steps, {1}, "Actions per episode (>= 1)."});
+    v(Field<double, Positive>{"target_radius", &C::target_radius, {}, "[m] goal radius (> 0)."});
+    v(Field<double, Positive>{"reward_quantum", &C::reward_quantum, {}, "[m] distance per reward level (> 0)."});
+    v(Field<bool, Any>{"reward_guided", &C::reward_guided, {},
+                       "Start episodes from the best pose and halve epsilon on each improvement."});
+    v(Field<int, AtLeast>{"greedy_after", &C::greedy_after, {1}, "K: epsilon = 0 after K goal hits (>= 1)."});
+    v(Field<bool, Any>{"stop_on_convergence", &C::stop_on_convergence, {},
+                       "Stop at the first greedy episode that reaches the goal."});
+    v(Field<int, AtLeast>{"attempts", &C::attempts, {1},
+                          "Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper)."});
+    v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
+                              "|TD error| above this ends the solve as diverged (> 0)."});
+    v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},
+                                 "Wall-time budget per solve [s], 0 = none; when it runs out the status is "
+                                 "time_limit."});
+  }
+
   /// Table 1 of the paper: the planar 6-DOF arm.
   static SolverConfig paper_planar();
   /// Table 3 of the paper: the Baxter left arm.
   static SolverConfig paper_baxter();
+  /// The default config for any robot: paper_planar() for planar arms (r_max = the
+  /// arm's reach), paper_baxter() for 3-D KDL chains, and for other arms a preset of
+  /// their kind (docs/algorithm.md). Every surface uses it when no preset is named.
+  static SolverConfig for_robot(const Robot& robot);
 
-  /// Throws std::invalid_argument naming the first field out of range.
+  /// Throws std::invalid_argument naming the first field out of range: the rule of
+  /// each field, then the rules between fields (r_min < r_max, theta_min < theta_max).
   void validate() const;
 };
 
+/// The declared field names, in order.
+std::vector<std::string> config_field_names();
+/// Sets field `name` from text, as the command lines' `--set name=text` does:
+/// numbers, integers, true/false, enum names, comma-separated lists ("40,24,1",
+/// "[-0.1,0,0.1]"). Checks the field's own rule. Throws std::invalid_argument
+/// naming the field and the text; unknown names list the known ones. "lambda" is
+/// accepted for "lambda_".
+void set_config_field(SolverConfig& config, const std::string& name, const std::string& text);
+/// The config as one JSON object (field name -> value; enums by name).
+std::string to_json(const SolverConfig& config);
+
+/// Rule checks of one value, used by the field table; each throws
+/// std::invalid_argument with "<name> must ..., got <value>".
+namespace rule {
+void check(const char* name, int value, const AtLeast& r);
+void check(const char* name, const std::array<int, 3>& value, const EachAtLeast& r);
+void check(const char* name, double value, const Interval& r);
+void check(const char* name, double value, const Positive& r);
+void check(const char* name, double value, const NonNegative& r);
+void check(const char* name, const std::vector<double>& value, const Increments& r);
+template <typename T>
+void check(const char*, const T&, const Any&) {}
+}  // namespace rule
+
+/// Names of enum values ("replacing", "asymmetric", "estimate") and back; parse
+/// throws std::invalid_argument naming `field` and listing the valid names.
 std::string to_string(TraceMode mode);
 std::string to_string(OffsetMode mode);
 std::string to_string(RangeMode mode);
+TraceMode parse_trace_mode(const std::string& text, const std::string& field = "trace_mode");
+OffsetMode parse_offset_mode(const std::string& text, const std::string& field = "offsets");
+RangeMode parse_range_mode(const std::string& text, const std::string& field = "ranges");
 
 }  // namespace marl_ik

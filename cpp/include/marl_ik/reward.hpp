@@ -22,6 +22,9 @@ struct Reward {
       throw std::invalid_argument("quantum must be finite and > 0, got " + std::to_string(quantum));
   }
 
+  /// The goal test: the tip is inside the target radius (where the reward is 0).
+  bool reached(double distance) const { return distance <= target_radius; }
+
   /// Reward for a tip at `distance` [m] from the target.
   double operator()(double distance) const {
     if (distance <= target_radius) return 0.0;

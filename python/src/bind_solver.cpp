@@ -1,0 +1,137 @@
+// Solver, SolveResult, TileCoder and Reward.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "convert.hpp"
+#include "marl_ik/reward.hpp"
+#include "marl_ik/solver.hpp"
+#include "marl_ik/tile_coder.hpp"
+
+namespace marl_ik::bindings {
+
+namespace {
+
+std::string vec_repr(const Eigen::VectorXd& v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
+  out << "]";
+  return out.str();
+}
+
+py::array history_array(const std::vector<EpisodeRecord>& h) {
+  py::array_t<EpisodeRecord> out(static_cast<py::ssize_t>(h.size()));
+  std::copy(h.begin(), h.end(), out.mutable_data());
+  return std::move(out);
+}
+
+}  // namespace
+
+void bind_solver(py::module_& m) {
+  PYBIND11_NUMPY_DTYPE(EpisodeRecord, accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt);
+
+  // --- results ---
+  py::class_<SolveResult>(m, "SolveResult", "What a solve returns.")
+      .def_readonly("status", &SolveResult::status)
+      .def_readonly("q", &SolveResult::q, "Best joint values found [rad], shape (n_joints,).")
+      .def_readonly("position", &SolveResult::position, "Tip position at q [m], shape (3,).")
+      .def_readonly("target", &SolveResult::target, "Target [m], shape (3,).")
+      .def_readonly("error", &SolveResult::error, "|position - target| [m].")
+      .def_readonly("reached", &SolveResult::reached, "error <= target_radius.")
+      .def_readonly("episodes", &SolveResult::episodes, "Episodes run (to convergence when converged).")
+      .def_readonly("actions", &SolveResult::actions, "Actions taken over all episodes.")
+      .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
+      .def_readonly("goal_hits", &SolveResult::goal_hits, "Episodes that ended in the goal.")
+      .def_readonly("attempts", &SolveResult::attempts, "Attempts made (config.attempts is the most).")
+      .def_readonly("target_distance", &SolveResult::target_distance,
+                    "|target - first joint origin| [m].")
+      .def_readonly("reach", &SolveResult::reach, "The robot's reach bound [m] (Robot.reach).")
+      .def_readonly("seconds", &SolveResult::seconds, "Wall time of the solve [s].")
+      .def_property_readonly(
+          "history", [](const SolveResult& r) { return history_array(r.history); },
+          "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt.")
+      .def("__repr__", [](const SolveResult& r) {
+        std::ostringstream out;
+        out.precision(6);
+        out << "SolveResult(status=" << to_string(r.status) << ", error=" << r.error * 1000.0
+            << " mm, reached=" << (r.reached ? "True" : "False") << ", episodes=" << r.episodes
+            << ", actions=" << r.actions << ", q=" << vec_repr(r.q) << ")";
+        return out.str();
+      });
+
+  py::class_<TileCoder>(m, "TileCoder", "Spherical tile coder (read-only view of a solver's).")
+      .def_property_readonly("tilings", &TileCoder::tilings)
+      .def_property_readonly("dims", &TileCoder::dims)
+      .def_property_readonly("tiles_per_tiling", &TileCoder::tiles_per_tiling)
+      .def_property_readonly("n_features", &TileCoder::n_features)
+      .def_property_readonly("offsets", &TileCoder::offsets, "Offsets in tile widths, shape (T, dims).")
+      .def_property_readonly("widths", &TileCoder::widths, "Tile widths [m, rad, rad], shape (dims,).")
+      .def_property_readonly("origin", &TileCoder::origin)
+      .def_property_readonly("ranges", [](const TileCoder& t) {
+        const auto& r = t.ranges();
+        return py::dict(py::arg("r_min") = r.r_min, py::arg("r_max") = r.r_max,
+                        py::arg("theta_min") = r.theta_min, py::arg("theta_max") = r.theta_max);
+      })
+      .def("spherical", [](const TileCoder& t, const py::object& p) {
+             const Eigen::VectorXd v = to_vector(p, "p");
+             if (v.size() != 3) throw py::value_error("p must have size 3, got " + std::to_string(v.size()));
+             return t.spherical(v);
+           }, py::arg("p"), "(R [m], phi [rad], theta [rad]) of p about the origin.")
+      .def("active_features", [](const TileCoder& t, const py::object& p) {
+             const Eigen::VectorXd v = to_vector(p, "p");
+             if (v.size() != 3) throw py::value_error("p must have size 3, got " + std::to_string(v.size()));
+             return t.active_features(Eigen::Vector3d(v));
+           }, py::arg("p"), "The T active feature indices of position p [m].");
+
+  // --- solver ---
+  py::class_<Solver>(m, "Solver", "Multi-agent Sarsa(lambda) IK solver for one robot and config.")
+      .def(py::init<Robot, SolverConfig>(), py::arg("robot"), py::arg("config") = SolverConfig::paper_planar())
+      .def("solve",
+           [](const Solver& s, const py::object& target, uint64_t seed) {
+             const Eigen::VectorXd t = to_vector(target, "target");
+             return run_interruptible<SolveResult>(
+                 [&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
+           },
+           py::arg("target"), py::kw_only(), py::arg("seed") = 0,
+           "Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.\n"
+           "The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.")
+      .def("solve_many",
+           [](const Solver& s, const py::object& targets, uint64_t seed, int threads) {
+             const Eigen::MatrixXd t = to_matrix(targets, "targets");
+             return run_interruptible<std::vector<SolveResult>>(
+                 [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
+           },
+           py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
+           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool "
+           "(threads = 0: all cores). Equal to solving them one by one.")
+      .def_property_readonly("robot", &Solver::robot)
+      .def_property_readonly("config", [](const Solver& s) { return s.config(); },
+                             "A copy of the solver's config (the solver itself is immutable).")
+      .def_property_readonly("tile_coder", &Solver::tile_coder, py::return_value_policy::reference_internal)
+      .def_property_readonly("learner_bytes", &Solver::learner_bytes,
+                             "Bytes of learner state (weights, trace slots) one solve allocates.")
+      .def("__repr__", [](const Solver& s) {
+        return "Solver(robot='" + s.robot().name() + "', n_agents=" + std::to_string(s.robot().n_active()) +
+               ", features=" + std::to_string(s.tile_coder().n_features()) + ")";
+      });
+
+  // --- building blocks, for tests and experiments ---
+  py::class_<Reward>(m, "Reward", "r = 0 inside target_radius, else -ceil((d - target_radius) / quantum).")
+      .def(py::init([](double radius, double quantum) {
+             Reward r{radius, quantum};
+             r.validate();
+             return r;
+           }),
+           py::kw_only(), py::arg("target_radius") = 0.008, py::arg("quantum") = 0.001)
+      .def("__call__", &Reward::operator(), py::arg("distance"))
+      .def_readonly("target_radius", &Reward::target_radius)
+      .def_readonly("quantum", &Reward::quantum);
+
+}
+
+}  // namespace marl_ik::bindings
