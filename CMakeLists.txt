@@ -44,6 +44,7 @@ add_library(marl_ik_core STATIC
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
   cpp/src/learner.cpp
+  cpp/src/finish.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")

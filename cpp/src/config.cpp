@@ -37,6 +37,9 @@ SolverConfig SolverConfig::paper_baxter() {
   c.theta_min = 0.0;
   c.theta_max = 46.0 * M_PI / 180.0;
   c.actions = {-0.175, -0.0349, -0.0175, -0.00873, 0.0, 0.00873, 0.0175, 0.0349, 0.175};
+  // Beyond the paper, measured (docs/algorithm.md, "Precision"): its largest action is twice
+  // the planar arm's, so the approach doubles the actions where the planar preset quadruples them.
+  c.approach_action_scale = 2.0;
   return c;
 }
 
@@ -45,7 +48,10 @@ SolverConfig SolverConfig::for_robot(const Robot& robot) {
     SolverConfig c = paper_planar();
     // r_max is the arm's reach; the preset's 1 m stays for the paper's 1 m arm, whose
     // reach is 1 m up to rounding, so that its config is exactly Table 1.
-    if (std::abs(robot.reach() - c.r_max) > 1e-9 * c.r_max) c.r_max = robot.reach();
+    if (std::abs(robot.reach() - c.r_max) > 1e-9 * c.r_max) {
+      c.handover_radius *= robot.reach() / c.r_max;  // 8 % of the reach, as for the 1 m arm
+      c.r_max = robot.reach();
+    }
     return c;
   }
   return paper_baxter();

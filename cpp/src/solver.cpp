@@ -11,6 +11,8 @@
 #include <thread>
 
 #include "marl_ik/agent.hpp"
+#include "marl_ik/finish.hpp"
+#include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
 #include "validation.hpp"
@@ -60,9 +62,11 @@ SarsaTeam make_learner(const Solver& solver) {
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  explicit Workspace(const Solver& solver)
+      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
   ForwardKinematics fk;
   SarsaTeam learner;
+  ModelFreeFinish finish;
 };
 
 
@@ -206,6 +210,8 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
       res.actions += next.actions;
       res.fk_evaluations += next.fk_evaluations;
       res.goal_hits += next.goal_hits;
+      res.joint_travel += next.joint_travel;
+      res.stages += next.stages;
       res.history.insert(res.history.end(), next.history.begin(), next.history.end());
       const bool interrupted = next.status == Status::Interrupted || next.status == Status::TimeLimit;
       if (next.error < res.error || next.reached) {
@@ -225,145 +231,273 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   return res;
 }
 
-SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                                const std::atomic<bool>* stop, Clock::time_point start) const {
-  const SolverConfig& c = config_;
-  const int n_agents = robot_.n_active();
-  const std::vector<int>& joints = robot_.active_joints();
-  const Eigen::VectorXd& lower = robot_.lower();
-  const Eigen::VectorXd& upper = robot_.upper();
-  const Reward reward{c.target_radius, c.reward_quantum};
+namespace {
 
-  Rng rng(seed);
-  ForwardKinematics& fk = ws.fk;
-  SarsaTeam& learner = ws.learner;
-  learner.reset();
-  const long long fk_before = fk.evaluations();
-  std::vector<int32_t> s(coder_.tilings());
+/// What one learning stage asks of the agents: reach `radius` from the arm's pose.
+struct Stage {
+  double radius;        ///< [m] goal of the stage
+  double quantum;       ///< [m] distance per reward level
+  double action_scale;  ///< multiplies config.actions
+  int steps;            ///< actions per episode
+  int episodes;         ///< episode budget
+  bool first_hit;       ///< end at the first goal hit; else the paper's greedy convergence
+};
 
-  SolveResult res;
-  res.target = target;
-  res.history.reserve(c.episodes);
+}  // namespace
 
-  // The start of later episodes (reward-guided mechanism) and the closest pose seen.
-  Eigen::VectorXd best_q = robot_.rest();
-  Eigen::Vector3d best_p = fk.position(best_q);
-  double best_reward = reward((best_p - target).norm());  // reward of the start pose
-  double best_seen = best_reward;                         // best reward of any step
-  Eigen::VectorXd closest_q = best_q;
-  Eigen::Vector3d closest_p = best_p;
-  double closest_d = (best_p - target).norm();
-  const Eigen::Vector3d rest_p = best_p;
+/// One attempt of a solve: a fresh learner seeded `seed`, run as the paper's
+/// single stage, or as the precise pipeline (approach stage, model-free finish,
+/// finer stages when the finish stalls). Owns the attempt's bookkeeping; the
+/// TD step is the learner's, the goal test the reward's.
+class Solver::Attempt {
+ public:
+  Attempt(const Solver& solver, const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+          const std::atomic<bool>* stop, Clock::time_point start)
+      : s_(solver), c_(solver.config_), target_(target), rng_(seed), ws_(ws), stop_(stop), start_(start) {}
 
-  res.reach = robot_.reach();
-  res.target_distance = (target - robot_.origin()).norm();
+  SolveResult run() {
+    ws_.learner.reset();
+    ws_.finish.reset();
+    fk_before_ = ws_.fk.evaluations();
+    res_.target = target_;
+    res_.history.reserve(c_.episodes);
+    res_.reach = s_.robot_.reach();
+    res_.target_distance = (target_ - s_.robot_.origin()).norm();
+    // The arm starts at rest; observing its tip is the first sample.
+    arm_.q = s_.robot_.rest();
+    arm_.p = ws_.fk.position(arm_.q);
+    rest_p_ = arm_.p;
+    best_ = {arm_.q, arm_.p, (arm_.p - target_).norm()};
 
-  // The caller's stop flag and the time budget are checked every kCheckEvery steps.
-  constexpr int kCheckEvery = 128;
-  int until_check = 0;
-  bool interrupted = false, out_of_time = false;
-  auto must_stop = [&]() {
-    if (interrupted || out_of_time) return true;
-    if (--until_check > 0) return false;
-    until_check = kCheckEvery;
-    if (stop && stop->load(std::memory_order_relaxed)) interrupted = true;
-    if (c.max_seconds > 0.0 &&
-        std::chrono::duration<double>(Clock::now() - start).count() > c.max_seconds) {
-      out_of_time = true;
+    const Reward goal{c_.target_radius, c_.reward_quantum};
+    bool converged = false;
+    if (goal.reached(best_.distance)) {
+      converged = true;  // the rest pose is already inside the target radius
+    } else if (c_.target_radius < c_.refine_below) {
+      precise_ = true;
+      run_precise();
+    } else {
+      const Stage paper{c_.target_radius, c_.reward_quantum, 1.0, c_.steps, c_.episodes, false};
+      converged = learn(paper);
+      res_.stages = 1;
     }
-    return interrupted || out_of_time;
-  };
+    return result(converged, goal);
+  }
 
-  double epsilon = c.epsilon;
-  bool converged = false, diverged = false;
-  Eigen::VectorXd q(robot_.n_joints());
+ private:
+  bool must_stop() {
+    if (interrupted_ || out_of_time_) return true;
+    if (--until_check_ > 0) return false;
+    until_check_ = kCheckEvery;
+    if (stop_ && stop_->load(std::memory_order_relaxed)) interrupted_ = true;
+    if (c_.max_seconds > 0.0 && std::chrono::duration<double>(Clock::now() - start_).count() > c_.max_seconds) {
+      out_of_time_ = true;
+    }
+    return interrupted_ || out_of_time_;
+  }
 
-  if (!reward.reached(closest_d)) {
-    for (int episode = 0; episode < c.episodes && !diverged && !must_stop(); ++episode) {
-      if (converged && c.stop_on_convergence) break;
-      const bool greedy = res.goal_hits >= c.greedy_after;
+  /// The agents learn to reach stage.radius, episode after episode, from the arm's
+  /// pose. With the reward-guided mechanism each episode starts from the best pose
+  /// of the stage and each improvement halves epsilon. Returns true if a greedy
+  /// episode reached the goal (the paper's convergence).
+  bool learn(const Stage& stage) {
+    const Robot& robot = s_.robot_;
+    const std::vector<int>& joints = robot.active_joints();
+    const int n_agents = robot.n_active();
+    const Eigen::VectorXd& lower = robot.lower();
+    const Eigen::VectorXd& upper = robot.upper();
+    const Reward reward{stage.radius, stage.quantum};
+    SarsaTeam& learner = ws_.learner;
+    std::vector<int32_t> s(s_.coder_.tilings());
+    std::vector<double> actions = c_.actions;
+    for (double& a : actions) a *= stage.action_scale;
+
+    // The start of later episodes (reward-guided mechanism): the stage's best pose.
+    const Eigen::VectorXd start_q = arm_.q;
+    const Eigen::Vector3d start_p = arm_.p;
+    Eigen::VectorXd best_q = start_q;
+    Eigen::Vector3d best_p = start_p;
+    double best_reward = reward((best_p - target_).norm());  // reward of the start pose
+    double best_seen = best_reward;                          // best reward of any step
+    double epsilon = c_.epsilon;
+    bool converged = false, reached = false;
+    int goal_hits = 0;
+    Eigen::VectorXd q(robot.n_joints());
+
+    for (int episode = 0; episode < stage.episodes && !diverged_ && !must_stop(); ++episode) {
+      if (converged && c_.stop_on_convergence) break;
+      if (reached && stage.first_hit) break;
+      const bool greedy = goal_hits >= c_.greedy_after;
       if (greedy) epsilon = 0.0;
       Eigen::Vector3d p;
-      if (c.reward_guided) {
+      if (c_.reward_guided) {
         q = best_q;
         p = best_p;
       } else {
-        q = robot_.rest();
-        p = rest_p;
+        q = start_q;
+        p = start_p;
       }
-      coder_.active_features(p, s.data());
-      learner.begin_episode(s.data(), epsilon, rng);
+      arm_.move(q, p);  // back to the episode's start: a motion whose tip is known
+      s_.coder_.active_features(p, s.data());
+      learner.begin_episode(s.data(), epsilon, rng_);
 
       EpisodeRecord record;
       record.epsilon = epsilon;
-      for (int step = 0; step < c.steps && !must_stop(); ++step) {
+      for (int step = 0; step < stage.steps && !must_stop(); ++step) {
         const std::vector<int>& a = learner.actions();
         for (int i = 0; i < n_agents; ++i) {
           const int j = joints[i];
-          q[j] = std::clamp(q[j] + c.actions[a[i]], lower[j], upper[j]);
+          q[j] = std::clamp(q[j] + actions[a[i]], lower[j], upper[j]);
         }
-        p = fk.position(q);
-        const double d = (p - target).norm();
+        p = ws_.fk.position(q);
+        arm_.move(q, p);
+        const double d = (p - target_).norm();
         const double r = reward(d);
         record.accumulated_reward += r;
         ++record.steps;
         best_seen = std::max(best_seen, r);
-        if (d < closest_d) {
-          closest_d = d;
-          closest_q = q;
-          closest_p = p;
-        }
+        best_.offer(q, p, d);
         if (reward.reached(d)) {  // the goal is terminal
           learner.learn_terminal(r);
           record.reached_goal = true;
           break;
         }
-        if (c.reward_guided && r > best_reward) {
+        if (c_.reward_guided && r > best_reward) {
           best_reward = r;
           best_q = q;
           best_p = p;
           if (!greedy) epsilon *= 0.5;
         }
-        coder_.active_features(p, s.data());
-        if (!learner.learn_step(r, s.data(), epsilon, rng)) {
-          diverged = true;
+        s_.coder_.active_features(p, s.data());
+        if (!learner.learn_step(r, s.data(), epsilon, rng_)) {
+          diverged_ = true;
           break;
         }
       }
       record.best_reward = best_seen;
-      res.actions += record.steps;
-      res.history.push_back(record);
+      res_.actions += record.steps;
+      res_.history.push_back(record);
       if (record.reached_goal) {
-        ++res.goal_hits;
+        ++goal_hits;
+        reached = true;
         converged = converged || greedy;
       }
     }
-  } else {
-    converged = true;  // the rest pose is already inside the target radius
+    res_.goal_hits += goal_hits;
+    return converged;
   }
 
-  res.episodes = static_cast<int>(res.history.size());
-  res.q = closest_q;
-  res.position = closest_p;
-  res.error = closest_d;
-  res.reached = reward.reached(closest_d);
-  res.fk_evaluations = fk.evaluations() - fk_before;
-  if (diverged) {
-    res.status = Status::Diverged;
-  } else if (converged) {
-    res.status = Status::Converged;
-  } else if (interrupted) {
-    res.status = Status::Interrupted;
-  } else if (out_of_time) {
-    res.status = Status::TimeLimit;
-  } else if (res.goal_hits > 0) {
-    res.status = Status::Reached;
-  } else if (res.target_distance > res.reach + 1e-9) {
-    res.status = Status::OutOfReach;
-  } else {
-    res.status = Status::NotReached;
+  /// The precise pipeline (target_radius < refine_below): the agents approach to
+  /// handover_radius with coarse actions and short episodes; the model-free finish
+  /// takes the arm from the best pose to the target. When the finish stalls, the
+  /// learners take over again: near the target, a finer stage from the best pose
+  /// (half the remaining distance, actions and reward quantum shrunk alike); still
+  /// outside the handover radius, a new approach from the rest pose.
+  void run_precise() {
+    const double handover = std::max(c_.target_radius, c_.handover_radius);
+    const Stage approach{handover, c_.reward_quantum, c_.approach_action_scale, c_.approach_steps, c_.approach_episodes, true};
+    const double smallest = smallest_action(), largest = largest_action();
+    FinishSettings finish;
+    finish.probe = c_.finish_probe * smallest;
+    finish.max_step = c_.finish_max_step * largest;
+    finish.budget = c_.finish_budget;
+    finish.patience = c_.finish_patience;
+
+    Stage stage = approach;
+    Eigen::VectorXd start_q = arm_.q;  // the rest pose
+    Eigen::Vector3d start_p = arm_.p;
+    for (int k = 0; k < c_.stages; ++k) {
+      if (best_.distance > stage.radius) {
+        arm_.move(start_q, start_p);
+        ws_.learner.reset();
+        learn(stage);
+        ++res_.stages;
+        if (diverged_ || interrupted_ || out_of_time_) return;
+      }
+      if (best_.distance <= c_.target_radius) return;
+      arm_.move(best_.q, best_.p);
+      const FinishEnd end = ws_.finish.run(s_.robot_, ws_.fk, arm_, best_, target_, c_.target_radius, finish,
+                                           [this] { return must_stop(); });
+      if (end == FinishEnd::Reached || end == FinishEnd::Interrupted) return;
+      ws_.finish.reset();  // a fresh estimate after the next stage
+      if (best_.distance > handover) {
+        stage = approach;
+        start_q = s_.robot_.rest();
+        start_p = rest_p_;
+      } else {
+        const double radius = std::max(c_.target_radius, 0.5 * best_.distance);
+        const double shrink = radius / stage.radius;
+        stage.radius = radius;
+        stage.quantum *= shrink;
+        stage.action_scale = std::max(stage.action_scale * shrink, finish.probe / largest);
+        start_q = best_.q;
+        start_p = best_.p;
+      }
+    }
   }
-  return res;
+
+  double smallest_action() const {
+    double m = 0.0;
+    for (const double a : c_.actions) {
+      if (a != 0.0 && (m == 0.0 || std::abs(a) < m)) m = std::abs(a);
+    }
+    return m > 0.0 ? m : 1.0;
+  }
+  double largest_action() const {
+    double m = 0.0;
+    for (const double a : c_.actions) m = std::max(m, std::abs(a));
+    return m > 0.0 ? m : 1.0;
+  }
+
+  SolveResult result(bool converged, const Reward& goal) {
+    res_.episodes = static_cast<int>(res_.history.size());
+    res_.q = best_.q;
+    res_.position = best_.p;
+    res_.error = best_.distance;
+    res_.reached = goal.reached(best_.distance);
+    res_.fk_evaluations = ws_.fk.evaluations() - fk_before_;
+    res_.joint_travel = arm_.travel;
+    if (diverged_) {
+      res_.status = Status::Diverged;
+    } else if (converged) {
+      res_.status = Status::Converged;
+    } else if (interrupted_) {
+      res_.status = Status::Interrupted;
+    } else if (out_of_time_) {
+      res_.status = Status::TimeLimit;
+    } else if (res_.reached || (res_.stages <= 1 && !precise_ && res_.goal_hits > 0)) {
+      res_.status = Status::Reached;  // precise solves: only the final goal counts
+    } else if (res_.target_distance > res_.reach + 1e-9) {
+      res_.status = Status::OutOfReach;
+    } else {
+      res_.status = Status::NotReached;
+    }
+    return std::move(res_);
+  }
+
+  // The stop flag and the time budget are checked every kCheckEvery steps.
+  static constexpr int kCheckEvery = 128;
+
+  const Solver& s_;
+  const SolverConfig& c_;
+  const Eigen::Vector3d target_;
+  Rng rng_;
+  Workspace& ws_;
+  const std::atomic<bool>* stop_;
+  const Clock::time_point start_;
+  SolveResult res_;
+  ArmState arm_;
+  BestPose best_;
+  Eigen::Vector3d rest_p_ = Eigen::Vector3d::Zero();  // tip at the rest pose
+  long long fk_before_ = 0;
+  int until_check_ = 0;
+  bool interrupted_ = false, out_of_time_ = false, diverged_ = false;
+  bool precise_ = false;  // the precise pipeline runs (target_radius < refine_below)
+};
+
+SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                                const std::atomic<bool>* stop, Clock::time_point start) const {
+  return Attempt(*this, target, seed, ws, stop, start).run();
 }
 
 }  // namespace marl_ik

@@ -48,6 +48,10 @@ void bind_solver(py::module_& m) {
       .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
       .def_readonly("goal_hits", &SolveResult::goal_hits, "Episodes that ended in the goal.")
       .def_readonly("attempts", &SolveResult::attempts, "Attempts made (config.attempts is the most).")
+      .def_readonly("joint_travel", &SolveResult::joint_travel,
+                    "Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, "
+                    "probes and finish steps.")
+      .def_readonly("stages", &SolveResult::stages, "Learning stages run (1 in the paper's mode).")
       .def_readonly("target_distance", &SolveResult::target_distance,
                     "|target - first joint origin| [m].")
       .def_readonly("reach", &SolveResult::reach, "The robot's reach bound [m] (Robot.reach).")

@@ -604,3 +604,64 @@ TEST(Solver, AttemptsKeepTheClosestPoseAndStayDeterministic) {
   EXPECT_LE(a.error, first.error);
   EXPECT_NEAR((baxter.fk(a.q) - target).norm(), a.error, 1e-12);
 }
+
+// --- precision: the precise pipeline below refine_below --------------------------------
+
+SolverConfig precise(const Robot& robot, double radius) {
+  SolverConfig c = SolverConfig::for_robot(robot);
+  c.target_radius = radius;
+  return c;
+}
+
+TEST(SolverPrecision, ReachesATenthOfAMillimetreOnThePlanarArmAndTheBaxter) {
+  for (const Robot& robot : {Robot::planar(6, 1.0), Robot::baxter_left_arm()}) {
+    const Solver solver(robot, precise(robot, 1e-4));
+    const Eigen::Vector3d target = robot.is_planar() ? robot.fk(planar_q(1)) : robot.fk(baxter_q());
+    const SolveResult r = solver.solve(target, 3);
+    EXPECT_EQ(r.status, Status::Reached) << robot.name();
+    EXPECT_TRUE(r.reached) << robot.name();
+    EXPECT_LE(r.error, 1e-4) << robot.name();
+    EXPECT_NEAR((robot.fk(r.q) - target).norm(), r.error, 1e-15) << robot.name();
+    EXPECT_GE(r.stages, 1) << robot.name();
+    EXPECT_GT(r.joint_travel, 0.0) << robot.name();
+    expect_within_limits(robot, r.q);
+  }
+}
+
+TEST(SolverPrecision, IsDeterministicForASeed) {
+  const Robot baxter = Robot::baxter_left_arm();
+  const Solver solver(baxter, precise(baxter, 1e-3));
+  const SolveResult a = solver.solve(baxter.fk(baxter_q()), 5);
+  const SolveResult b = solver.solve(baxter.fk(baxter_q()), 5);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.fk_evaluations, b.fk_evaluations);
+  EXPECT_EQ(a.joint_travel, b.joint_travel);
+}
+
+TEST(SolverPrecision, TheTargetRadiusDecidesThePipeline) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(0));
+  SolverConfig paper = SolverConfig::paper_planar();  // 8 mm: the paper's single stage
+  const SolveResult coarse = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(coarse.stages, 1);
+  paper.refine_below = 0.0;  // never refine, even at 1 mm: the paper's learner alone
+  paper.target_radius = 1e-3;
+  paper.episodes = 5;
+  const SolveResult unrefined = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(unrefined.stages, 1);
+  EXPECT_EQ(unrefined.episodes, 5);
+}
+
+TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
+  // One episode of 3 steps from rest with reward guidance off: the travel is the
+  // sum of the three steps' |dq|_1 plus nothing else (the episode starts at rest).
+  const Robot arm = Robot::planar(6, 1.0);
+  SolverConfig c = SolverConfig::paper_planar();
+  c.episodes = 1;
+  c.steps = 3;
+  c.reward_guided = false;
+  const SolveResult r = Solver(arm, c).solve(arm.fk(planar_q(2)), 4);
+  ASSERT_EQ(r.actions, 3);
+  EXPECT_GT(r.joint_travel, 0.0);
+  EXPECT_LE(r.joint_travel, 3 * 6 * 0.087 + 1e-12);  // at most the largest action on every joint
+}

@@ -242,7 +242,8 @@ def test_set_from_text_is_the_command_lines_set() -> None:
 
 def test_to_dict_holds_every_field_as_plain_values() -> None:
     d = mik.SolverConfig.paper_baxter().to_dict()
-    assert set(d) == {
+    assert list(d) == mik.SolverConfig.field_names()
+    assert set(d) >= {
         "tilings", "tiles", "offsets", "ranges", "r_min", "r_max", "theta_min", "theta_max", "alpha",
         "epsilon", "lambda_", "gamma", "trace_mode", "trace_cutoff", "actions", "episodes", "steps",
         "target_radius", "reward_quantum", "reward_guided", "greedy_after", "stop_on_convergence",

@@ -90,6 +90,18 @@ struct SolverConfig {
   // --- beyond the paper ---
   int attempts = 1;  ///< fresh learners (new seeds) tried in turn until one reaches the goal; 1 = the paper
 
+  // --- precision (beyond the paper; docs/algorithm.md, "Precision") ---
+  double refine_below = 0.008;        ///< [m] a target_radius below this runs the precise pipeline
+  double handover_radius = 0.08;      ///< [m] the learners' goal before the model-free finish takes over
+  int approach_steps = 10;            ///< actions per episode while approaching the handover radius
+  int approach_episodes = 100;        ///< episodes of one approach before a new one from the rest pose
+  double approach_action_scale = 4.0; ///< multiplies `actions` while approaching
+  double finish_probe = 0.1;          ///< probe motion per joint, as a fraction of the smallest non-zero action
+  double finish_max_step = 1.0;       ///< largest joint motion of a finish step, as a multiple of the largest action
+  int finish_budget = 60;             ///< FK evaluations of one finish's steps (after its probes) before it hands back
+  int finish_patience = 6;            ///< finish steps without progress before it hands back
+  int stages = 4;                     ///< most learning stages of a precise solve
+
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
@@ -133,6 +145,29 @@ struct SolverConfig {
                        "Stop at the first greedy episode that reaches the goal."});
     v(Field<int, AtLeast>{"attempts", &C::attempts, {1},
                           "Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper)."});
+    v(Field<double, NonNegative>{"refine_below", &C::refine_below, {"never"},
+                                 "[m] a target_radius below this runs the precise pipeline: learners to "
+                                 "handover_radius, then the model-free finish (0 = never; the paper: 0.008)."});
+    v(Field<double, Positive>{"handover_radius", &C::handover_radius, {},
+                              "[m] the learners' goal radius before the model-free finish takes over (precise "
+                              "pipeline)."});
+    v(Field<int, AtLeast>{"approach_steps", &C::approach_steps, {1},
+                          "Actions per episode while approaching the handover radius (precise pipeline)."});
+    v(Field<int, AtLeast>{"approach_episodes", &C::approach_episodes, {1},
+                          "Episodes of one approach before the next stage starts a new one (precise pipeline)."});
+    v(Field<double, Positive>{"approach_action_scale", &C::approach_action_scale, {},
+                              "Multiplies the actions while approaching the handover radius (precise pipeline)."});
+    v(Field<double, Interval>{"finish_probe", &C::finish_probe, {0.0, 1.0, true, false},
+                              "Probe motion per joint of the finish, as a fraction of the smallest non-zero "
+                              "action, in (0, 1]."});
+    v(Field<double, Positive>{"finish_max_step", &C::finish_max_step, {},
+                              "Largest joint motion of one finish step, as a multiple of the largest action."});
+    v(Field<int, AtLeast>{"finish_budget", &C::finish_budget, {1},
+                          "FK evaluations of one finish's steps (after its n_active probes) before it hands back to the "
+                          "learners (>= 1)."});
+    v(Field<int, AtLeast>{"finish_patience", &C::finish_patience, {1},
+                          "Finish steps in a row without progress before it hands back (>= 1)."});
+    v(Field<int, AtLeast>{"stages", &C::stages, {1}, "Most learning stages of a precise solve (>= 1)."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},

@@ -56,6 +56,9 @@ struct SolveResult {
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
   int attempts = 1;            ///< attempts made (config.attempts is the most)
+  double joint_travel = 0.0;   ///< sum over every motion of |dq|_1 [rad or m]: learning steps, returns
+                               ///< to the best pose, probes and finish steps (the cost on real hardware)
+  int stages = 0;              ///< learning stages run (1 in the paper's mode; see refine_below)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
@@ -100,6 +103,7 @@ class Solver {
   struct Workspace;      // the mutable learner state of one solve (solver.cpp)
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
+  class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop) const;
   /// One attempt: a fresh learner seeded `seed`; `start` is when the solve began.

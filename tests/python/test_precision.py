@@ -1,0 +1,57 @@
+"""Precision positioning: target radii below the paper's 8 mm run the precise pipeline
+(learners approach to handover_radius, then the model-free finish). Only FK is used."""
+
+import numpy as np
+import pytest
+
+import marl_ik_cpp as mik
+
+ARMS = {"planar": lambda: mik.Robot.planar(n_joints=6, length=1.0), "baxter": mik.Robot.baxter_left_arm}
+
+
+@pytest.mark.parametrize("radius", [1e-3, 1e-4])
+@pytest.mark.parametrize("arm", ARMS)
+def test_for_robot_with_a_small_target_radius_gets_there(arm, radius):
+    robot = ARMS[arm]()
+    cfg = mik.SolverConfig.for_robot(robot)
+    cfg.target_radius = radius
+    targets = mik.targets.random_reachable(robot, 20, seed=3)
+    results = mik.Solver(robot, cfg).solve_many(targets, seed=0, threads=2)
+    reached = [r for r in results if r.reached]
+    # Measured on these 20 targets: every planar one, 19 of the Baxter's (one needs more stages).
+    assert len(reached) >= (20 if arm == "planar" else 19)
+    for r, t in zip(results, targets):
+        assert r.reached == (r.error <= radius)
+        assert r.status == (mik.Status.reached if r.reached else mik.Status.not_reached)
+        assert np.linalg.norm(robot.fk(r.q) - t) == pytest.approx(r.error, abs=1e-15)
+        assert r.stages >= 1 and r.joint_travel > 0.0
+        assert np.all(r.q >= robot.lower) and np.all(r.q <= robot.upper)
+
+
+def test_a_precise_solve_needs_a_few_hundred_samples_not_thousands():
+    robot = mik.Robot.baxter_left_arm()
+    cfg = mik.SolverConfig.for_robot(robot).replace(target_radius=1e-3)
+    targets = mik.targets.random_reachable(robot, 20, seed=3)
+    results = mik.Solver(robot, cfg).solve_many(targets, seed=0, threads=2)
+    samples = [r.fk_evaluations for r in results if r.reached]
+    assert np.median(samples) < 300  # measured 146; the paper's learner needs thousands for 8 mm
+
+
+def test_the_papers_mode_is_kept_at_its_radius_and_when_refinement_is_off():
+    robot = mik.Robot.planar(n_joints=6, length=1.0)
+    target = robot.fk([0.3, -0.4, 0.5, 0.2, -0.3, 0.4])
+    paper = mik.Solver(robot, mik.SolverConfig.paper_planar()).solve(target, seed=2)
+    assert paper.stages == 1 and paper.status == mik.Status.converged
+    off = mik.SolverConfig.paper_planar().replace(target_radius=1e-3, refine_below=0.0, episodes=3)
+    assert mik.Solver(robot, off).solve(target, seed=2).stages == 1
+
+
+def test_precision_fields_are_validated_by_name():
+    with pytest.raises(ValueError, match=r"^handover_radius must be > 0, got 0"):
+        mik.SolverConfig(handover_radius=0.0)
+    with pytest.raises(ValueError, match=r"^finish_probe must be in \(0, 1\], got 2"):
+        mik.SolverConfig(finish_probe=2.0)
+    with pytest.raises(ValueError, match=r"^refine_below must be >= 0 \(0 = never\), got -1"):
+        mik.SolverConfig(refine_below=-1.0)
+    with pytest.raises(ValueError, match=r"^stages must be >= 1, got 0"):
+        mik.SolverConfig(stages=0)
