@@ -64,9 +64,33 @@ SarsaTeam make_learner(const Solver& solver) {
 struct Solver::Workspace {
   explicit Workspace(const Solver& solver)
       : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
+  /// A copy of other's learners and estimate with a workspace of its own for FK.
+  Workspace(const Solver& solver, const Workspace& other)
+      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
   ForwardKinematics fk;
   SarsaTeam learner;
   ModelFreeFinish finish;
+};
+
+/// Where an attempt starts and what it keeps. The default is a solve from scratch:
+/// the arm at rest (its tip observed), fresh learners, no estimate, and the
+/// pipeline the target radius asks for.
+struct Solver::Begin {
+  const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
+  const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
+  bool staged = false;         ///< the precise pipeline whatever the target radius
+  bool keep_learners = false;  ///< the learners' weights carry over
+  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
+};
+
+/// What solve_sequence carries over: the experience and the workspace that holds
+/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
+struct Solver::Sequence {
+  explicit Sequence(const Solver& solver) : ws(solver) {}
+  Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
+  std::mutex mutex;
+  Experience experience;
+  Workspace ws;
 };
 
 
@@ -117,6 +141,21 @@ Solver::Solver(Robot robot, SolverConfig config)
   }
 }
 
+Solver::Solver(const Solver& other)
+    : robot_(other.robot_), config_(other.config_), coder_(other.coder_), pool_(other.pool_) {
+  if (other.sequence_) {
+    std::lock_guard<std::mutex> lock(other.sequence_->mutex);
+    sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
+  }
+}
+
+Solver& Solver::operator=(const Solver& other) {
+  if (this != &other) *this = Solver(other);
+  return *this;
+}
+
+Solver::~Solver() = default;
+
 std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }
 
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
@@ -137,7 +176,7 @@ SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
                           const std::atomic<bool>* stop) const {
   const Eigen::Vector3d checked = check_target(target, "target");
   Lease ws(*this);
-  return run(checked, seed, *ws, stop);
+  return run(checked, seed, *ws, stop, Begin{});
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
@@ -158,7 +197,7 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
     try {
       Lease ws(*this);
       for (int i = next++; i < n && !failed; i = next++) {
-        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), *ws, stop);
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), *ws, stop, Begin{});
       }
     } catch (...) {
       if (!failed.exchange(true)) error = std::current_exception();
@@ -196,11 +235,11 @@ bool ends_the_solve(Status s) {
 }  // namespace
 
 SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                        const std::atomic<bool>* stop) const {
+                        const std::atomic<bool>* stop, const Begin& begin) const {
   const Clock::time_point start = Clock::now();
   SolveResult res;
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
-    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start);
+    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start, begin);
     for (EpisodeRecord& e : next.history) e.attempt = attempt;
     if (attempt == 0) {
       res = std::move(next);
@@ -252,28 +291,39 @@ struct Stage {
 class Solver::Attempt {
  public:
   Attempt(const Solver& solver, const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-          const std::atomic<bool>* stop, Clock::time_point start)
-      : s_(solver), c_(solver.config_), target_(target), rng_(seed), ws_(ws), stop_(stop), start_(start) {}
+          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin)
+      : s_(solver), c_(solver.config_), target_(target), rng_(seed), ws_(ws), stop_(stop), start_(start),
+        begin_(begin) {}
 
   SolveResult run() {
-    ws_.learner.reset();
-    ws_.finish.reset();
+    if (!begin_.keep_learners) ws_.learner.reset();
+    if (!begin_.keep_estimate) ws_.finish.reset();
     fk_before_ = ws_.fk.evaluations();
     res_.target = target_;
     res_.history.reserve(c_.episodes);
     res_.reach = s_.robot_.reach();
     res_.target_distance = (target_ - s_.robot_.origin()).norm();
-    // The arm starts at rest; observing its tip is the first sample.
-    arm_.q = s_.robot_.rest();
-    arm_.p = ws_.fk.position(arm_.q);
-    rest_p_ = arm_.p;
+    if (begin_.arm) {
+      arm_ = *begin_.arm;
+      arm_.travel = 0.0;
+    } else {  // the arm starts at rest; observing its tip is the first sample
+      arm_.q = s_.robot_.rest();
+      arm_.p = ws_.fk.position(arm_.q);
+    }
+    if (begin_.rest_tip) {
+      rest_p_ = *begin_.rest_tip;
+      rest_known_ = true;
+    } else if (!begin_.arm) {
+      rest_p_ = arm_.p;
+      rest_known_ = true;
+    }
     best_ = {arm_.q, arm_.p, (arm_.p - target_).norm()};
 
     const Reward goal{c_.target_radius, c_.reward_quantum};
     bool converged = false;
     if (goal.reached(best_.distance)) {
-      converged = true;  // the rest pose is already inside the target radius
-    } else if (c_.target_radius < c_.refine_below) {
+      converged = !begin_.staged;  // the start is already inside the target radius
+    } else if (begin_.staged || c_.target_radius < c_.refine_below) {
       precise_ = true;
       run_precise();
     } else {
@@ -409,7 +459,7 @@ class Solver::Attempt {
     for (int k = 0; k < c_.stages; ++k) {
       if (best_.distance > stage.radius) {
         arm_.move(start_q, start_p);
-        ws_.learner.reset();
+        if (k > 0) ws_.learner.reset();  // a new stage is a new learning problem
         learn(stage);
         ++res_.stages;
         if (diverged_ || interrupted_ || out_of_time_) return;
@@ -423,7 +473,7 @@ class Solver::Attempt {
       if (best_.distance > handover) {
         stage = approach;
         start_q = s_.robot_.rest();
-        start_p = rest_p_;
+        start_p = rest_tip();
       } else {
         const double radius = std::max(c_.target_radius, 0.5 * best_.distance);
         const double shrink = radius / stage.radius;
@@ -434,6 +484,15 @@ class Solver::Attempt {
         start_p = best_.p;
       }
     }
+  }
+
+  /// The tip at the rest pose: known, or observed now (one evaluation).
+  const Eigen::Vector3d& rest_tip() {
+    if (!rest_known_) {
+      rest_p_ = ws_.fk.position(s_.robot_.rest());
+      rest_known_ = true;
+    }
+    return rest_p_;
   }
 
   double smallest_action() const {
@@ -450,6 +509,7 @@ class Solver::Attempt {
   }
 
   SolveResult result(bool converged, const Reward& goal) {
+    arm_.move(best_.q, best_.p);  // the arm ends at the pose it returns
     res_.episodes = static_cast<int>(res_.history.size());
     res_.q = best_.q;
     res_.position = best_.p;
@@ -485,10 +545,12 @@ class Solver::Attempt {
   Workspace& ws_;
   const std::atomic<bool>* stop_;
   const Clock::time_point start_;
+  const Begin& begin_;
   SolveResult res_;
   ArmState arm_;
   BestPose best_;
-  Eigen::Vector3d rest_p_ = Eigen::Vector3d::Zero();  // tip at the rest pose
+  Eigen::Vector3d rest_p_ = Eigen::Vector3d::Zero();  // tip at the rest pose, once rest_known_
+  bool rest_known_ = false;
   long long fk_before_ = 0;
   int until_check_ = 0;
   bool interrupted_ = false, out_of_time_ = false, diverged_ = false;
@@ -496,8 +558,85 @@ class Solver::Attempt {
 };
 
 SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                                const std::atomic<bool>* stop, Clock::time_point start) const {
-  return Attempt(*this, target, seed, ws, stop, start).run();
+                                const std::atomic<bool>* stop, Clock::time_point start,
+                                const Begin& begin) const {
+  return Attempt(*this, target, seed, ws, stop, start, begin).run();
+}
+
+// --------------------------------------------------------------------------- sequences
+
+std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed,
+                                                const std::atomic<bool>* stop) {
+  const int n = static_cast<int>(targets.rows());
+  std::vector<Eigen::Vector3d> checked(n);
+  for (int i = 0; i < n; ++i) {
+    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+  }
+  if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
+  std::lock_guard<std::mutex> lock(sequence_->mutex);
+  Experience& ex = sequence_->experience;
+  Workspace& ws = sequence_->ws;
+  const Reward goal{config_.target_radius, config_.reward_quantum};
+  std::vector<SolveResult> results(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& target = checked[i];
+    const long long fk_before = ws.fk.evaluations();
+    ArmState arm;
+    double travel_before = 0.0;
+    if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
+      arm.q = robot_.rest();
+      arm.p = ws.fk.position(arm.q);
+      ex.rest_tip = arm.p;
+      ex.rest_tip_known = true;
+      ex.arm_known = true;
+    } else {
+      arm.q = ex.q;
+      arm.p = ex.tip;
+    }
+    bool keep_estimate = ex.jacobian.cols() == robot_.n_active();
+    if (keep_estimate) ws.finish.set_jacobian(ex.jacobian);
+    // A solved target nearer than the arm's tip: go to its pose (observing the tip
+    // there, for the arm may not return exactly) and take its estimate.
+    const SolvedTarget* near = ex.nearest(target);
+    if (!goal.reached((arm.p - target).norm()) && near &&
+        (near->tip - target).norm() < (arm.p - target).norm()) {
+      travel_before = (near->q - arm.q).lpNorm<1>();
+      arm.q = near->q;
+      arm.p = ws.fk.position(arm.q);
+      keep_estimate = near->jacobian.cols() == robot_.n_active();
+      if (keep_estimate) ws.finish.set_jacobian(near->jacobian);
+    }
+    Begin begin;
+    begin.arm = &arm;
+    begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
+    begin.staged = true;
+    begin.keep_learners = config_.keep_learners;
+    begin.keep_estimate = keep_estimate;
+    SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
+    r.fk_evaluations = ws.fk.evaluations() - fk_before;
+    r.joint_travel += travel_before;
+    ex.q = r.q;
+    ex.tip = r.position;
+    ex.jacobian = ws.finish.has_estimate() ? ws.finish.jacobian() : Eigen::Matrix3Xd();
+    if (r.reached) ex.solved.push_back({target, r.q, r.position, ex.jacobian});
+    results[i] = std::move(r);
+  }
+  return results;
+}
+
+Experience Solver::experience() const {
+  if (!sequence_) return {};
+  std::lock_guard<std::mutex> lock(sequence_->mutex);
+  return sequence_->experience;
+}
+
+void Solver::forget() {
+  if (sequence_) {
+    std::lock_guard<std::mutex> lock(sequence_->mutex);
+    sequence_->experience = Experience{};
+    sequence_->ws.learner.reset();
+    sequence_->ws.finish.reset();
+  }
 }
 
 }  // namespace marl_ik

@@ -113,6 +113,26 @@ void bind_solver(py::module_& m) {
            py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
            "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool "
            "(threads = 0: all cores). Equal to solving them one by one.")
+      .def("solve_sequence",
+           [](Solver& s, const py::object& targets, uint64_t seed) {
+             const Eigen::MatrixXd t = to_matrix(targets, "targets");
+             return run_interruptible<std::vector<SolveResult>>(
+                 [&](const std::atomic<bool>* stop) { return s.solve_sequence(t, seed, stop); });
+           },
+           py::arg("targets"), py::kw_only(), py::arg("seed") = 0,
+           "Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt "
+           "from one target to the next (the pose, a memory of solved targets with their poses and Jacobian "
+           "estimates, the learners). Target i uses seed + i. The experience persists across calls.")
+      .def("forget", &Solver::forget, "Forget what solve_sequence has learnt.")
+      .def_property_readonly("solved_targets",
+                             [](const Solver& s) {
+                               const Experience e = s.experience();
+                               Eigen::MatrixX3d out(static_cast<Eigen::Index>(e.solved.size()), 3);
+                               for (std::size_t i = 0; i < e.solved.size(); ++i)
+                                 out.row(static_cast<Eigen::Index>(i)) = e.solved[i].target.transpose();
+                               return out;
+                             },
+                             "The targets solve_sequence has reached so far [m], shape (N, 3).")
       .def_property_readonly("robot", &Solver::robot)
       .def_property_readonly("config", [](const Solver& s) { return s.config(); },
                              "A copy of the solver's config (the solver itself is immutable).")

@@ -665,3 +665,92 @@ TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
   EXPECT_GT(r.joint_travel, 0.0);
   EXPECT_LE(r.joint_travel, 3 * 6 * 0.087 + 1e-12);  // at most the largest action on every joint
 }
+
+// --- sequences: learning carried from one target to the next -----------------------------
+
+Eigen::MatrixXd baxter_circle(int n, double spacing) {
+  Eigen::VectorXd q(7);
+  q << 0.0, -0.3, 0.0, 1.2, 0.0, 0.8, 0.0;
+  const Eigen::Vector3d centre = Robot::baxter_left_arm().fk(q);
+  const double radius = n * spacing / (2.0 * M_PI);
+  Eigen::MatrixXd path(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.0 * M_PI * i / n;
+    path.row(i) = (centre + radius * Eigen::Vector3d(0.0, std::cos(t), std::sin(t))).transpose();
+  }
+  return path;
+}
+
+TEST(SolverSequence, FollowsAPathFiveMillimetresApartInAFewSamplesPerTarget) {
+  const Robot baxter = Robot::baxter_left_arm();
+  SolverConfig c = SolverConfig::for_robot(baxter);
+  c.target_radius = 1e-3;
+  Solver solver(baxter, c);
+  const std::vector<SolveResult> results = solver.solve_sequence(baxter_circle(40, 0.005), 0);
+  ASSERT_EQ(results.size(), 40u);
+  long long after_ten = 0;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    EXPECT_TRUE(results[i].reached) << i;
+    if (i >= 10) after_ten += results[i].fk_evaluations;
+  }
+  EXPECT_LE(after_ten, 30 * 5);  // measured: about one sample a target
+  EXPECT_EQ(solver.experience().solved.size(), 40u);
+  EXPECT_EQ(solver.experience().q, results.back().q);  // the arm stays where the last target left it
+}
+
+TEST(SolverSequence, IsDeterministicAndForgetStartsAfresh) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd targets(3, 3);
+  targets.row(0) = arm.fk(planar_q(0)).transpose();
+  targets.row(1) = arm.fk(planar_q(1)).transpose();
+  targets.row(2) = arm.fk(planar_q(2)).transpose();
+  Solver a(arm, SolverConfig::for_robot(arm));
+  Solver b(arm, SolverConfig::for_robot(arm));
+  const auto first = a.solve_sequence(targets, 7);
+  const auto same = b.solve_sequence(targets, 7);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(first[i].q, same[i].q);
+    EXPECT_EQ(first[i].fk_evaluations, same[i].fk_evaluations);
+  }
+  a.forget();
+  EXPECT_TRUE(a.experience().solved.empty());
+  const auto again = a.solve_sequence(targets, 7);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(again[i].q, first[i].q);
+}
+
+TEST(SolverSequence, ACopyCarriesOnFromACopyOfTheExperience) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd first(1, 3), next(1, 3);
+  first.row(0) = arm.fk(planar_q(0)).transpose();
+  next.row(0) = arm.fk(planar_q(1)).transpose();
+  Solver solver(arm, SolverConfig::for_robot(arm));
+  solver.solve_sequence(first, 1);
+  Solver copy = solver;
+  const auto a = solver.solve_sequence(next, 2);
+  const auto b = copy.solve_sequence(next, 2);
+  EXPECT_EQ(a[0].q, b[0].q);
+  EXPECT_EQ(solver.experience().solved.size(), 2u);
+  EXPECT_EQ(copy.experience().solved.size(), 2u);
+}
+
+TEST(SolverSequence, SolveIsNotChangedByASequenceOnTheSameSolver) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Solver solver(arm, SolverConfig::paper_planar());
+  const Eigen::Vector3d target = arm.fk(planar_q(2));
+  const SolveResult before = solver.solve(target, 3);
+  Eigen::MatrixXd targets(1, 3);
+  targets.row(0) = arm.fk(planar_q(0)).transpose();
+  solver.solve_sequence(targets, 0);
+  const SolveResult after = solver.solve(target, 3);
+  EXPECT_EQ(before.q, after.q);
+  EXPECT_EQ(before.episodes, after.episodes);
+}
+
+TEST(SolverSequence, NamesTheBadRow) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Solver solver(arm, SolverConfig::for_robot(arm));
+  Eigen::MatrixXd targets = Eigen::MatrixXd::Zero(2, 3);
+  targets(1, 2) = 0.5;
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.solve_sequence(targets, 0); }),
+                       "targets[1][2] must be 0 for a planar arm"));
+}

@@ -100,7 +100,8 @@ struct SolverConfig {
   double finish_max_step = 1.0;       ///< largest joint motion of a finish step, as a multiple of the largest action
   int finish_budget = 60;             ///< FK evaluations of one finish's steps (after its probes) before it hands back
   int finish_patience = 6;            ///< finish steps without progress before it hands back
-  int stages = 4;                     ///< most learning stages of a precise solve
+  int stages = 6;                     ///< most learning stages of a precise solve
+  bool keep_learners = true;          ///< solve_sequence: the learners' weights carry over between targets
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
@@ -168,6 +169,8 @@ struct SolverConfig {
     v(Field<int, AtLeast>{"finish_patience", &C::finish_patience, {1},
                           "Finish steps in a row without progress before it hands back (>= 1)."});
     v(Field<int, AtLeast>{"stages", &C::stages, {1}, "Most learning stages of a precise solve (>= 1)."});
+    v(Field<bool, Any>{"keep_learners", &C::keep_learners, {},
+                       "solve_sequence: the learners' weights carry over from one target to the next."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "marl_ik/config.hpp"
+#include "marl_ik/experience.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/tile_coder.hpp"
 
@@ -75,6 +76,12 @@ class Solver {
   /// Validates the config against the robot (throws std::invalid_argument) and
   /// builds the tile coder, estimating ranges when config.ranges == Estimate.
   Solver(Robot robot, SolverConfig config);
+  /// Copies hold their own experience (a copy of this one's).
+  Solver(const Solver& other);
+  Solver& operator=(const Solver& other);
+  Solver(Solver&&) noexcept = default;
+  Solver& operator=(Solver&&) noexcept = default;
+  ~Solver();
 
   /// Solves for target [m], size 3, or size 2 (x, y) for planar arms. If `stop`
   /// is given and becomes true (from another thread), the solve ends within a
@@ -87,6 +94,21 @@ class Solver {
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
+
+  /// Solves the targets (rows of an N x 3 or N x 2 matrix) in order, as one arm
+  /// would, with what was learnt carried from one target to the next: the arm
+  /// starts each target where the last one left it; it may first move to the pose
+  /// that reached the solved target nearest to the new one; the finish's Jacobian
+  /// estimate and the learners' weights are kept; every target runs the precise
+  /// pipeline (even at the paper's 8 mm). Target i uses seed + i. The experience
+  /// persists across calls (forget() clears it; save() keeps it). Not for two
+  /// threads at once: calls on one solver run one after the other.
+  std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
+                                          const std::atomic<bool>* stop = nullptr);
+  /// A copy of what solve_sequence has learnt so far.
+  Experience experience() const;
+  /// Forgets it: the next sequence starts at the rest pose with fresh learners.
+  void forget();
 
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
@@ -104,16 +126,19 @@ class Solver {
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
   class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
+  struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
+  struct Sequence;       // the experience of solve_sequence and its workspace
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                  const std::atomic<bool>* stop) const;
-  /// One attempt: a fresh learner seeded `seed`; `start` is when the solve began.
+                  const std::atomic<bool>* stop, const Begin& begin) const;
+  /// One attempt seeded `seed`; `start` is when the solve began.
   SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                          const std::atomic<bool>* stop, Clock::time_point start) const;
+                          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
 
   Robot robot_;
   SolverConfig config_;
   TileCoder coder_;
   std::shared_ptr<WorkspacePool> pool_;  // shared by copies: their workspaces fit either
+  std::unique_ptr<Sequence> sequence_;    // created by the first solve_sequence
 };
 
 }  // namespace marl_ik
