@@ -328,7 +328,7 @@ class Solver::Attempt {
       run_precise();
     } else {
       const Stage paper{c_.target_radius, c_.reward_quantum, 1.0, c_.steps, c_.episodes, false};
-      converged = learn(paper);
+      converged = learn(paper).converged;
       res_.stages = 1;
     }
     return result(converged, goal);
@@ -349,8 +349,12 @@ class Solver::Attempt {
   /// The agents learn to reach stage.radius, episode after episode, from the arm's
   /// pose. With the reward-guided mechanism each episode starts from the best pose
   /// of the stage and each improvement halves epsilon. Returns true if a greedy
-  /// episode reached the goal (the paper's convergence).
-  bool learn(const Stage& stage) {
+  /// episode reached the goal (the paper's convergence) and whether any step did.
+  struct Learnt {
+    bool converged = false;
+    bool reached = false;
+  };
+  Learnt learn(const Stage& stage, BestPose* stage_best = nullptr) {
     const Robot& robot = s_.robot_;
     const std::vector<int>& joints = robot.active_joints();
     const int n_agents = robot.n_active();
@@ -407,6 +411,7 @@ class Solver::Attempt {
         ++record.steps;
         best_seen = std::max(best_seen, r);
         best_.offer(q, p, d);
+        if (stage_best) stage_best->offer(q, p, d);
         if (reward.reached(d)) {  // the goal is terminal
           learner.learn_terminal(r);
           record.reached_goal = true;
@@ -434,7 +439,7 @@ class Solver::Attempt {
       }
     }
     res_.goal_hits += goal_hits;
-    return converged;
+    return {converged, reached};
   }
 
   /// The precise pipeline (target_radius < refine_below): the agents approach to
@@ -454,34 +459,39 @@ class Solver::Attempt {
     finish.patience = c_.finish_patience;
 
     Stage stage = approach;
-    Eigen::VectorXd start_q = arm_.q;  // the rest pose
-    Eigen::Vector3d start_p = arm_.p;
+    bool stage_reached = true;      // the last learning stage reached its radius
+    Eigen::VectorXd from_q = arm_.q;  // where the stage starts: the arm's pose, the rest pose, ...
+    Eigen::Vector3d from_p = arm_.p;
     for (int k = 0; k < c_.stages; ++k) {
-      if (best_.distance > stage.radius) {
-        arm_.move(start_q, start_p);
+      // The stage's own best pose: a new approach from rest must not fall back on a dead end.
+      BestPose local{from_q, from_p, (from_p - target_).norm()};
+      if (local.distance > stage.radius) {
+        arm_.move(from_q, from_p);
         if (k > 0) ws_.learner.reset();  // a new stage is a new learning problem
-        learn(stage);
+        stage_reached = learn(stage, &local).reached;
         ++res_.stages;
         if (diverged_ || interrupted_ || out_of_time_) return;
       }
       if (best_.distance <= c_.target_radius) return;
-      arm_.move(best_.q, best_.p);
-      const FinishEnd end = ws_.finish.run(s_.robot_, ws_.fk, arm_, best_, target_, c_.target_radius, finish,
+      arm_.move(local.q, local.p);
+      const FinishEnd end = ws_.finish.run(s_.robot_, ws_.fk, arm_, local, target_, c_.target_radius, finish,
                                            [this] { return must_stop(); });
+      best_.offer(local.q, local.p, local.distance);
       if (end == FinishEnd::Reached || end == FinishEnd::Interrupted) return;
       ws_.finish.reset();  // a fresh estimate after the next stage
-      if (best_.distance > handover) {
+      if (local.distance > handover || !stage_reached) {
+        // Never got near, or a finer stage made no headway: a new approach from rest.
         stage = approach;
-        start_q = s_.robot_.rest();
-        start_p = rest_tip();
+        from_q = s_.robot_.rest();
+        from_p = rest_tip();
       } else {
-        const double radius = std::max(c_.target_radius, 0.5 * best_.distance);
+        const double radius = std::max(c_.target_radius, 0.5 * local.distance);
         const double shrink = radius / stage.radius;
         stage.radius = radius;
         stage.quantum *= shrink;
         stage.action_scale = std::max(stage.action_scale * shrink, finish.probe / largest);
-        start_q = best_.q;
-        start_p = best_.p;
+        from_q = local.q;
+        from_p = local.p;
       }
     }
   }
