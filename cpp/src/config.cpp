@@ -16,6 +16,11 @@ namespace marl_ik {
 
 using detail::fail;
 
+namespace {
+/// The largest increment of fitted_to(), relative to the narrowest actuator range.
+constexpr double kContinuumStepFraction = 0.175 / M_PI;
+}  // namespace
+
 // --------------------------------------------------------------------------- presets
 
 SolverConfig SolverConfig::paper_planar() {
@@ -40,6 +45,31 @@ SolverConfig SolverConfig::paper_baxter() {
   return c;
 }
 
+namespace {
+
+/// Table 3's increments relative to its largest one (0.175 rad): 1, 1/5, 1/10, 1/20 and 0.
+constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.2, 0.1, 1.0};
+
+/// The 3-D preset for an arm that is not a KDL chain (continuum arms, functions):
+/// Table 3's learner, tiles and asymmetric offsets, with the action set scaled to the
+/// actuators and the ranges estimated. Measured with scripts/measure_continuum.py
+/// (docs/arms.md).
+SolverConfig fitted_to(const Robot& robot) {
+  SolverConfig c = SolverConfig::paper_baxter();
+  // The increments scale with the narrowest actuator range: Table 3's largest step is
+  // 0.175 rad, 5.6 % of pi; a tendon arm's actuators are lengths in metres.
+  double span = INFINITY;
+  for (const int j : robot.active_joints()) span = std::min(span, robot.upper()[j] - robot.lower()[j]);
+  if (!(span > 0.0) || !std::isfinite(span)) span = M_PI;
+  const double largest = kContinuumStepFraction * span;
+  c.actions.clear();
+  for (const double f : kBaxterSteps) c.actions.push_back(f * largest);
+  std::sort(c.actions.begin(), c.actions.end());
+  return c;
+}
+
+}  // namespace
+
 SolverConfig SolverConfig::for_robot(const Robot& robot) {
   if (robot.is_planar()) {
     SolverConfig c = paper_planar();
@@ -48,7 +78,8 @@ SolverConfig SolverConfig::for_robot(const Robot& robot) {
     if (std::abs(robot.reach() - c.r_max) > 1e-9 * c.r_max) c.r_max = robot.reach();
     return c;
   }
-  return paper_baxter();
+  if (robot.model().kind() == "kdl_chain") return paper_baxter();
+  return fitted_to(robot);
 }
 
 // --------------------------------------------------------------------------- rules

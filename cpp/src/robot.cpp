@@ -73,6 +73,7 @@ Robot Robot::from_model(std::shared_ptr<const ForwardModel> model, ArmDescriptio
     }
   }
   check_limits(arm.joint_names, arm.lower, arm.upper, "lower", "upper");
+  model->check_limits(arm.lower, arm.upper);
   if (arm.dims != 2 && arm.dims != 3) fail("dims must be 2 or 3, got ", arm.dims);
   if (arm.origin) detail::require_finite("origin", *arm.origin);
   if (arm.dims == 2 && arm.origin && (*arm.origin)[2] != 0.0) {
@@ -183,6 +184,7 @@ Robot Robot::with_locked(const std::vector<std::string>& names) const {
 
 Robot Robot::with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const {
   check_limits(joint_names_, lower, upper, "lower", "upper");
+  model_->check_limits(lower, upper);
   Robot copy = *this;
   copy.lower_ = lower;
   copy.upper_ = upper;

@@ -147,6 +147,7 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   std::vector<SolveResult> results(n);
   int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   workers = std::min(workers, std::max(n, 1));
+  if (!robot_.concurrent()) workers = 1;  // one interpreter, one real arm: one pose at a time
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
@@ -258,15 +259,17 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   res.reach = robot_.reach();
   res.target_distance = (target - robot_.origin()).norm();
 
-  // The caller's stop flag and the time budget are checked every kCheckEvery steps.
+  // The caller's stop flag is checked every step (a relaxed load: free, and an arm whose
+  // fk is slow, a simulator or hardware, stops after the current step); the time budget
+  // every kCheckEvery steps.
   constexpr int kCheckEvery = 128;
   int until_check = 0;
   bool interrupted = false, out_of_time = false;
   auto must_stop = [&]() {
     if (interrupted || out_of_time) return true;
-    if (--until_check > 0) return false;
-    until_check = kCheckEvery;
     if (stop && stop->load(std::memory_order_relaxed)) interrupted = true;
+    if (--until_check > 0) return interrupted;
+    until_check = kCheckEvery;
     if (c.max_seconds > 0.0 &&
         std::chrono::duration<double>(Clock::now() - start).count() > c.max_seconds) {
       out_of_time = true;

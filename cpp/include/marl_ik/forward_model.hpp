@@ -44,6 +44,12 @@ class ForwardModel {
   /// False if two workspaces must never evaluate at the same time (one real arm,
   /// one interpreter): solve_many then runs one solve at a time.
   virtual bool concurrent() const { return true; }
+  /// Throws std::invalid_argument (naming `lower` or `upper` and the index) for limits
+  /// the model cannot evaluate, e.g. a tendon length <= 0. Robot checks sizes and order.
+  virtual void check_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const {
+    (void)lower;
+    (void)upper;
+  }
   /// A proven reach bound for these limits, if the model knows one.
   virtual std::optional<ReachBound> reach_bound(const Eigen::VectorXd& lower,
                                                 const Eigen::VectorXd& upper) const {
