@@ -52,8 +52,8 @@ constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.2, 0.1,
 
 /// The 3-D preset for an arm that is not a KDL chain (continuum arms, functions):
 /// Table 3's learner, tiles and asymmetric offsets, with the action set scaled to the
-/// actuators and the ranges estimated. Measured with scripts/measure_continuum.py
-/// (docs/arms.md).
+/// actuators; ranges estimated (functions: given, from the reach). Measured with
+/// scripts/measure_continuum.py (docs/arms.md).
 SolverConfig fitted_to(const Robot& robot) {
   SolverConfig c = SolverConfig::paper_baxter();
   // The increments scale with the narrowest actuator range: Table 3's largest step is
@@ -65,6 +65,15 @@ SolverConfig fitted_to(const Robot& robot) {
   c.actions.clear();
   for (const double f : kBaxterSteps) c.actions.push_back(f * largest);
   std::sort(c.actions.begin(), c.actions.end());
+  if (robot.model().kind() == "function") {
+    // A function may move real hardware: building the solver must not call it the
+    // 4097 times of an estimate. R spans [0, reach] about origin, theta all of [0, pi].
+    c.ranges = RangeMode::Given;
+    c.r_min = 0.0;
+    c.r_max = robot.reach() > 0.0 ? robot.reach() : 1.0;
+    c.theta_min = 0.0;
+    c.theta_max = M_PI;
+  }
   return c;
 }
 

@@ -53,9 +53,6 @@ __all__ = [
 ]
 
 _OK, _MISS = "#1a9850", "#d73027"
-_BAXTER_LINKS = ("left_upper_shoulder", "left_lower_shoulder", "left_upper_elbow", "left_lower_elbow",
-                 "left_upper_forearm", "left_lower_forearm", "left_wrist", "left_gripper")
-
 
 def _obj(v):
     return json.loads(v) if isinstance(v, str) else v
@@ -75,40 +72,38 @@ def _radius(rows: Sequence[Mapping]) -> float:
 # --------------------------------------------------------------------------- arm geometry
 
 
-def arm_points(spec: Mapping, q: Sequence[float]) -> np.ndarray:
-    """Positions [m] of the joints and the tip at joint values q, shape (k, 3), base first.
-
-    Planar arms: the tips of the partial arms of 1..n links. The Baxter (and any
-    URDF robot from the shipped Baxter text): forward kinematics of the partial
-    chains base -> each link, via Robot.from_urdf_string. Other robots: the
-    first joint origin and the tip only."""
-    spec = _obj(spec)
-    q = np.asarray(_obj(q), dtype=float)
-    kind = spec.get("kind")
-    if kind == "planar":
-        n, length = int(spec.get("n_joints", 6)), float(spec.get("length", 1.0))
-        pts = [np.zeros(3)]
-        for k in range(1, n + 1):
-            pts.append(Robot.planar(n_joints=k, length=length * k / n).fk(q[:k]))
-        return np.array(pts)
-    robot = robot_from_spec(spec)
-    if kind == "baxter_left_arm":
-        xml = Robot.baxter_left_arm_urdf()
-        pts = [np.zeros(3), np.array(robot.origin)]
-        for link in _BAXTER_LINKS[1:]:
-            part = Robot.from_urdf_string(xml, base_link="base", tip_link=link)
-            pts.append(part.fk(q[:part.n_joints]))
-        return np.array(pts)
-    return np.array([np.zeros(3), np.array(robot.origin), robot.fk(q)])
+#: Points drawn along each curved section (continuum arms); chains have straight links.
+PER_SECTION = 16
 
 
-def plot_arm(ax, spec: Mapping, q, *, color="#225ea8", label=None, alpha=1.0) -> None:
-    """Draws the arm at q on a 2-D axis (planar) or a 3-D axis."""
-    p = arm_points(spec, q)
+def _robot(spec_or_robot) -> Robot:
+    return spec_or_robot if isinstance(spec_or_robot, Robot) else robot_from_spec(_obj(spec_or_robot))
+
+
+def arm_points(spec, q: Sequence[float], *, per_section: int = PER_SECTION) -> np.ndarray:
+    """The arm's shape [m] at joint values q, shape (k, 3), base first, tip last.
+
+    One call for every kind of arm: ``robot.points(q, per_section=...)`` (the base,
+    every joint origin or section end, ``per_section`` points along each curved
+    section, the tip), with consecutive coincident points merged. ``spec`` is a
+    robot spec (as rows store it) or a Robot."""
+    pts = _robot(spec).points(np.asarray(_obj(q), dtype=float), per_section=per_section)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12
+    return pts[keep]
+
+
+def plot_arm(ax, spec, q, *, color="#225ea8", label=None, alpha=1.0) -> None:
+    """Draws the arm at q on a 2-D axis (planar) or a 3-D axis: a polyline through
+    :func:`arm_points`, marked at the joints (continuum arms: at the section ends)."""
+    robot = _robot(spec)
+    p = arm_points(robot, q)
+    every = PER_SECTION if robot.model_kind == "continuum" else 1
+    style = {"color": color, "ms": 3, "lw": 2, "alpha": alpha, "label": label, "markevery": every}
     if getattr(ax, "name", "") == "3d":
-        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", **style)
     else:
-        ax.plot(p[:, 0], p[:, 1], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+        ax.plot(p[:, 0], p[:, 1], "-o", **style)
 
 
 # --------------------------------------------------------------------------- single experiments

@@ -3,10 +3,74 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "convert.hpp"
+#include "marl_ik/models/continuum.hpp"
+#include "marl_ik/models/function.hpp"
 #include "marl_ik/robot.hpp"
 
 namespace marl_ik::bindings {
+
+namespace {
+
+/// A Python callable owned from C++: dropped with the GIL held, whichever thread
+/// releases the last reference to the model.
+struct PyCallable {
+  py::object fn;
+  explicit PyCallable(py::object f) : fn(std::move(f)) {}
+  PyCallable(const PyCallable&) = delete;
+  PyCallable& operator=(const PyCallable&) = delete;
+  ~PyCallable() {
+    if (!Py_IsInitialized()) {
+      fn.release();  // the interpreter is gone: nothing left to free
+      return;
+    }
+    py::gil_scoped_acquire gil;
+    fn = py::object();
+  }
+};
+
+std::string callable_name(const py::handle& fn) {
+  for (const char* attr : {"__name__", "__qualname__"}) {
+    if (py::hasattr(fn, attr)) return py::str(fn.attr(attr));
+  }
+  return py::str(py::type::of(fn).attr("__name__"));
+}
+
+/// The C++ side of Robot.from_function's fk: takes the GIL around the call only
+/// (the solve runs without it), passes q as a fresh float64 array, and turns the
+/// return into a vector; FunctionModel checks its size and values.
+struct PythonFk {
+  std::shared_ptr<PyCallable> holder;
+  std::string name;
+
+  Eigen::VectorXd operator()(const Eigen::VectorXd& q) const {
+    py::gil_scoped_acquire gil;
+    py::array_t<double> qa(q.size());
+    std::copy(q.data(), q.data() + q.size(), qa.mutable_data());
+    const py::object out = holder->fn(qa);  // a Python exception propagates as error_already_set
+    Array a;
+    try {
+      a = Array::ensure(out);
+    } catch (const py::error_already_set&) {
+    }
+    if (!a || a.ndim() != 1) {
+      throw std::invalid_argument("fk function '" + name + "' must return an array of 2 or 3 numbers (the tip "
+                                  "position [m]), got " + std::string(py::str(py::repr(out))));
+    }
+    return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
+  }
+};
+
+py::dict continuum_dict(const ContinuumParams& p) {
+  return py::dict(py::arg("sections") = p.sections, py::arg("section_length") = p.section_length,
+                  py::arg("lengths") = p.lengths, py::arg("actuation") = to_string(p.actuation),
+                  py::arg("bend_max") = p.bend_max, py::arg("tendon_radius") = p.tendon_radius,
+                  py::arg("stretch") = p.stretch, py::arg("name") = p.name);
+}
+
+}  // namespace
 
 void bind_robot(py::module_& m) {
   py::class_<Robot>(m, "Robot",
@@ -21,6 +85,90 @@ void bind_robot(py::module_& m) {
                   py::arg("base_link"), py::arg("tip_link"), py::arg("source") = "<urdf string>",
                   "Same as from_urdf, from URDF text.")
       .def_static("baxter_left_arm_urdf", &Robot::baxter_left_arm_urdf, "The shipped Baxter left arm URDF text.")
+      .def_static(
+          "continuum",
+          [](int sections, double section_length, const std::string& actuation, double bend_max,
+             double tendon_radius, double stretch, const std::optional<std::vector<double>>& lengths,
+             const std::string& name) {
+            ContinuumParams p;
+            p.sections = sections;
+            p.section_length = section_length;
+            p.actuation = parse_continuum_actuation(actuation);
+            p.bend_max = bend_max;
+            p.tendon_radius = tendon_radius;
+            p.stretch = stretch;
+            p.lengths = lengths.value_or(std::vector<double>{});
+            p.name = name;
+            return Robot::continuum(p);
+          },
+          py::kw_only(), py::arg("sections") = 3, py::arg("section_length") = 0.04, py::arg("actuation") = "bend",
+          py::arg("bend_max") = M_PI / 2, py::arg("tendon_radius") = 0.01, py::arg("stretch") = 0.2,
+          py::arg("lengths") = py::none(), py::arg("name") = "",
+          "Constant-curvature continuum arm (Webster & Jones 2010), base at the origin along +z.\n"
+          "actuation='bend': per section (theta in [0, bend_max], phi in [-pi, pi]) [rad];\n"
+          "actuation='tendons': per section three tendon lengths [m] at tendon_radius [m] from the axis, in\n"
+          "section_length x [1 - stretch, 1 + stretch]. lengths: per-section lengths [m] instead of\n"
+          "section_length. See docs/arms.md.")
+      .def_static("continuum_preset",
+                  [](const std::string& preset) { return Robot::continuum(ContinuumParams::preset(preset)); },
+                  py::arg("preset"),
+                  "A named continuum arm: 'stiff_flop' (3 x 50 mm, 9 chamber lengths), '2x40' or '3x40' "
+                  "(40 mm sections, theta in [0, pi/2]).")
+      .def_static(
+          "from_function",
+          [](const py::object& fk, const py::object& lower, const py::object& upper, const py::object& rest,
+             const std::optional<std::vector<std::string>>& names, int dims, const py::object& origin,
+             const std::optional<double>& reach, const std::optional<std::string>& name) {
+            if (!PyCallable_Check(fk.ptr())) {
+              throw py::type_error("fk must be callable (q -> tip position), got " +
+                                   std::string(py::str(py::type::of(fk).attr("__name__"))));
+            }
+            ArmDescription arm;
+            arm.lower = to_vector(lower, "lower");
+            arm.upper = to_vector(upper, "upper");
+            if (!rest.is_none()) arm.rest = to_vector(rest, "rest");
+            if (!origin.is_none()) {
+              const Eigen::VectorXd o = to_vector(origin, "origin");
+              if (o.size() != 3) throw py::value_error("origin must have size 3, got " + std::to_string(o.size()));
+              arm.origin = Eigen::Vector3d(o);
+            }
+            arm.reach = reach;
+            const auto n = static_cast<int>(arm.lower.size());
+            if (names) {
+              arm.joint_names = *names;
+            } else {
+              for (int i = 0; i < n; ++i) arm.joint_names.push_back("q" + std::to_string(i));
+            }
+            const std::string fn_name = callable_name(fk);
+            arm.dims = dims;
+            arm.name = name.value_or(fn_name);
+            auto model = std::make_shared<FunctionModel>(
+                n, PythonFk{std::make_shared<PyCallable>(fk), fn_name}, dims, fn_name);
+            return Robot::from_model(std::move(model), std::move(arm));
+          },
+          py::arg("fk"), py::arg("lower"), py::arg("upper"), py::kw_only(), py::arg("rest") = py::none(),
+          py::arg("names") = py::none(), py::arg("dims") = 3, py::arg("origin") = py::none(),
+          py::arg("reach") = py::none(), py::arg("name") = py::none(),
+          "An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when\n"
+          "dims = 2); q is a float64 array of shape (n_joints,) with n_joints = len(lower). fk may run a\n"
+          "simulator or move real hardware. Solves call it with the GIL held only around the call; its\n"
+          "exceptions end the solve and reach the caller. Solves on it run one at a time (concurrent is\n"
+          "False), also in solve_many. Without origin / reach they are estimated from 1025 fk calls\n"
+          "(rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the farthest tip); pass them for\n"
+          "hardware. names default to q0, q1, ...; rest to 0 where the limits allow, else mid-range.")
+      .def_property_readonly("continuum_params",
+                             [](const Robot& r) -> py::object {
+                               const ContinuumParams* p = continuum_params(r);
+                               return p ? py::object(continuum_dict(*p)) : py::none();
+                             },
+                             "The parameters of a continuum arm (the keywords of Robot.continuum), else None.")
+      .def_property_readonly("function",
+                             [](const Robot& r) -> py::object {
+                               const FunctionModel* f = function_model(r);
+                               const PythonFk* py_fk = f ? f->function().target<PythonFk>() : nullptr;
+                               return py_fk ? py_fk->holder->fn : py::none();
+                             },
+                             "The fk callable given to Robot.from_function, else None.")
       .def("fk", [](const Robot& r, const py::object& q) { return r.fk(to_vector(q, "q")); }, py::arg("q"),
            "Tip position [m] in the base frame, shape (3,), for joint values q, shape (n_joints,).")
       .def("points",

@@ -145,8 +145,11 @@ struct SolverConfig {
   /// Table 3 of the paper: the Baxter left arm.
   static SolverConfig paper_baxter();
   /// The default config for any robot: paper_planar() for planar arms (r_max = the
-  /// arm's reach), paper_baxter() for 3-D KDL chains, and for other arms a preset of
-  /// their kind (docs/algorithm.md). Every surface uses it when no preset is named.
+  /// arm's reach), paper_baxter() for 3-D KDL chains, and for other 3-D arms (continuum,
+  /// function) paper_baxter() with the increments scaled to the narrowest actuator range
+  /// (largest = 0.175 / pi of it; function arms also take given ranges R in [0, reach],
+  /// theta in [0, pi] so that no fk call is spent on an estimate; docs/arms.md).
+  /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
 
   /// Throws std::invalid_argument naming the first field out of range: the rule of
