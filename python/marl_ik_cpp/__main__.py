@@ -147,7 +147,7 @@ def _line(name: str, s: dict) -> str:
 
 #: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png.
 REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
-                   "baxter_sweep", "baxter_repeat")
+                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40")
 
 
 def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -207,6 +207,10 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
             _say(args, _line("baxter_repeat", bp.summary) + f"; reached in all 5 runs: "
                        f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]{_resumed(bp)}")
             results += [g, bp]
+        from .continuum import reproduce_continuum  # beyond the paper: continuum arms
+
+        results += reproduce_continuum(out, quick=args.quick, seed=seed, run=_run_kwargs(args),
+                                       say=lambda text: _say(args, text))
         # --resume of a finished directory: nothing solved, so the timings (and the report) stay
         nothing_new = all(x.resumed == len(x.rows) for x in results)
         keep = [k for k in ("planar_sweep_example", "baxter_sweep_example", "experiments_total", "reproduce_total")

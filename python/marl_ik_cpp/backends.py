@@ -103,6 +103,9 @@ def robot_from_spec(spec: dict) -> Robot:
         return Robot.from_urdf(spec["path"], base_link=spec["base_link"], tip_link=spec["tip_link"])
     if kind == "urdf_string":
         return Robot.from_urdf_string(spec["xml"], base_link=spec["base_link"], tip_link=spec["tip_link"])
+    if kind == "continuum":  # {"kind": "continuum", "preset": "stiff_flop"} or Robot.continuum's keywords
+        params = {k: v for k, v in spec.items() if k != "kind"}
+        return Robot.continuum_preset(params["preset"]) if "preset" in params else Robot.continuum(**params)
     raise ValueError(f"unknown robot kind {kind!r} in robot spec {spec!r}")
 
 

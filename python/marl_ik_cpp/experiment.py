@@ -122,7 +122,10 @@ def row_seed(seed: int, run: int, index: int) -> int:
 
 
 def default_config(spec: dict) -> SolverConfig:
-    """The paper's preset for a robot spec: paper_baxter for the Baxter, else paper_planar."""
+    """The paper's preset for a robot spec: paper_baxter for the Baxter, for_robot for a
+    continuum arm, else paper_planar."""
+    if spec.get("kind") == "continuum":
+        return SolverConfig.for_robot(robot_from_spec(spec))
     return SolverConfig.paper_baxter() if spec.get("kind") == "baxter_left_arm" else SolverConfig.paper_planar()
 
 

@@ -10,6 +10,7 @@ figure                      paper counterpart
 ==========================  =====================================================
 ``*_workspace.png``         Fig. 2: the workspace, targets reached and missed (for
                             a repeatability run: by the number of runs reached)
+``*_shapes.png``            (ours, continuum arms) the arm's curved shape at solutions
 ``*_example.png``           Fig. 3 (and Figs. 6-7 for the Baxter): the arm at a
                             solution, its policy development, its accumulated reward
 ``*_policy.png``            Fig. 5: best reward over episodes, one line per goal
@@ -49,6 +50,7 @@ __all__ = [
     "plot_example",
     "plot_grid_heatmap",
     "plot_repeat_workspace",
+    "plot_shapes",
     "plot_workspace",
 ]
 
@@ -142,6 +144,40 @@ def plot_workspace(rows: Sequence[Mapping], path, *, title: str | None = None) -
         ax.set_zlabel("z [m]")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(title or f"{len(rows)} targets, reached = within {radius_mm:g} mm")
+    return _save(fig, path)
+
+
+def plot_shapes(rows: Sequence[Mapping], path, *, shapes: int = 8) -> str:
+    """The arm's shape at its solutions: targets reached (green) and missed (red) of run 0,
+    the rest pose (grey) and the solved shapes of up to `shapes` reached targets, evenly
+    spread over the rows, each ending at its target (3-D)."""
+    rows = [r for r in rows if r.get("run", 0) == 0]
+    robot = _robot(rows[0]["robot"])
+    t = np.array([_obj(r["target"]) for r in rows])
+    ok = np.array([bool(r["reached"]) for r in rows])
+    fig = plt.figure(figsize=(7, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    ax.scatter(t[ok, 0], t[ok, 1], t[ok, 2], s=6, color=_OK, alpha=0.35, label=f"reached ({ok.sum()})")
+    if (~ok).any():
+        ax.scatter(t[~ok, 0], t[~ok, 1], t[~ok, 2], s=24, marker="x", color=_MISS, label=f"missed ({(~ok).sum()})")
+    plot_arm(ax, robot, robot.rest, color="0.5", label="rest pose")
+    reached = [r for r in rows if r["reached"]]
+    picks = [reached[i] for i in np.linspace(0, len(reached) - 1, min(shapes, len(reached))).round().astype(int)]
+    colors = plt.get_cmap("viridis")(np.linspace(0, 0.9, max(len(picks), 1)))
+    for k, (r, c) in enumerate(zip(picks, colors)):
+        plot_arm(ax, robot, _obj(r["q"]), color=c, label="solutions" if k == 0 else None)
+        ax.scatter(*_obj(r["target"]), marker="*", color=c, s=60)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_box_aspect((1, 1, 1))
+    lim = robot.reach
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_zlim(min(0.0, float(t[:, 2].min())), lim)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(f"{robot.name}: {ok.sum()}/{len(rows)} targets within {1000 * _radius(rows):g} mm, "
+                 f"{len(picks)} solved shapes", fontsize=10)
     return _save(fig, path)
 
 
@@ -405,6 +441,8 @@ def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None) -> li
             written.append(plot_error_histogram({name: rows}, out / f"{name}_error_histogram.png"))
         elif kind == "workspace_sweep":
             written.append(plot_workspace(rows, out / f"{name}_workspace.png"))
+            if _obj(rows[0]["robot"]).get("kind") == "continuum":
+                written.append(plot_shapes(rows, out / f"{name}_shapes.png"))
             ex = example_row(rows)
             wall = (timings.get(f"{name}_example") or {}).get("wall_s")
             written.append(plot_example(ex, out / f"{name}_example.png", wall_s=wall))

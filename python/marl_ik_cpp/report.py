@@ -17,7 +17,7 @@ import numpy as np
 
 from . import __version__
 
-__all__ = ["PAPER", "build_report", "write_report"]
+__all__ = ["PAPER", "build_report", "continuum_section", "continuum_summary_rows", "write_report"]
 
 #: The paper's numbers (Ansari et al., BioRob 2016), as printed.
 PAPER = {
@@ -188,6 +188,7 @@ def build_report(results_dir) -> str:
         s = brep["summary"]
         w(f"| Baxter repeatability x {s['runs']} runs | - | reached in all runs {s['reached_all_runs']}/{s['targets']}, "
           f"in some run {s['reached_some_run']}/{s['targets']}, {_pm(s['error_mm_mean'], s['error_mm_sd'])} |")
+    L.extend(continuum_summary_rows(src))
     tot = timings.get("reproduce_total") or timings.get("experiments_total")
     if tot:
         w(f"| run time of the whole reproduction | - | {tot['wall_s']:.1f} s on {tot.get('threads', '?')} threads "
@@ -327,6 +328,8 @@ def build_report(results_dir) -> str:
             w("| - (ours: repeatability) | " + _img(src, "baxter_repeat_workspace.png", "Baxter targets by runs reached")
               + " |")
         w("")
+
+    L.extend(continuum_section(src, timings))
 
     # ------------------------------------------------------------------ differences
     w("## What differs, and why")
@@ -549,6 +552,76 @@ def _time_notes(sweep, timings) -> list[str]:
     out.append("**Real robot.** The paper also ran its 15 Baxter solutions on the real arm (9 within 8 mm); we have "
                "simulation only.")
     return out
+
+
+# --------------------------------------------------------------------------- continuum arms (beyond the paper)
+
+#: What the presets of marl_ik_cpp.continuum are, for the report.
+_CONTINUUM_TEXT = {
+    "stiff_flop": "STIFF-FLOP-like arm: 3 modules of 50 mm, each bent by 3 chamber lengths at 10 mm from its axis, "
+                  "lengths in 40-60 mm (9 agents; lengths in metres)",
+    "3x40": "3 sections of 40 mm, each bent by theta in [0, pi/2] in the plane at phi in [-pi, pi] (6 agents)",
+}
+
+
+def _continuum_docs(src: Path) -> list[tuple[str, dict]]:
+    from .continuum import CONTINUUM_ARMS, continuum_name
+
+    return [(preset, doc) for preset in CONTINUUM_ARMS if (doc := _load(src, continuum_name(preset)))]
+
+
+def continuum_summary_rows(src) -> list[str]:
+    """Rows of the summary table for the continuum sweeps found in `src` (none: no rows)."""
+    out = []
+    for preset, doc in _continuum_docs(Path(src)):
+        s = doc["summary"]
+        out.append(f"| (ours) continuum arm {preset}, {s['n']} random reachable targets | - | {s['reached']}/{s['n']} "
+                   f"reached ({100 * s['reached'] / s['n']:.1f} %), {s['converged']} converged, "
+                   f"{_pm(s['error_mm_mean'], s['error_mm_sd'])}, {_f(s['episodes_mean'], '.1f')} episodes |")
+    return out
+
+
+def continuum_section(src, timings: Mapping) -> list[str]:
+    """The report's section on the continuum sweeps in `src` (marl_ik_cpp.continuum): a
+    reaching table, the workspace with the arm's shapes, a typical solve. [] if none ran."""
+    src = Path(src)
+    docs = _continuum_docs(src)
+    if not docs:
+        return []
+    L = ["## Beyond the paper: constant-curvature continuum arms", "",
+         "The paper's case for a model-free learner is the arm without a good model. These arms are "
+         "constant-curvature continuum arms (Webster & Jones 2010, twist-free sections; docs/arms.md), solved with "
+         "`SolverConfig.for_robot(arm)`: Table 3's learner and tiles, the ranges estimated, and the action set "
+         "scaled to the actuators (largest increment 0.175 / pi of the narrowest actuator range). Targets: "
+         "`random_reachable(arm, n, seed)`, the tips at uniform random actuator values within the limits, so every "
+         "target is reachable; goal radius 8 mm, position only, as in the paper.", "",
+         "| arm | actuators | targets | reached | converged | error (reached) | mean episodes | mean actions | "
+         "typical solve |", "|---|---|---|---|---|---|---|---|---|"]
+    from .continuum import continuum_name
+
+    for preset, doc in docs:
+        s = doc["summary"]
+        row = _example(doc["rows"])
+        ex = timings.get(f"{continuum_name(preset)}_example") or {}
+        typical = (f"{row['episodes']} episodes, {row['actions']} actions, {1000 * row['error']:.1f} mm, "
+                   f"{_f(ex.get('wall_s', None) and 1000 * ex['wall_s'], '.1f')} ms")
+        L.append(f"| {preset} | {_CONTINUUM_TEXT.get(preset, '-')} | {s['n']} | {s['reached']} "
+                 f"({100 * s['reached'] / s['n']:.1f} %) | {s['converged']} | {_pm(s['error_mm_mean'], s['error_mm_sd'])}"
+                 f" | {_f(s['episodes_mean'], '.1f')} | {_f(s['actions_mean'], '.0f')} | {typical} |")
+    L.append("")
+    L.append("The typical solve is the converged one with the median episodes, re-solved alone on one thread "
+             "(`marl_ik_cpp.experiment.rerun_row`). Config: " + _cfg_line(docs[0][1]["summary"]["config"])
+             + f" ({docs[0][0]}; the other arm differs only in its increments).")
+    L.append("")
+    L.append("| arm | the arm's shape at solutions | a typical solve | targets |")
+    L.append("|---|---|---|---|")
+    for preset, _ in docs:
+        n = continuum_name(preset)
+        L.append(f"| {preset} | " + _img(src, f"{n}_shapes.png", f"{preset} shapes") + " | "
+                 + _img(src, f"{n}_example.png", f"{preset} example") + " | "
+                 + _img(src, f"{n}_workspace.png", f"{preset} targets") + " |")
+    L.append("")
+    return L
 
 
 def write_report(results_dir, path=None) -> str:

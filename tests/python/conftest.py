@@ -7,6 +7,10 @@ mutable, so every test gets a fresh one.
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -86,3 +90,23 @@ def spin_slide_urdf(tmp_path: Path) -> Path:
     path = tmp_path / "spin_slide.urdf"
     path.write_text(SPIN_SLIDE_URDF)
     return path
+
+
+def interrupt_child(script: str, arg: str, *, after: float) -> float:
+    """Runs `script` (which prints "solving", then on KeyboardInterrupt
+    "interrupted <perf_counter> threads <active_count>" and exits 0) with `arg`, sends
+    SIGINT `after` seconds past "solving", and returns how long [s] the child took to
+    report the interrupt; asserts that it did and left no thread behind."""
+    child = subprocess.Popen([sys.executable, "-c", script, arg], stdout=subprocess.PIPE, text=True)
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "solving"
+    time.sleep(after)
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=30)
+    assert child.returncode == 0, out
+    words = out.split()
+    assert words[0] == "interrupted", out
+    assert words[3] == "1", "a solver thread outlived the interrupt: " + out
+    # perf_counter is CLOCK_MONOTONIC, shared by both processes on Linux.
+    return float(words[1]) - sent

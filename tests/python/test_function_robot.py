@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
 import textwrap
 import threading
 import time
 
 import numpy as np
 import pytest
+from conftest import interrupt_child
 
 import marl_ik_cpp as mik
 
@@ -188,15 +186,5 @@ _CHILD = textwrap.dedent(
 
 @pytest.mark.parametrize("call", ["one", "many"])
 def test_ctrl_c_stops_a_solve_on_a_slow_function(call: str) -> None:
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, call], stdout=subprocess.PIPE, text=True)
-    assert child.stdout is not None
-    assert child.stdout.readline().strip() == "solving"
-    time.sleep(0.3)
-    sent = time.perf_counter()
-    child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=30)
-    assert child.returncode == 0, out
-    words = out.split()
-    assert words[0] == "interrupted", out
-    assert float(words[1]) - sent < 0.5, out  # the 50 ms signal check, one 20 ms call, the join
-    assert words[3] == "1", "a solver thread outlived the interrupt: " + out
+    # within the 50 ms signal check, one 20 ms call and the join
+    assert interrupt_child(_CHILD, call, after=0.3) < 0.5

@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import pytest
+from conftest import interrupt_child
 
 import marl_ik_cpp as mik
 
@@ -38,19 +35,8 @@ _CHILD = textwrap.dedent(
 
 @pytest.mark.parametrize("call", ["one", "many"])
 def test_ctrl_c_stops_a_long_solve_within_half_a_second(call: str) -> None:
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, call], stdout=subprocess.PIPE, text=True)
-    assert child.stdout is not None
-    assert child.stdout.readline().strip() == "solving"
-    time.sleep(0.5)  # well inside the solve, which would take minutes
-    sent = time.perf_counter()
-    child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=30)
-    assert child.returncode == 0, out
-    words = out.split()
-    assert words[0] == "interrupted", out
-    # perf_counter is CLOCK_MONOTONIC, shared by both processes on Linux.
-    assert float(words[1]) - sent < 0.5, out
-    assert words[3] == "1", "a solver thread outlived the interrupt: " + out
+    # 0.5 s: well inside the solve, which would take minutes
+    assert interrupt_child(_CHILD, call, after=0.5) < 0.5
 
 
 def test_max_seconds_ends_the_solve_with_time_limit_status() -> None:
