@@ -4,7 +4,7 @@ Hand-written stub of python/src/bindings.cpp. Arrays come back as float64
 NumPy arrays; array arguments accept anything NumPy can turn into float64.
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, SupportsFloat, SupportsIndex, SupportsInt, TypedDict, Union
 
 import numpy
@@ -203,8 +203,52 @@ class Robot:
     @staticmethod
     def baxter_left_arm_urdf() -> str:
         """The shipped Baxter left arm URDF text."""
+    @staticmethod
+    def continuum(
+        *,
+        sections: _Int = 3,
+        section_length: _Float = 0.04,
+        actuation: str = "bend",
+        bend_max: _Float = 1.5707963267948966,
+        tendon_radius: _Float = 0.01,
+        stretch: _Float = 0.2,
+        lengths: Sequence[_Float] | None = None,
+        name: str = "",
+    ) -> Robot:
+        """Constant-curvature continuum arm (Webster & Jones 2010): 'bend' (theta, phi) or 'tendons' (3 lengths [m]) per section."""
+    @staticmethod
+    def continuum_preset(preset: str) -> Robot:
+        """A named continuum arm: 'stiff_flop', '2x40' or '3x40'."""
+    @staticmethod
+    def from_function(
+        fk: Callable[[numpy.typing.NDArray[numpy.float64]], numpy.typing.ArrayLike],
+        lower: numpy.typing.ArrayLike,
+        upper: numpy.typing.ArrayLike,
+        *,
+        rest: numpy.typing.ArrayLike | None = None,
+        names: Sequence[str] | None = None,
+        dims: _Int = 3,
+        origin: numpy.typing.ArrayLike | None = None,
+        reach: _Float | None = None,
+        name: str | None = None,
+    ) -> Robot:
+        """An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) or (2,)."""
     def fk(self, q: numpy.typing.ArrayLike) -> _Vector:
         """Tip position [m] in the base frame, shape (3,), for joint values q [rad], shape (n_joints,)."""
+    def points(self, q: numpy.typing.ArrayLike, *, per_section: _Int = 1) -> numpy.typing.NDArray[numpy.float64]:
+        """The arm's shape at q [m], shape (K, 3): base, joint origins or section ends, the tip last."""
+    @property
+    def continuum_params(self) -> dict[str, Any] | None:
+        """The keywords of Robot.continuum for a continuum arm, else None."""
+    @property
+    def function(self) -> Callable[..., Any] | None:
+        """The fk callable given to Robot.from_function, else None."""
+    @property
+    def model_kind(self) -> str:
+        """The forward model: 'kdl_chain', 'continuum' or 'function'."""
+    @property
+    def concurrent(self) -> bool:
+        """False if solves on this robot run one at a time (a Python function)."""
     def with_rest(self, rest: numpy.typing.ArrayLike) -> Robot:
         """Copy with another rest pose [rad], shape (n_joints,), inside the limits."""
     def with_locked(self, joint_names: Sequence[str]) -> Robot:

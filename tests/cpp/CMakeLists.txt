@@ -81,7 +81,7 @@ endif()
 endif()
 
 # The numbered examples run as smoke tests: example 1 exits 0 only if it reaches its target.
-foreach(_example IN ITEMS 01_solve_planar 02_solve_many_baxter)
+foreach(_example IN ITEMS 01_solve_planar 02_solve_many_baxter 03_continuum_arm)
   add_test(NAME example_${_example} COMMAND example_${_example})
 endforeach()
 set_tests_properties(example_01_solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "status converged")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -9,14 +10,21 @@ from pathlib import Path
 import pytest
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
+#: Example 4 drives a PyElastica rod (the soft extra): one small solve only.
+SOFT = "04_soft_rod_pyelastica.py"
+ARGS = {SOFT: ["--targets", "1", "--episodes", "10"]}
 
 
 def test_there_are_python_examples() -> None:
-    assert [p.name for p in EXAMPLES] == ["01_solve_planar.py", "02_solve_many_baxter.py"]
+    assert [p.name for p in EXAMPLES] == ["01_solve_planar.py", "02_solve_many_baxter.py", "03_continuum_arm.py",
+                                          SOFT]
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
 def test_example_runs_and_reports_a_status(script: Path) -> None:
-    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    if script.name == SOFT and importlib.util.find_spec("elastica") is None:
+        pytest.skip("needs the soft extra: pip install 'marl_ik_cpp[soft]'")
+    done = subprocess.run([sys.executable, str(script), *ARGS.get(script.name, [])], capture_output=True, text=True,
+                          timeout=120)
     assert done.returncode == 0, done.stderr
     assert "converged" in done.stdout
