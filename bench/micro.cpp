@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "marl_ik/config.hpp"
+#include "marl_ik/models/continuum.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
 #include "marl_ik/tile_coder.hpp"
@@ -30,18 +31,26 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// Robot 0: the planar 6-DOF arm; robot 1: the Baxter left arm.
+/// Robot 0: the planar 6-DOF arm; 1: the Baxter left arm; 2: the 3 x 40 mm continuum
+/// arm; 3: the STIFF-FLOP-like continuum arm (9 chamber lengths).
 const marl_ik::Robot& robot(int which) {
-  static const marl_ik::Robot planar = marl_ik::Robot::planar();
-  static const marl_ik::Robot baxter = marl_ik::Robot::baxter_left_arm();
-  return which == 0 ? planar : baxter;
+  static const marl_ik::Robot arms[] = {
+      marl_ik::Robot::planar(), marl_ik::Robot::baxter_left_arm(),
+      marl_ik::Robot::continuum(marl_ik::ContinuumParams::preset("3x40")),
+      marl_ik::Robot::continuum(marl_ik::ContinuumParams::preset("stiff_flop"))};
+  return arms[which];
 }
 
+/// The paper presets for robots 0 and 1; SolverConfig::for_robot for the continuum arms.
 marl_ik::SolverConfig preset(int which) {
+  if (which >= 2) return marl_ik::SolverConfig::for_robot(robot(which));
   return which == 0 ? marl_ik::SolverConfig::paper_planar() : marl_ik::SolverConfig::paper_baxter();
 }
 
-const char* robot_name(int which) { return which == 0 ? "planar" : "baxter"; }
+const char* robot_name(int which) {
+  static const char* const names[] = {"planar", "baxter", "continuum_3x40", "stiff_flop"};
+  return names[which];
+}
 
 /// `n` reachable targets [m]: tips of random in-limit joint vectors (fixed seed;
 /// locked joints at rest), the same construction as marl_ik_cpp.targets.random_reachable.
@@ -99,7 +108,7 @@ void BM_ForwardKinematics(benchmark::State& state) {
   state.SetLabel(robot_name(which));
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ForwardKinematics)->ArgName("robot")->Arg(0)->Arg(1);
+BENCHMARK(BM_ForwardKinematics)->ArgName("robot")->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
 // --- tile coding --------------------------------------------------------------
 
@@ -207,7 +216,7 @@ void BM_Solve(benchmark::State& state) {
   state.counters["reached"] = result.reached ? 1.0 : 0.0;
   state.counters["error_mm"] = 1e3 * result.error;
 }
-BENCHMARK(BM_Solve)->ArgName("robot")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Solve)->ArgName("robot")->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 /// Learner state of one solve (weights and trace slots of every agent), in bytes.
 void BM_LearnerBytes(benchmark::State& state) {

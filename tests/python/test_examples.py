@@ -10,9 +10,12 @@ from pathlib import Path
 import pytest
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
-#: Example 4 drives a PyElastica rod (the soft extra): one small solve only.
+#: Example 4 drives a PyElastica rod (the soft extra, ~50 ms per fk call): one episode of one
+#: target only, so it reports a status without waiting for convergence
+#: (tests/python/test_soft.py checks that a solve on the rod reaches its target).
 SOFT = "04_soft_rod_pyelastica.py"
-ARGS = {SOFT: ["--targets", "1", "--episodes", "10"]}
+ARGS = {SOFT: ["--targets", "1", "--episodes", "1"]}
+EXPECT = {SOFT: "fk calls"}
 
 
 def test_there_are_python_examples() -> None:
@@ -27,4 +30,4 @@ def test_example_runs_and_reports_a_status(script: Path) -> None:
     done = subprocess.run([sys.executable, str(script), *ARGS.get(script.name, [])], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "converged" in done.stdout
+    assert EXPECT.get(script.name, "converged") in done.stdout
