@@ -16,11 +16,6 @@ namespace marl_ik {
 
 using detail::fail;
 
-namespace {
-/// The largest increment of fitted_to(), relative to the narrowest actuator range.
-constexpr double kContinuumStepFraction = 0.175 / M_PI;
-}  // namespace
-
 // --------------------------------------------------------------------------- presets
 
 SolverConfig SolverConfig::paper_planar() {
@@ -48,7 +43,9 @@ SolverConfig SolverConfig::paper_baxter() {
 namespace {
 
 /// Table 3's increments relative to its largest one (0.175 rad): 1, 1/5, 1/10, 1/20 and 0.
-constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.2, 0.1, 1.0};
+constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 1.0};
+/// The largest increment of fitted_to(), relative to the narrowest actuator range.
+constexpr double kContinuumStepFraction = 0.175 / M_PI;
 
 /// The 3-D preset for an arm that is not a KDL chain (continuum arms, functions):
 /// Table 3's learner, tiles and asymmetric offsets, with the action set scaled to the
@@ -64,7 +61,6 @@ SolverConfig fitted_to(const Robot& robot) {
   const double largest = kContinuumStepFraction * span;
   c.actions.clear();
   for (const double f : kBaxterSteps) c.actions.push_back(f * largest);
-  std::sort(c.actions.begin(), c.actions.end());
   if (robot.model().kind() == "function") {
     // A function may move real hardware: building the solver must not call it the
     // 4097 times of an estimate. R spans [0, reach] about origin, theta all of [0, pi].

@@ -155,3 +155,30 @@ def test_with_rest_and_with_locked_work_on_a_continuum_arm() -> None:
     assert arm.n_active == 3
     res = mik.Solver(arm, mik.SolverConfig.for_robot(arm)).solve(arm.fk([0.9, 0.0, 0.3, 1.0]), seed=0)
     assert res.q[1] == 0.0
+
+
+def test_continuum_sweep_writes_rows_figures_and_a_report_section(tmp_path) -> None:
+    from marl_ik_cpp import continuum, experiment, plots, report
+
+    results = continuum.continuum_sweep(("3x40",), n=4, seed=0, out_dir=tmp_path, threads=2, progress=False)
+    res = results["3x40"]
+    assert res.name == "continuum_3x40" and len(res.rows) == 4
+    assert res.rows[0]["robot"] == {"kind": "continuum", "preset": "3x40"}
+    assert res.rows[0]["config"]["actions"] == list(mik.SolverConfig.for_robot(mik.Robot.continuum_preset("3x40")).actions)
+    assert experiment.rows_match(experiment.rerun_row(res.rows[1]), res.rows[1])
+    figures = plots.make_all(tmp_path)
+    assert str(tmp_path / "continuum_3x40_shapes.png") in figures
+    text = "\n".join(report.continuum_section(tmp_path, {}))
+    assert "## Beyond the paper: constant-curvature continuum arms" in text
+    assert "| 3x40 | 3 sections of 40 mm" in text and "![3x40 shapes](continuum_3x40_shapes.png)" in text
+    assert report.continuum_summary_rows(tmp_path)[0].startswith("| (ours) continuum arm 3x40, 4 random reachable")
+
+
+def test_arm_points_follow_the_curved_sections() -> None:
+    from marl_ik_cpp import plots
+
+    arm = mik.Robot.continuum_preset("2x40")
+    q = [1.0, 0.5, 1.2, -1.0]
+    pts = plots.arm_points({"kind": "continuum", "preset": "2x40"}, q)
+    assert pts.shape == (1 + 2 * plots.PER_SECTION, 3)
+    assert np.allclose(pts[-1], arm.fk(q)) and np.allclose(pts, plots.arm_points(arm, q))
