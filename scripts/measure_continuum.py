@@ -2,11 +2,12 @@
 
 Every row is SolverConfig.for_robot(arm) with the fields shown changed, on the
 same random reachable targets (uniform actuator values within the limits -> FK,
-marl_ik_cpp.targets.random_reachable, seed 0), solve_many with seed 0. It prints
+marl_ik_cpp.targets.random_reachable, seed --target-seed), solve_many with seed 0. It prints
 a Markdown table: targets reached within the radius, converged, median episodes
 and the median time per solve.
 
     nice python scripts/measure_continuum.py [--n 200] [--threads 2] [--arms stiff_flop,3x40,2x40]
+                                             [--only-default] [--target-seed S]
 """
 
 from __future__ import annotations
@@ -47,12 +48,13 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--arms", default="stiff_flop,3x40,2x40")
     p.add_argument("--only-default", action="store_true", help="measure the for_robot default alone")
+    p.add_argument("--target-seed", type=int, default=0, help="seed of random_reachable (default 0)")
     args = p.parse_args()
     print("| arm | variant | reached | converged | median episodes | median ms per solve |")
     print("|---|---|---|---|---|---|")
     for name in args.arms.split(","):
         arm = mik.Robot.continuum_preset(name)
-        targets = random_reachable(arm, args.n, seed=0)
+        targets = random_reachable(arm, args.n, seed=args.target_seed)
         rows = candidates(arm)[:1] if args.only_default else candidates(arm)
         for label, over in rows:
             cfg = mik.SolverConfig.for_robot(arm).replace(**over) if over else mik.SolverConfig.for_robot(arm)
