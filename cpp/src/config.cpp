@@ -43,6 +43,42 @@ SolverConfig SolverConfig::paper_baxter() {
   return c;
 }
 
+namespace {
+
+/// Table 3's increments relative to its largest one (0.175 rad): 1, 1/5, 1/10, 1/20 and 0.
+constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 1.0};
+/// The largest increment of fitted_to(), relative to the narrowest actuator range.
+constexpr double kContinuumStepFraction = 0.175 / M_PI;
+
+/// The 3-D preset for an arm that is not a KDL chain (continuum arms, functions):
+/// Table 3's learner, tiles and asymmetric offsets, with the action set scaled to the
+/// actuators; ranges estimated (functions: given, from the reach). Measured with
+/// scripts/measure_continuum.py (docs/arms.md).
+SolverConfig fitted_to(const Robot& robot) {
+  SolverConfig c = SolverConfig::paper_baxter();
+  // The increments scale with the narrowest actuator range: Table 3's largest step is
+  // 0.175 rad, 5.6 % of pi; a tendon arm's actuators are lengths in metres.
+  double span = INFINITY;
+  for (const int j : robot.active_joints()) span = std::min(span, robot.upper()[j] - robot.lower()[j]);
+  if (!(span > 0.0) || !std::isfinite(span)) span = M_PI;
+  const double largest = kContinuumStepFraction * span;
+  c.actions.clear();
+  for (const double f : kBaxterSteps) c.actions.push_back(f * largest);
+  c.handover_radius = 0.08 * robot.reach();  // 8 % of the reach, as for the planar arm
+  if (robot.model().kind() == "function") {
+    // A function may move real hardware: building the solver must not call it the
+    // 4097 times of an estimate. R spans [0, reach] about origin, theta all of [0, pi].
+    c.ranges = RangeMode::Given;
+    c.r_min = 0.0;
+    c.r_max = robot.reach() > 0.0 ? robot.reach() : 1.0;
+    c.theta_min = 0.0;
+    c.theta_max = M_PI;
+  }
+  return c;
+}
+
+}  // namespace
+
 SolverConfig SolverConfig::for_robot(const Robot& robot) {
   if (robot.is_planar()) {
     SolverConfig c = paper_planar();
@@ -54,7 +90,8 @@ SolverConfig SolverConfig::for_robot(const Robot& robot) {
     }
     return c;
   }
-  return paper_baxter();
+  if (robot.model().kind() == "kdl_chain") return paper_baxter();
+  return fitted_to(robot);
 }
 
 // --------------------------------------------------------------------------- rules

@@ -190,6 +190,7 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
   std::vector<SolveResult> results(n);
   int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   workers = std::min(workers, std::max(n, 1));
+  if (!robot_.concurrent()) workers = 1;  // one interpreter, one real arm: one pose at a time
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
@@ -335,11 +336,14 @@ class Solver::Attempt {
   }
 
  private:
+  /// The caller's stop flag is read every step (a relaxed load: free, and an arm whose
+  /// fk is slow, a simulator or hardware, stops after the current step); the time
+  /// budget every kCheckEvery steps.
   bool must_stop() {
     if (interrupted_ || out_of_time_) return true;
-    if (--until_check_ > 0) return false;
-    until_check_ = kCheckEvery;
     if (stop_ && stop_->load(std::memory_order_relaxed)) interrupted_ = true;
+    if (--until_check_ > 0) return interrupted_;
+    until_check_ = kCheckEvery;
     if (c_.max_seconds > 0.0 && std::chrono::duration<double>(Clock::now() - start_).count() > c_.max_seconds) {
       out_of_time_ = true;
     }
@@ -545,7 +549,6 @@ class Solver::Attempt {
     return std::move(res_);
   }
 
-  // The stop flag and the time budget are checked every kCheckEvery steps.
   static constexpr int kCheckEvery = 128;
 
   const Solver& s_;

@@ -10,6 +10,7 @@ figure                      paper counterpart
 ==========================  =====================================================
 ``*_workspace.png``         Fig. 2: the workspace, targets reached and missed (for
                             a repeatability run: by the number of runs reached)
+``*_shapes.png``            (ours, continuum arms) the arm's curved shape at solutions
 ``*_example.png``           Fig. 3 (and Figs. 6-7 for the Baxter): the arm at a
                             solution, its policy development, its accumulated reward
 ``*_policy.png``            Fig. 5: best reward over episodes, one line per goal
@@ -49,13 +50,11 @@ __all__ = [
     "plot_example",
     "plot_grid_heatmap",
     "plot_repeat_workspace",
+    "plot_shapes",
     "plot_workspace",
 ]
 
 _OK, _MISS = "#1a9850", "#d73027"
-_BAXTER_LINKS = ("left_upper_shoulder", "left_lower_shoulder", "left_upper_elbow", "left_lower_elbow",
-                 "left_upper_forearm", "left_lower_forearm", "left_wrist", "left_gripper")
-
 
 def _obj(v):
     return json.loads(v) if isinstance(v, str) else v
@@ -75,40 +74,38 @@ def _radius(rows: Sequence[Mapping]) -> float:
 # --------------------------------------------------------------------------- arm geometry
 
 
-def arm_points(spec: Mapping, q: Sequence[float]) -> np.ndarray:
-    """Positions [m] of the joints and the tip at joint values q, shape (k, 3), base first.
-
-    Planar arms: the tips of the partial arms of 1..n links. The Baxter (and any
-    URDF robot from the shipped Baxter text): forward kinematics of the partial
-    chains base -> each link, via Robot.from_urdf_string. Other robots: the
-    first joint origin and the tip only."""
-    spec = _obj(spec)
-    q = np.asarray(_obj(q), dtype=float)
-    kind = spec.get("kind")
-    if kind == "planar":
-        n, length = int(spec.get("n_joints", 6)), float(spec.get("length", 1.0))
-        pts = [np.zeros(3)]
-        for k in range(1, n + 1):
-            pts.append(Robot.planar(n_joints=k, length=length * k / n).fk(q[:k]))
-        return np.array(pts)
-    robot = robot_from_spec(spec)
-    if kind == "baxter_left_arm":
-        xml = Robot.baxter_left_arm_urdf()
-        pts = [np.zeros(3), np.array(robot.origin)]
-        for link in _BAXTER_LINKS[1:]:
-            part = Robot.from_urdf_string(xml, base_link="base", tip_link=link)
-            pts.append(part.fk(q[:part.n_joints]))
-        return np.array(pts)
-    return np.array([np.zeros(3), np.array(robot.origin), robot.fk(q)])
+#: Points drawn along each curved section (continuum arms); chains have straight links.
+PER_SECTION = 16
 
 
-def plot_arm(ax, spec: Mapping, q, *, color="#225ea8", label=None, alpha=1.0) -> None:
-    """Draws the arm at q on a 2-D axis (planar) or a 3-D axis."""
-    p = arm_points(spec, q)
+def _robot(spec_or_robot) -> Robot:
+    return spec_or_robot if isinstance(spec_or_robot, Robot) else robot_from_spec(_obj(spec_or_robot))
+
+
+def arm_points(spec, q: Sequence[float], *, per_section: int = PER_SECTION) -> np.ndarray:
+    """The arm's shape [m] at joint values q, shape (k, 3), base first, tip last.
+
+    One call for every kind of arm: ``robot.points(q, per_section=...)`` (the base,
+    every joint origin or section end, ``per_section`` points along each curved
+    section, the tip), with consecutive coincident points merged. ``spec`` is a
+    robot spec (as rows store it) or a Robot."""
+    pts = _robot(spec).points(np.asarray(_obj(q), dtype=float), per_section=per_section)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12
+    return pts[keep]
+
+
+def plot_arm(ax, spec, q, *, color="#225ea8", label=None, alpha=1.0) -> None:
+    """Draws the arm at q on a 2-D axis (planar) or a 3-D axis: a polyline through
+    :func:`arm_points`, marked at the joints (continuum arms: at the section ends)."""
+    robot = _robot(spec)
+    p = arm_points(robot, q)
+    every = PER_SECTION if robot.model_kind == "continuum" else 1
+    style = {"color": color, "ms": 3, "lw": 2, "alpha": alpha, "label": label, "markevery": every}
     if getattr(ax, "name", "") == "3d":
-        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], "-o", **style)
     else:
-        ax.plot(p[:, 0], p[:, 1], "-o", color=color, ms=3, lw=2, alpha=alpha, label=label)
+        ax.plot(p[:, 0], p[:, 1], "-o", **style)
 
 
 # --------------------------------------------------------------------------- single experiments
@@ -147,6 +144,40 @@ def plot_workspace(rows: Sequence[Mapping], path, *, title: str | None = None) -
         ax.set_zlabel("z [m]")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(title or f"{len(rows)} targets, reached = within {radius_mm:g} mm")
+    return _save(fig, path)
+
+
+def plot_shapes(rows: Sequence[Mapping], path, *, shapes: int = 8) -> str:
+    """The arm's shape at its solutions: targets reached (green) and missed (red) of run 0,
+    the rest pose (grey) and the solved shapes of up to `shapes` reached targets, evenly
+    spread over the rows, each ending at its target (3-D)."""
+    rows = [r for r in rows if r.get("run", 0) == 0]
+    robot = _robot(rows[0]["robot"])
+    t = np.array([_obj(r["target"]) for r in rows])
+    ok = np.array([bool(r["reached"]) for r in rows])
+    fig = plt.figure(figsize=(7, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    ax.scatter(t[ok, 0], t[ok, 1], t[ok, 2], s=6, color=_OK, alpha=0.35, label=f"reached ({ok.sum()})")
+    if (~ok).any():
+        ax.scatter(t[~ok, 0], t[~ok, 1], t[~ok, 2], s=24, marker="x", color=_MISS, label=f"missed ({(~ok).sum()})")
+    plot_arm(ax, robot, robot.rest, color="0.5", label="rest pose")
+    reached = [r for r in rows if r["reached"]]
+    picks = [reached[i] for i in np.linspace(0, len(reached) - 1, min(shapes, len(reached))).round().astype(int)]
+    colors = plt.get_cmap("viridis")(np.linspace(0, 0.9, max(len(picks), 1)))
+    for k, (r, c) in enumerate(zip(picks, colors)):
+        plot_arm(ax, robot, _obj(r["q"]), color=c, label="solutions" if k == 0 else None)
+        ax.scatter(*_obj(r["target"]), marker="*", color=c, s=60)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_box_aspect((1, 1, 1))
+    lim = robot.reach
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_zlim(min(0.0, float(t[:, 2].min())), lim)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(f"{robot.name}: {ok.sum()}/{len(rows)} targets within {1000 * _radius(rows):g} mm, "
+                 f"{len(picks)} solved shapes", fontsize=10)
     return _save(fig, path)
 
 
@@ -410,6 +441,8 @@ def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None) -> li
             written.append(plot_error_histogram({name: rows}, out / f"{name}_error_histogram.png"))
         elif kind == "workspace_sweep":
             written.append(plot_workspace(rows, out / f"{name}_workspace.png"))
+            if _obj(rows[0]["robot"]).get("kind") == "continuum":
+                written.append(plot_shapes(rows, out / f"{name}_shapes.png"))
             ex = example_row(rows)
             wall = (timings.get(f"{name}_example") or {}).get("wall_s")
             written.append(plot_example(ex, out / f"{name}_example.png", wall_s=wall))
