@@ -64,7 +64,10 @@ SolverConfig fitted_to(const Robot& robot) {
   const double largest = kContinuumStepFraction * span;
   c.actions.clear();
   for (const double f : kBaxterSteps) c.actions.push_back(f * largest);
-  c.handover_radius = 0.08 * robot.reach();  // 8 % of the reach, as for the planar arm
+  // The precise pipeline, measured on the continuum presets (docs/algorithm.md, "Precision"):
+  // hand over at 15 % of the reach, after an approach with four times the actions.
+  c.handover_radius = 0.15 * robot.reach();
+  c.approach_action_scale = 4.0;
   if (robot.model().kind() == "function") {
     // A function may move real hardware: building the solver must not call it the
     // 4097 times of an estimate. R spans [0, reach] about origin, theta all of [0, pi].

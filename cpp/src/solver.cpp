@@ -454,7 +454,7 @@ class Solver::Attempt {
   /// outside the handover radius, a new approach from the rest pose.
   void run_precise() {
     const double handover = std::max(c_.target_radius, c_.handover_radius);
-    const Stage approach{handover, c_.reward_quantum, c_.approach_action_scale, c_.approach_steps, c_.approach_episodes, true};
+    Stage approach{handover, c_.reward_quantum, c_.approach_action_scale, c_.approach_steps, c_.approach_episodes, true};
     const double smallest = smallest_action(), largest = largest_action();
     FinishSettings finish;
     finish.probe = c_.finish_probe * smallest;
@@ -484,7 +484,10 @@ class Solver::Attempt {
       if (end == FinishEnd::Reached || end == FinishEnd::Interrupted) return;
       ws_.finish.reset();  // a fresh estimate after the next stage
       if (local.distance > handover || !stage_reached) {
-        // Never got near, or a finer stage made no headway: a new approach from rest.
+        // Never got near, or a finer stage made no headway: a new approach from rest,
+        // with episodes twice as long as the last approach's (up to config.steps): short
+        // episodes are a local search, longer ones explore (the paper's 100 steps).
+        approach.steps = std::min(std::max(c_.steps, approach.steps), 2 * approach.steps);
         stage = approach;
         from_q = s_.robot_.rest();
         from_p = rest_tip();
