@@ -6,7 +6,11 @@ import pytest
 
 import marl_ik_cpp as mik
 
-ARMS = {"planar": lambda: mik.Robot.planar(n_joints=6, length=1.0), "baxter": mik.Robot.baxter_left_arm}
+ARMS = {"planar": lambda: mik.Robot.planar(n_joints=6, length=1.0), "baxter": mik.Robot.baxter_left_arm,
+        "continuum": lambda: mik.Robot.continuum_preset("3x40")}
+#: Reached of the 20 targets below, measured: every planar one, 19 of the Baxter's and of the
+#: continuum arm's (each has one target that needs more stages than the default).
+EXPECTED = {"planar": 20, "baxter": 19, "continuum": 19}
 
 
 @pytest.mark.parametrize("radius", [1e-3, 1e-4])
@@ -18,8 +22,7 @@ def test_for_robot_with_a_small_target_radius_gets_there(arm, radius):
     targets = mik.targets.random_reachable(robot, 20, seed=3)
     results = mik.Solver(robot, cfg).solve_many(targets, seed=0, threads=2)
     reached = [r for r in results if r.reached]
-    # Measured on these 20 targets: every planar one, 19 of the Baxter's (one needs more stages).
-    assert len(reached) >= (20 if arm == "planar" else 19)
+    assert len(reached) >= EXPECTED[arm]
     for r, t in zip(results, targets):
         assert r.reached == (r.error <= radius)
         assert r.status == (mik.Status.reached if r.reached else mik.Status.not_reached)
