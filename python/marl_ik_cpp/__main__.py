@@ -17,9 +17,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -115,7 +113,7 @@ def _check_run_options(parser: argparse.ArgumentParser, args: argparse.Namespace
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         parser.error(f"--out {args.out!r} exists and is not a directory")
-    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:  # the ray extra
         parser.error("--backend ray needs Ray: pip install 'marl_ik_cpp[ray]'")
 
 
@@ -124,120 +122,21 @@ def _run_kwargs(args) -> dict:
             "progress": False if args.quiet else None, "resume": args.resume}
 
 
-def _resumed(r) -> str:
-    return f" (resumed: {r.resumed}/{len(r.rows)} rows were done)" if r.resumed else ""
-
-
 def _say(args, text: str) -> None:
     if not args.quiet:
         print(text, flush=True)
 
 
-def _fmt(v, spec=".2f") -> str:
-    return "-" if v is None else format(v, spec)
-
-
-def _line(name: str, s: dict) -> str:
-    return (f"{name}: reached {s['reached']}/{s['n']} within radius, converged {s['converged']}, "
-            f"error {_fmt(s['error_mm_mean'])} +- {_fmt(s['error_mm_sd'])} mm, "
-            f"mean episodes {_fmt(s['episodes_mean'], '.1f')}")
-
-
 # --------------------------------------------------------------------------- reproduce
-
-#: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png.
-REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
-                   "baxter_sweep", "baxter_repeat")
 
 
 def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from . import backends, experiment as ex, plots, report
+    from .experiment import reproduce
 
     _check_run_options(parser, args)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    if not args.resume:  # stale files of another mode would end up in the report, or be resumed later
-        for old in out.iterdir():
-            if old.is_file() and (old.name in ("timings.json", "timings.json.tmp", "report.md")
-                                  or any(old.name.startswith((n + "_", n + ".")) for n in REPRODUCE_NAMES)):
-                old.unlink()
-    kw = {**_run_kwargs(args), "out_dir": out}
-    seed = args.seed
-    mode = "quick" if args.quick else "full"
-    t_start = time.perf_counter()
-    if args.backend == "ray":
-        backends.ray_init(args.ray_address, args.threads)
-    try:
-        runs_grid, runs_repeat, runs_ablation = (1, 2, 2) if args.quick else (5, 5, 5)
-        variants = dict(ex.DEFAULT_VARIANTS)
-        if not args.quick:  # the paper's accumulating traces too (the preset uses replacing)
-            variants["reward_guided_accumulating"] = {"reward_guided": True, "trace_mode": "accumulating"}
-            variants["no_reward_guided_accumulating"] = {"reward_guided": False, "trace_mode": "accumulating"}
-
-        r = ex.model_selection("planar", goals=20, runs=runs_grid, seed=seed, name="planar_grid", history=False,
-                               **kw)
-        b = r.best
-        _say(args, f"planar_grid: {len(r.cells)} cells x {r.summary['goals']} goals x {runs_grid} run(s); best "
-                   f"T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, error "
-                   f"{_fmt(b['error_mm_mean'])} +- {_fmt(b['error_mm_sd'])} mm, episodes "
-                   f"{_fmt(b['episodes_mean'], '.1f')}  [{r.wall_time:.1f} s]{_resumed(r)}")
-        s = ex.workspace_sweep("planar", seed=seed, name="planar_sweep", **kw)
-        _say(args, _line("planar_sweep", s.summary) + f"  [{s.wall_time:.1f} s]{_resumed(s)}")
-        p = ex.repeatability("planar", runs=runs_repeat, seed=seed, name="planar_repeat", **kw)
-        _say(args, _line("planar_repeat", p.summary) + f"; reached in all {runs_repeat} runs: "
-                   f"{p.summary['reached_all_runs']}/{p.summary['targets']}  [{p.wall_time:.1f} s]{_resumed(p)}")
-        a = ex.ablation("planar", goals=20, runs=runs_ablation, seed=seed, variants=variants,
-                        name="planar_ablation", **kw)
-        for vname, v in a.variants.items():
-            _say(args, f"planar_ablation {vname}: reached per run {v['reached_per_run']}, converged per run "
-                       f"{v['converged_per_run']}, repeatable {v['repeatable']}, mean episodes "
-                       f"{_fmt(v['episodes_mean'], '.1f')}, median accumulated |reward| "
-                       f"{v['accumulated_abs_reward_median']:.3g}")
-        _say(args, f"planar_ablation: [{a.wall_time:.1f} s]{_resumed(a)}")
-        if not args.quick:
-            g = ex.model_selection("baxter", goals=20, runs=5, seed=seed, name="baxter_grid", history=False, **kw)
-            b = g.best
-            _say(args, f"baxter_grid: best T={b['tilings']} alpha={b['alpha']:g}: reached {b['reached']}/{b['n']}, "
-                       f"episodes {_fmt(b['episodes_mean'], '.1f')}  [{g.wall_time:.1f} s]{_resumed(g)}")
-        bx = ex.workspace_sweep("baxter", n=50 if args.quick else 150, seed=seed, name="baxter_sweep", **kw)
-        _say(args, _line("baxter_sweep", bx.summary) + f"  [{bx.wall_time:.1f} s]{_resumed(bx)}")
-        results = [r, s, p, a, bx]
-        if not args.quick:
-            bp = ex.repeatability("baxter", n=150, runs=5, seed=seed, name="baxter_repeat", **kw)
-            _say(args, _line("baxter_repeat", bp.summary) + f"; reached in all 5 runs: "
-                       f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]{_resumed(bp)}")
-            results += [g, bp]
-        # --resume of a finished directory: nothing solved, so the timings (and the report) stay
-        nothing_new = all(x.resumed == len(x.rows) for x in results)
-        keep = [k for k in ("planar_sweep_example", "baxter_sweep_example", "experiments_total", "reproduce_total")
-                if nothing_new and ex._has_time(out, k)]
-        resumed = {"resumed": True} if any(x.resumed for x in results) else {}
-
-        # Fig. 3 / Figs. 6-7: time one typical solve alone, on one thread
-        for name, res in (("planar_sweep", s), ("baxter_sweep", bx)):
-            if f"{name}_example" in keep:
-                continue
-            row = plots.example_row(res.rows)
-            t0 = time.perf_counter()
-            again = ex.rerun_row(row)
-            wall = time.perf_counter() - t0
-            ex.record_time(out, f"{name}_example", wall, target_index=row["target_index"],
-                           actions=row["actions"], reproduced=ex.rows_match(again, row))
-    finally:
-        if args.backend == "ray":
-            backends.ray_shutdown()
-    t_exp = time.perf_counter() - t_start
-    if "experiments_total" not in keep:
-        ex.record_time(out, "experiments_total", t_exp, mode=mode, backend=args.backend,
-                       threads=args.threads or os.cpu_count(), **resumed)
-    figs = plots.make_all(out)
-    path = report.write_report(out)
-    total = time.perf_counter() - t_start
-    if "reproduce_total" not in keep:
-        ex.record_time(out, "reproduce_total", total, mode=mode, backend=args.backend,
-                       threads=args.threads or os.cpu_count(), **resumed)
-    report.write_report(out)  # again, with the total time
-    _say(args, f"wrote {len(figs)} figures and {path}  [total {total:.1f} s]")
+    reproduce(args.out, quick=args.quick, backend=args.backend, threads=args.threads, ray_address=args.ray_address,
+              seed=args.seed, resume=args.resume, progress=False if args.quiet else None,
+              say=None if args.quiet else lambda text: print(text, flush=True))
     return 0
 
 
@@ -289,10 +188,12 @@ def _targets_arg(parser, args, spec):
 
 def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from . import experiment as ex
+    from .experiment.reproduce import resumed_note, summary_line as _line
 
     _check_run_options(parser, args)
     spec, cfg = _robot_and_config(parser, args)
-    kw = {**_run_kwargs(args), "out_dir": Path(args.out), "config": cfg, "seed": args.seed}
+    # no rows kept: the rows go to the files as they come, memory does not grow with the targets
+    kw = {**_run_kwargs(args), "out_dir": Path(args.out), "config": cfg, "seed": args.seed, "keep_rows": False}
     try:
         if args.which == "grid":
             r = ex.model_selection(spec, tilings=args.tilings, alphas=args.alphas, goals=args.goals, runs=args.runs,
@@ -322,7 +223,7 @@ def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
             from . import backends
 
             backends.ray_shutdown()
-    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]{_resumed(r)}")
+    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]{resumed_note(r)}")
     return 0
 
 
@@ -330,15 +231,22 @@ def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
 
 
 def _plot(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from . import plots, report
+    from . import report
+    from .experiment import OutputDir
 
     src = Path(args.results)
     if not src.is_dir():
         parser.error(f"RESULTS {args.results!r} is not a directory")
     if not any(src.glob("*.json")):
         parser.error(f"RESULTS {args.results!r} holds no result .json file (run reproduce or experiment first)")
-    figs = plots.make_all(src)
-    path = report.write_report(src)
+    try:
+        from . import plots
+    except ImportError as e:
+        parser.error(f"plot: {e}")
+    with OutputDir(src, run="plot") as out:
+        out.claim(["report.md"])
+        figs = plots.make_all(src, claim=lambda p: out.claim([Path(p).name]))
+        path = report.write_report(src)
     if not args.quiet:
         for f in figs:
             print(f)

@@ -25,7 +25,7 @@ import json
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -213,31 +213,55 @@ def solve_batch(robot: dict, config: dict, targets: list, seed: int, threads: in
     return [result_fields(r, history) for r in results]
 
 
-def _batches(tasks: Sequence[Task], max_size: int) -> list[list[int]]:
-    """Groups task indices into runs that share robot and config and have consecutive seeds."""
-    out: list[list[int]] = []
-    prev_key = None
+def _same_solver(a: Task, b: Task) -> bool:
+    return ((a.robot is b.robot or _key(a.robot) == _key(b.robot))
+            and (a.config is b.config or _key(a.config) == _key(b.config)))
+
+
+def _batches(tasks: Iterable[Task], max_size: int) -> Iterator[tuple[int, list[Task]]]:
+    """Groups consecutive tasks that share robot and config and have consecutive seeds into
+    batches of at most max_size; yields (index of the batch's first task, its tasks)."""
+    batch: list[Task] = []
+    start = 0
     for i, t in enumerate(tasks):
-        key = (_key(t.robot), _key(t.config))
-        if (out and key == prev_key and len(out[-1]) < max_size
-                and t.seed == tasks[out[-1][-1]].seed + 1):
-            out[-1].append(i)
-        else:
-            out.append([i])
-        prev_key = key
-    return out
+        if batch and len(batch) < max_size and t.seed == batch[-1].seed + 1 and _same_solver(t, batch[-1]):
+            batch.append(t)
+            continue
+        if batch:
+            yield start, batch
+        batch, start = [t], i
+    if batch:
+        yield start, batch
 
 
 # --------------------------------------------------------------------------- progress
 
 
-def make_progress(total: int, desc: str, enabled: bool | None):
-    """A tqdm bar over `total` solves; enabled=None shows it only on a TTY."""
-    from tqdm import tqdm
+class _NoProgress:
+    """Stands in for a tqdm bar when there is none (disabled, or tqdm not installed)."""
 
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+def make_progress(total: int, desc: str, enabled: bool | None):
+    """A tqdm bar over `total` solves on stderr; enabled=None shows it only on a TTY. Without
+    tqdm (the ``progress`` extra: pip install 'marl_ik_cpp[progress]') there is no bar."""
     if enabled is None:
         enabled = sys.stderr.isatty()
-    return tqdm(total=total, desc=desc, unit="solve", disable=not enabled, leave=False, dynamic_ncols=True)
+    if not enabled:
+        return _NoProgress()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoProgress()
+    return tqdm(total=total, desc=desc, unit="solve", leave=False, dynamic_ncols=True)
 
 
 # --------------------------------------------------------------------------- backends
@@ -247,28 +271,33 @@ class _InOrder:
     """Reorder buffer: collects rows in any order, passes them on in task order.
 
     put(i, row) stores row i; every row whose predecessors have all arrived goes
-    to `callback(i, row)` at once, in index order."""
+    to `callback(i, row)` at once, in index order, and is then kept in `rows` only
+    if keep=True. It holds only the rows that wait for an earlier one."""
 
-    def __init__(self, n: int, callback: Callable[[int, dict], None] | None):
-        self.rows: list = [None] * n
+    def __init__(self, callback: Callable[[int, dict], None] | None, keep: bool = True):
+        self.rows: list[dict] | None = [] if keep else None
         self.next = 0
+        self._waiting: dict[int, dict] = {}
         self._callback = callback
 
     def put(self, i: int, row: dict) -> None:
-        self.rows[i] = row
-        while self.next < len(self.rows) and self.rows[self.next] is not None:
+        self._waiting[i] = row
+        while self.next in self._waiting:
+            row = self._waiting.pop(self.next)
             if self._callback is not None:
-                self._callback(self.next, self.rows[self.next])
+                self._callback(self.next, row)
+            if self.rows is not None:
+                self.rows.append(row)
             self.next += 1
 
 
-def _run_threads(tasks, batches, threads, history, bar, sink: _InOrder) -> None:
-    for idx in batches:
-        t0 = tasks[idx[0]]
-        fields = solve_batch(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, threads, history)
-        for i, f in zip(idx, fields):
-            sink.put(i, make_row(tasks[i], f))
-        bar.update(len(idx))
+def _run_threads(batches, threads, history, bar, sink: _InOrder) -> None:
+    for start, batch in batches:
+        t0 = batch[0]
+        fields = solve_batch(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, threads, history)
+        for k, (t, f) in enumerate(zip(batch, fields)):
+            sink.put(start + k, make_row(t, f))
+        bar.update(len(batch))
 
 
 _RAY_STARTED_HERE = False
@@ -304,24 +333,31 @@ def ray_shutdown() -> None:
         _RAY_STARTED_HERE = False
 
 
-def _run_ray(tasks, batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
+def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
     import ray
 
     ray_init(address, num_cpus)
     remote = ray.remote(num_cpus=1, max_retries=2)(solve_batch)
-    pending = {}
+    # a bounded number of batches in flight: the driver's memory does not grow with the tasks
+    window = max(4, 4 * int(ray.cluster_resources().get("CPU", 1)))
+    pending: dict = {}
+    todo = iter(batches)
     try:
-        for idx in batches:
-            t0 = tasks[idx[0]]
-            ref = remote.remote(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, 1, history)
-            pending[ref] = idx
-        while pending:
+        while True:
+            for start, batch in todo:
+                t0 = batch[0]
+                ref = remote.remote(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, 1, history)
+                pending[ref] = (start, batch)
+                if len(pending) >= window:
+                    break
+            if not pending:
+                break
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
-                idx = pending.pop(ref)
-                for i, f in zip(idx, ray.get(ref)):
-                    sink.put(i, make_row(tasks[i], f))
-                bar.update(len(idx))
+                start, batch = pending.pop(ref)
+                for k, (t, f) in enumerate(zip(batch, ray.get(ref))):
+                    sink.put(start + k, make_row(t, f))
+                bar.update(len(batch))
     except BaseException:  # Ctrl-C or a failed task: drop the tasks not yet done
         for ref in pending:
             try:
@@ -352,7 +388,8 @@ def run_tasks(
     batch_size: int | None = None,
     history: bool = True,
     on_row: Callable[[int, dict], None] | None = None,
-) -> list[dict]:
+    keep_rows: bool = True,
+) -> list[dict] | None:
     """Solves every task; returns, in task order, a row per task (:func:`make_row`):
     its labels, the seed, robot, config and target, then the result fields.
 
@@ -365,16 +402,19 @@ def run_tasks(
     `batch_size` tasks one after the other; Ray batches may finish in any order).
     An exception (e.g. KeyboardInterrupt) stops the run; the rows passed to
     on_row before it are complete.
+
+    keep_rows=False returns None instead of the rows: with on_row, the memory of a
+    run then does not grow with the number of tasks (`tasks` may be a lazy sequence).
     """
     check_run_arguments(backend, threads, ray_address)
     n_threads = threads or os.cpu_count() or 1
     if batch_size is None:  # small enough that rows land on disk as the run goes, big enough to keep threads busy
         batch_size = max(32, 4 * n_threads) if backend == "threads" else 8
     batches = _batches(tasks, max(1, batch_size))
-    sink = _InOrder(len(tasks), on_row)
+    sink = _InOrder(on_row, keep_rows)
     with make_progress(len(tasks), desc, progress) as bar:
         if backend == "threads":
-            _run_threads(tasks, batches, n_threads, history, bar, sink)
+            _run_threads(batches, n_threads, history, bar, sink)
         else:
-            _run_ray(tasks, batches, ray_address, threads, history, bar, sink)
+            _run_ray(batches, ray_address, threads, history, bar, sink)
     return sink.rows

@@ -24,9 +24,12 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError as e:  # the plot extra
+    raise ImportError("the figures need matplotlib: pip install 'marl_ik_cpp[plot]'") from e
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -34,6 +37,7 @@ import numpy as np  # noqa: E402
 
 from ._core import Robot  # noqa: E402
 from .backends import robot_from_spec  # noqa: E402
+from .experiment.stats import example_row  # noqa: E402
 
 __all__ = [
     "arm_points",
@@ -182,14 +186,6 @@ def plot_repeat_workspace(rows: Sequence[Mapping], path) -> str:
                  f"in none {(c == 0).sum()}", fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
     return _save(fig, path)
-
-
-def example_row(rows: Sequence[Mapping]) -> Mapping:
-    """A typical solve: among the converged rows of run 0, the one with the median
-    number of episodes (ties: the lowest target index); else the first row."""
-    cand = [r for r in rows if r.get("run", 0) == 0 and r["converged"]] or list(rows)
-    cand = sorted(cand, key=lambda r: (r["episodes"], r["target_index"]))
-    return cand[len(cand) // 2]
 
 
 def plot_example(row: Mapping, path, *, wall_s: float | None = None) -> str:
@@ -385,10 +381,21 @@ def plot_ablation_budget(doc: Mapping, path) -> str:
 # --------------------------------------------------------------------------- all
 
 
-def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None) -> list[str]:
-    """Draws every figure the result JSON files in results_dir allow; returns the PNG paths."""
+def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None, only: Sequence[str] | None = None,
+             claim: Callable[[Path], None] | None = None) -> list[str]:
+    """Draws every figure the result JSON files in results_dir allow (only those of the
+    experiments named in `only`, if given); returns the PNG paths. claim(path), if given,
+    is called before each figure is written (and may refuse it by raising)."""
     src = Path(results_dir)
-    out = Path(out_dir) if out_dir is not None else src
+    out_base = Path(out_dir) if out_dir is not None else src
+
+    class _Out:  # out / name: the path of a figure, claimed first
+        def __truediv__(self, name: str) -> Path:
+            if claim is not None:
+                claim(out_base / name)
+            return out_base / name
+
+    out = _Out()
     if timings is None:
         tp = src / "timings.json"
         timings = json.loads(tp.read_text()) if tp.is_file() else {}
@@ -400,7 +407,8 @@ def make_all(results_dir, out_dir=None, *, timings: Mapping | None = None) -> li
         except (json.JSONDecodeError, UnicodeDecodeError):
             continue
         if isinstance(doc, dict) and "kind" in doc and "rows" in doc and doc["rows"]:
-            docs.append(doc)
+            if only is None or doc.get("experiment") in only:
+                docs.append(doc)
     for doc in docs:
         name, kind, rows = doc["experiment"], doc["kind"], doc["rows"]
         if kind == "model_selection":

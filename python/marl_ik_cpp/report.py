@@ -351,7 +351,7 @@ def _per_run(counts) -> str:
 
 
 def _example(rows):
-    from .plots import example_row
+    from .experiment.stats import example_row
 
     return example_row(rows)
 

@@ -4,6 +4,7 @@ figures and report. Every case is small (a few ms per planar solve)."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ import pytest
 import marl_ik_cpp as mik
 from marl_ik_cpp import experiment as ex
 from marl_ik_cpp import plots, report
+from marl_ik_cpp.experiment.resultfile import iter_json_rows
 from marl_ik_cpp.backends import Task, config_from_dict, robot_from_spec, robot_spec, run_tasks
 from marl_ik_cpp.targets import load_targets, planar_workspace, random_reachable, save_targets
 
@@ -298,3 +300,82 @@ def test_arm_points_end_at_the_tip():
     pts = plots.arm_points({"kind": "baxter_left_arm"}, baxter.rest)
     assert np.allclose(pts[-1], baxter.fk(baxter.rest))
     assert np.allclose(pts[1], baxter.origin)
+
+
+# --------------------------------------------------------------------------- bounded memory
+
+
+def test_without_keep_rows_an_experiment_holds_no_row_and_writes_the_same_files(tmp_path, fast_planar):
+    kept = ex.repeatability("planar", n=5, runs=2, config=fast_planar, progress=False, out_dir=tmp_path / "a")
+    streamed = ex.repeatability("planar", n=5, runs=2, config=fast_planar, progress=False, out_dir=tmp_path / "b",
+                                keep_rows=False)
+    assert streamed.rows is None and streamed.solves == 10 and len(kept.rows) == 10
+    assert streamed.summary == kept.summary and streamed.per_target == kept.per_target
+    for suffix in (".csv", ".json"):
+        assert ((tmp_path / "a" / f"repeatability{suffix}").read_bytes()
+                == (tmp_path / "b" / f"repeatability{suffix}").read_bytes())
+
+
+def test_the_streamed_json_is_what_json_dump_of_the_whole_document_gives(tmp_path, fast_planar):
+    res = ex.ablation("planar", goals=3, runs=2, config=fast_planar, progress=False, out_dir=tmp_path)
+    doc = {"experiment": "ablation", "kind": "ablation", "marl_ik_cpp": mik.__version__, "summary": res.summary,
+           "rows": res.rows}
+    assert Path(res.paths["json"]).read_text() == json.dumps(doc, separators=(",", ":"))
+    head, rows = iter_json_rows(res.paths["json"])
+    assert head["summary"] == res.summary and list(rows) == res.rows
+
+
+def test_summary_statistics_are_numpys_for_few_values_and_exact_beyond():
+    from fractions import Fraction
+
+    from marl_ik_cpp.experiment.stats import KEEP_VALUES, Series
+
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 7, 130, 1000):
+        x = rng.random(n) * 9.0
+        s = Series(x)
+        assert s.mean() == float(x.mean()) and s.sd() == (float(x.std(ddof=1)) if n > 1 else 0.0)
+        assert s.max == max(x.tolist()) and s.n == n
+    x = rng.random(KEEP_VALUES + 5) * 9.0
+    s = Series(x)
+    exact = [Fraction(v) for v in x.tolist()]
+    mean = sum(exact) / len(exact)
+    assert s.mean() == float(mean)  # exactly rounded
+    var = sum((v - mean) ** 2 for v in exact) / (len(exact) - 1)
+    assert s.sd() == float(var) ** 0.5
+    assert abs(s.mean() - float(x.mean())) <= 1e-15 * s.mean()
+    assert Series().mean() is None and Series().sd() is None
+    assert Series([2.0, float("inf")] * KEEP_VALUES).mean() == float("inf")
+
+
+def test_a_task_list_makes_its_tasks_on_demand():
+    spec, cfg = robot_spec("planar"), mik.SolverConfig.paper_planar().to_dict()
+    big = ex.TaskBlock("sweep", spec, cfg, np.zeros((ex.SEED_STRIDE, 3)), 1, 5)
+    small = ex.TaskBlock("sweep", spec, cfg, planar_workspace(3), 2, 0, {"variant": "v"})
+    tasks = ex.TaskList([big, small])
+    assert len(tasks) == ex.SEED_STRIDE + 6
+    assert tasks[ex.SEED_STRIDE - 1].seed == 5 + ex.SEED_STRIDE - 1
+    last = tasks[-1]
+    assert last.seed == ex.SEED_STRIDE + 2 and last.labels == {"experiment": "sweep", "variant": "v", "run": 1,
+                                                               "target_index": 2}
+    assert [t.seed for t in tasks.after(ex.SEED_STRIDE + 2)] == [2, ex.SEED_STRIDE, ex.SEED_STRIDE + 1,
+                                                                  ex.SEED_STRIDE + 2]
+    assert tasks[ex.SEED_STRIDE].robot is spec and tasks[ex.SEED_STRIDE].config is cfg  # shared, not copied
+    with pytest.raises(ValueError, match=r"^at most 1000000 targets per run, got 1000001$"):
+        ex.TaskBlock("sweep", spec, cfg, np.zeros((ex.SEED_STRIDE + 1, 3)), 1, 0)
+    with pytest.raises(ValueError, match=r"^runs must be >= 1, got 0$"):
+        ex.TaskBlock("sweep", spec, cfg, planar_workspace(3), 0, 0)
+
+
+def test_run_tasks_without_keep_rows_returns_none_and_hands_on_every_row(fast_planar):
+    spec, cfg = robot_spec("planar"), fast_planar.to_dict()
+    tasks = ex.TaskList([ex.TaskBlock("s", spec, cfg, planar_workspace(5), 1, 3)])
+    seen = []
+    assert run_tasks(tasks, threads=2, progress=False, batch_size=2, keep_rows=False,
+                     on_row=lambda i, row: seen.append((i, row["seed"]))) is None
+    assert seen == [(i, 3 + i) for i in range(5)]
+
+
+def test_experiment_names_must_be_file_names(fast_planar, tmp_path):
+    with pytest.raises(ValueError, match=r"^name must be a file name \(no path separator\), got 'a/b'$"):
+        ex.workspace_sweep("planar", n=1, config=fast_planar, progress=False, out_dir=tmp_path, name="a/b")

@@ -1,15 +1,15 @@
 """No lost results: experiments write their rows as they go, and --resume carries
 on after a crash or Ctrl-C, giving byte-identical files to an uninterrupted run.
 
-The crash is the test hook MARL_IK_FAIL_AFTER_ROWS=N (see marl_ik_cpp.experiment):
-the process SIGKILLs itself once N rows are written and fsync'ed, which makes
-"killed at target 80 of 150" deterministic. Every solve is short (40 episodes).
+The crash comes from the tests, not from the library: the child process runs the
+command line (or a script) after wrapping ResultFile.append so that the process
+SIGKILLs itself once N rows are written and fsync'ed (``crash_after``, see _cli.py),
+which makes "killed at target 80 of 150" deterministic. Every solve is short (40 episodes).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import signal
 import subprocess
@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _cli import cli, files, script
 from marl_ik_cpp import experiment as ex
 from marl_ik_cpp.backends import _InOrder
 from marl_ik_cpp.targets import planar_workspace, save_targets
@@ -28,15 +29,6 @@ FAST = ["--set", "episodes=40", "--quiet", "--threads", "2"]
 SWEEP = ["experiment", "sweep", "--n", "150", *FAST]
 NAME = "workspace_sweep"
 KILLED_AT = 79  # the hook's N: 79 rows on disk, target 80 of 150 in progress
-
-
-def cli(*args, env: dict | None = None, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "marl_ik_cpp", *map(str, args)], capture_output=True, text=True,
-                          env={**os.environ, **(env or {})}, timeout=timeout)
-
-
-def files(d: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file()}
 
 
 def lines(path: Path) -> list[bytes]:
@@ -56,7 +48,7 @@ def reference(tmp_path_factory) -> Path:
 def crashed(tmp_path_factory) -> Path:
     """The same sweep, killed (SIGKILL) right after its 79th row reached the disk."""
     out = tmp_path_factory.mktemp("crashed")
-    r = cli(*SWEEP, "--out", out, env={ex.FAIL_AFTER_ENV: str(KILLED_AT)})
+    r = cli(*SWEEP, "--out", out, crash_after=KILLED_AT)
     assert r.returncode == -signal.SIGKILL, (r.returncode, r.stderr)
     return out
 
@@ -128,13 +120,12 @@ else:
 @pytest.mark.parametrize("kind, name, killed_at", [("grid", "model_selection", 13), ("repeat", "repeatability", 20),
                                                    ("ablation", "ablation", 5)])
 def test_a_every_experiment_resumes_to_the_same_files(tmp_path, kind, name, killed_at):
-    def run(out, mode, env=None):
-        return subprocess.run([sys.executable, "-c", _SCRIPT, kind, str(out), mode], capture_output=True, text=True,
-                              env={**os.environ, **(env or {})}, timeout=120)
+    def run(out, mode, crash_after=None):
+        return script(_SCRIPT, kind, out, mode, crash_after=crash_after)
 
     r = run(tmp_path / "ref", "fresh")
     assert r.returncode == 0, r.stderr
-    r = run(tmp_path / "out", "fresh", {ex.FAIL_AFTER_ENV: str(killed_at)})
+    r = run(tmp_path / "out", "fresh", crash_after=killed_at)
     assert r.returncode == -signal.SIGKILL, r.stderr
     assert len(lines(tmp_path / "out" / f"{name}.csv")) == 1 + killed_at
     r = run(tmp_path / "out", "resume")
@@ -267,7 +258,7 @@ def test_d_ctrl_c_exits_130_keeps_the_rows_and_says_resume(tmp_path):
     assert ex.rows_match(ex.rerun_row(rows[-1]), rows[-1], history=False)
     assert not (out / f"{NAME}.json").exists()
     # --resume takes them all and carries on: one more row, then the hook stops it
-    r = cli(*args, "--resume", env={ex.FAIL_AFTER_ENV: "1"})
+    r = cli(*args, "--resume", crash_after=1)
     assert r.returncode == -signal.SIGKILL, r.stderr
     assert lines(csv_path)[: n + 1] == kept and len(lines(csv_path)) == n + 2
 
@@ -277,11 +268,20 @@ def test_d_ctrl_c_exits_130_keeps_the_rows_and_says_resume(tmp_path):
 
 def test_rows_reach_the_callback_in_task_order():
     seen = []
-    buf = _InOrder(5, lambda i, row: seen.append((i, row["k"])))
+    buf = _InOrder(lambda i, row: seen.append((i, row["k"])))
     for i in (2, 4, 0, 3, 1):
         buf.put(i, {"k": i})
         assert [k for _, k in seen] == list(range(len(seen)))
     assert seen == [(i, i) for i in range(5)] and [r["k"] for r in buf.rows] == list(range(5))
+
+
+def test_the_reorder_buffer_holds_only_the_rows_that_wait_for_an_earlier_one():
+    buf = _InOrder(None, keep=False)
+    for i in (1, 2, 3):
+        buf.put(i, {"k": i})
+    assert len(buf._waiting) == 3 and buf.rows is None
+    buf.put(0, {"k": 0})
+    assert not buf._waiting and buf.next == 4
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::FutureWarning")
