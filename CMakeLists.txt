@@ -30,8 +30,15 @@ option(MARL_IK_BUILD_APPS "Build the marl_ik executable" ON)
 option(MARL_IK_BUILD_TESTS "Build the GoogleTest suite" ${_marl_ik_default_tests})
 option(MARL_IK_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(MARL_IK_BUILD_FUZZERS "Build the libFuzzer programs of tests/fuzz (clang only)" OFF)
+if(SKBUILD)
+  set(_marl_ik_default_install OFF)
+else()
+  set(_marl_ik_default_install ON)
+endif()
+option(MARL_IK_INSTALL "Install the C++ library, its headers and the CMake package marl_ik" ${_marl_ik_default_install})
 
 include(cmake/Dependencies.cmake)
+include(GNUInstallDirs)
 
 # --- the core library: robot, tile coder, agents, reward, solver ---
 set(MARL_IK_URDF "${CMAKE_CURRENT_SOURCE_DIR}/cpp/data/baxter_left_arm.urdf")
@@ -48,14 +55,33 @@ add_library(marl_ik_core STATIC
   cpp/src/solver.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")
 add_library(marl_ik::core ALIAS marl_ik_core)
+set_target_properties(marl_ik_core PROPERTIES EXPORT_NAME core)
 target_include_directories(marl_ik_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(marl_ik_core
   PUBLIC Eigen3::Eigen marl_ik::orocos_kdl
   PRIVATE marl_ik::kdl_parser urdfdom::urdfdom_model console_bridge::console_bridge)
 target_compile_definitions(marl_ik_core PUBLIC MARL_IK_VERSION="${PROJECT_VERSION}")
 target_compile_options(marl_ik_core PRIVATE -Wall -Wextra -Wpedantic)
+
+# --- install: the library, its headers and the CMake package marl_ik (find_package(marl_ik CONFIG)
+# gives marl_ik::core); the Python wheel (SKBUILD) installs only the module and the executable
+if(MARL_IK_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(_marl_ik_cmake_dir "${CMAKE_INSTALL_LIBDIR}/cmake/marl_ik")
+  install(TARGETS marl_ik_core EXPORT marl_ik_targets
+          ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+  install(DIRECTORY cpp/include/marl_ik DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+  install(EXPORT marl_ik_targets NAMESPACE marl_ik:: FILE marl_ikTargets.cmake DESTINATION "${_marl_ik_cmake_dir}")
+  configure_package_config_file(cmake/marl_ikConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/marl_ikConfig.cmake"
+                                INSTALL_DESTINATION "${_marl_ik_cmake_dir}")
+  write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/marl_ikConfigVersion.cmake"
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/marl_ikConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/marl_ikConfigVersion.cmake"
+                cmake/marl_ikDependencies.cmake DESTINATION "${_marl_ik_cmake_dir}")
+endif()
 
 if(MARL_IK_BUILD_APPS)
   add_executable(marl_ik cpp/apps/marl_ik.cpp cpp/apps/cli.cpp)
@@ -83,6 +109,9 @@ if(MARL_IK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(examples)
   add_subdirectory(tests/cpp)
+  if(MARL_IK_INSTALL)
+    add_subdirectory(tests/install)
+  endif()
 endif()
 if(MARL_IK_BUILD_TESTS OR MARL_IK_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
