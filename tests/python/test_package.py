@@ -104,3 +104,74 @@ def test_random_reachable_targets_are_reproducible_and_reachable(
     assert random_reachable(planar_robot, 0).shape == (0, 3)
     with pytest.raises(ValueError, match=r"^n must be >= 0, got -1"):
         random_reachable(planar_robot, -1)
+
+
+# --------------------------------------------------------------------------- extras and the generated stub
+
+
+def test_pip_install_needs_only_numpy_and_each_feature_is_an_extra() -> None:
+    with PYPROJECT.open("rb") as f:
+        project = tomllib.load(f)["project"]
+    assert project["dependencies"] == ["numpy>=1.22"]
+    extras = project["optional-dependencies"]
+    assert extras["plot"] == ["matplotlib>=3.5"] and extras["progress"] == ["tqdm>=4.60"]
+    assert extras["ray"] == ["ray[default]>=2.9"] and extras["all"] == ["marl_ik_cpp[plot,progress,ray]"]
+    assert any(r.startswith("pybind11-stubgen") for r in extras["test"])
+
+
+# Blocks the optional packages in the child: importing them raises ImportError.
+_WITHOUT_EXTRAS = """
+import sys
+for name in ("matplotlib", "tqdm", "ray"):
+    sys.modules[name] = None
+import marl_ik_cpp, marl_ik_cpp.experiment, marl_ik_cpp.report
+from marl_ik_cpp.__main__ import main
+from marl_ik_cpp.backends import Task, robot_spec, run_tasks
+spec, cfg = robot_spec("planar"), marl_ik_cpp.SolverConfig.paper_planar().replace(episodes=5).to_dict()
+rows = run_tasks([Task(spec, cfg, [0.4, 0.2, 0.0], 1)], progress=True)  # no tqdm: no bar, no error
+assert rows[0]["seed"] == 1
+def code(argv):
+    try:
+        return main(argv)
+    except SystemExit as e:  # an argument error: exit code 2
+        return e.code
+out = sys.argv[1]
+assert code(["experiment", "sweep", "--n", "3", "--set", "episodes=5", "--out", out]) == 0
+print("plot:", code(["plot", out]))
+print("ray:", code(["experiment", "sweep", "--n", "3", "--backend", "ray", "--out", out]))
+assert "matplotlib" not in sys.modules or sys.modules["matplotlib"] is None
+"""
+
+
+def test_the_package_works_without_its_extras_and_names_the_extra_a_command_needs(tmp_path) -> None:
+    r = subprocess.run([sys.executable, "-c", _WITHOUT_EXTRAS, str(tmp_path)], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "plot: 2" in r.stdout and "pip install 'marl_ik_cpp[plot]'" in r.stderr, (r.stdout, r.stderr)
+    assert "ray: 2" in r.stdout and "pip install 'marl_ik_cpp[ray]'" in r.stderr, (r.stdout, r.stderr)
+    assert (tmp_path / "workspace_sweep.json").is_file()
+    assert "Traceback" not in r.stderr
+
+
+def test_the_committed_stub_is_what_the_generator_gives() -> None:
+    pytest.importorskip("pybind11_stubgen", reason="the stub generator is in the [test] extra")
+    script = PYPROJECT.parent / "scripts" / "generate_stub.py"
+    r = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, f"run python scripts/generate_stub.py\n{r.stdout[-4000:]}{r.stderr}"
+
+
+def test_the_stub_carries_every_config_fields_type_and_doc() -> None:
+    text = (PYPROJECT.parent / "python" / "marl_ik_cpp" / "_core.pyi").read_text()
+    cls = text[text.index("class SolverConfig"):]
+    cfg = mik.SolverConfig()
+    python_type = {bool: "bool", int: "int", float: "float"}
+    for name in mik.SolverConfig.field_names():
+        doc = getattr(mik.SolverConfig, name).__doc__.strip()
+        value = getattr(cfg, name)
+        at = cls.index(f"    def {name}(self) -> ")
+        signature = cls[at: cls.index(":\n", at)]
+        if type(value) in python_type:
+            assert signature.endswith(f"-> {python_type[type(value)]}"), signature
+        else:
+            assert type(value).__name__ in signature, signature
+        assert doc and doc in cls[at: at + len(signature) + 40 + len(doc)], name
