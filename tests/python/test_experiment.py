@@ -379,3 +379,13 @@ def test_run_tasks_without_keep_rows_returns_none_and_hands_on_every_row(fast_pl
 def test_experiment_names_must_be_file_names(fast_planar, tmp_path):
     with pytest.raises(ValueError, match=r"^name must be a file name \(no path separator\), got 'a/b'$"):
         ex.workspace_sweep("planar", n=1, config=fast_planar, progress=False, out_dir=tmp_path, name="a/b")
+
+
+def test_csv_cells_are_the_json_of_their_values():
+    from marl_ik_cpp.experiment.resultfile import csv_value
+
+    values = [True, False, 0, -7, 2**70, 0.1, -0.0, 5e-324, 1e300, float("nan"), float("inf"), [], [0.1, -2.5],
+              [1, 2.0], [float("inf")], [[0.1]], {"b": 1, "a": [0.5]}, None, "text"]
+    for v in values:
+        expected = v if isinstance(v, str) else json.dumps(v, separators=(",", ":"), sort_keys=isinstance(v, dict))
+        assert csv_value(v) == expected, v

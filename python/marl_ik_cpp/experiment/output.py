@@ -183,10 +183,6 @@ class OutputDir:
     def _save(self, doc: Mapping) -> None:
         replace_atomically(self.manifest_path, lambda f: f.write(json.dumps(doc, indent=1, sort_keys=True) + "\n"))
 
-    def ours(self, name: str) -> bool:
-        """Whether `name` in this directory was written by a run of marl_ik_cpp."""
-        return name in self.manifest()["files"]
-
     def check(self, names: Iterable[str]) -> list[str]:
         """Raises ForeignFile for the first of `names` that exists but is not ours; returns those
         that exist (the earlier run's files that writing `names` will replace)."""

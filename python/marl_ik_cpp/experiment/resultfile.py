@@ -25,6 +25,7 @@ import csv
 import hashlib
 import io
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -47,17 +48,33 @@ _CSV_LAST = ("run", "target_index", "seed", "target", "status", "reached", "conv
              "episodes", "actions", "fk_evaluations", "goal_hits", "accumulated_abs_reward", "q",
              "position", "robot", "config")
 _SEP = (",", ":")
+# reused encoders: json.dumps with separators would make a new one for every value
+_encode = json.JSONEncoder(separators=_SEP).encode
+_encode_sorted = json.JSONEncoder(separators=_SEP, sort_keys=True).encode
 
 
 class ResumeMismatch(ValueError):
     """resume=True found result files in out_dir that belong to another experiment."""
 
 
+def _finite_float(v: Any) -> bool:
+    return type(v) is float and math.isfinite(v)
+
+
 def csv_value(v: Any) -> str:
     """A CSV cell: strings as they are, anything else as JSON (floats in full precision)."""
     if isinstance(v, str):
         return v
-    return json.dumps(v, separators=_SEP, sort_keys=isinstance(v, dict))
+    t = type(v)  # the common cells, formatted as the JSON encoder does, without its overhead
+    if t is bool:
+        return "true" if v else "false"
+    if t is int:
+        return int.__repr__(v)
+    if _finite_float(v):
+        return float.__repr__(v)
+    if t is list and all(map(_finite_float, v)):
+        return "[" + ",".join(map(float.__repr__, v)) + "]"
+    return _encode_sorted(v) if isinstance(v, dict) else _encode(v)
 
 
 def parse_value(s: str) -> Any:
@@ -175,30 +192,26 @@ def _json_stream(path) -> Iterator[dict]:
 
 
 class _Cells:
-    """Serialises rows for the CSV and the journal, reusing the text of the robot and config
-    dicts that many rows share (the same objects, from one task block)."""
+    """Serialises rows for the CSV and the journal; the CSV text of the robot and config
+    dicts that many rows share (the same objects, from one task block) is made once."""
 
     def __init__(self, columns: list[str]) -> None:
         self.columns = columns
-        self._csv: dict[int, tuple[Any, str]] = {}
-        self._json: dict[int, tuple[Any, str]] = {}
+        self._dicts: dict[int, tuple[Any, str]] = {}
         self._buf = io.StringIO()
         self._writer = csv.writer(self._buf)
 
-    def _cached(self, cache: dict, v: Any, make) -> str:
-        hit = cache.get(id(v))
+    def cell(self, v: Any) -> str:
+        if not isinstance(v, dict):
+            return csv_value(v)
+        hit = self._dicts.get(id(v))
         if hit is not None and hit[0] is v:
             return hit[1]
-        if len(cache) > 256:
-            cache.clear()
-        text = make(v)
-        cache[id(v)] = (v, text)
+        if len(self._dicts) > 256:
+            self._dicts.clear()
+        text = csv_value(v)
+        self._dicts[id(v)] = (v, text)
         return text
-
-    def cell(self, v: Any) -> str:
-        if isinstance(v, dict):
-            return self._cached(self._csv, v, csv_value)
-        return csv_value(v)
 
     def csv_line(self, row: Mapping) -> str:
         self._buf.seek(0)
@@ -206,14 +219,10 @@ class _Cells:
         self._writer.writerow([self.cell(row.get(c, "")) for c in self.columns])
         return self._buf.getvalue()
 
-    def json_line(self, row: Mapping) -> str:
-        """json.dumps(row, separators=(",", ":")) + "\\n", with the shared dicts' text reused."""
-        parts = []
-        for k, v in row.items():
-            text = (self._cached(self._json, v, lambda d: json.dumps(d, separators=_SEP)) if isinstance(v, dict)
-                    and k in ("robot", "config") else json.dumps(v, separators=_SEP))
-            parts.append(json.dumps(k) + ":" + text)
-        return "{" + ",".join(parts) + "}\n"
+    @staticmethod
+    def json_line(row: Mapping) -> str:
+        """json.dumps(row, separators=(",", ":")) + "\\n"."""
+        return _encode(row) + "\n"
 
 
 class ResultFile:
