@@ -226,6 +226,31 @@ class Robot:
         The shipped Baxter left arm URDF text.
         """
     @staticmethod
+    def continuum(*, sections: typing.SupportsInt | typing.SupportsIndex = 3, section_length: typing.SupportsFloat | typing.SupportsIndex = 0.04, actuation: str = 'bend', bend_max: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, tendon_radius: typing.SupportsFloat | typing.SupportsIndex = 0.01, stretch: typing.SupportsFloat | typing.SupportsIndex = 0.2, lengths: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, name: str = '') -> Robot:
+        """
+        Constant-curvature continuum arm (Webster & Jones 2010), base at the origin along +z.
+        actuation='bend': per section (theta in [0, bend_max], phi in [-pi, pi]) [rad];
+        actuation='tendons': per section three tendon lengths [m] at tendon_radius [m] from the axis, in
+        section_length x [1 - stretch, 1 + stretch]. lengths: per-section lengths [m] instead of
+        section_length. See docs/arms.md.
+        """
+    @staticmethod
+    def continuum_preset(preset: str) -> Robot:
+        """
+        A named continuum arm: 'stiff_flop' (3 x 50 mm, 9 chamber lengths), '2x40' or '3x40' (40 mm sections, theta in [0, pi/2]).
+        """
+    @staticmethod
+    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None) -> Robot:
+        """
+        An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when
+        dims = 2); q is a float64 array of shape (n_joints,) with n_joints = len(lower). fk may run a
+        simulator or move real hardware. Solves call it with the GIL held only around the call; its
+        exceptions end the solve and reach the caller. Solves on it run one at a time (concurrent is
+        False), also in solve_many. Without origin / reach they are estimated from 1025 fk calls
+        (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the farthest tip); pass them for
+        hardware. names default to q0, q1, ...; rest to 0 where the limits allow, else mid-range.
+        """
+    @staticmethod
     def from_urdf(path: str, *, base_link: str, tip_link: str) -> Robot:
         """
         Chain base_link -> tip_link of a URDF file; limits from the file.
@@ -276,6 +301,11 @@ class Robot:
         False if solves on this robot run one at a time (e.g. a Python function).
         """
     @property
+    def continuum_params(self) -> typing.Any:
+        """
+        The parameters of a continuum arm (the keywords of Robot.continuum), else None.
+        """
+    @property
     def dims(self) -> int:
         """
         Task-space dimension: 2 (x-y plane) or 3.
@@ -284,6 +314,11 @@ class Robot:
     def fingerprint(self) -> str:
         """
         16 hex digits identifying the model content, limits, rest and locks ('' for a function).
+        """
+    @property
+    def function(self) -> typing.Any:
+        """
+        The fk callable given to Robot.from_function, else None.
         """
     @property
     def is_planar(self) -> bool:

@@ -7,7 +7,7 @@ set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 # skip themselves when it is absent.
 set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
 
-foreach(_concept IN ITEMS robot tile_coder agent solver config)
+foreach(_concept IN ITEMS robot tile_coder agent solver config continuum)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)
   target_link_libraries(${_target} PRIVATE marl_ik::core GTest::gtest_main)
@@ -81,7 +81,7 @@ endif()
 endif()
 
 # The numbered examples run as smoke tests: example 1 exits 0 only if it reaches its target.
-foreach(_example IN ITEMS 01_solve_planar 02_solve_many_baxter)
+foreach(_example IN ITEMS 01_solve_planar 02_solve_many_baxter 03_continuum_arm)
   add_test(NAME example_${_example} COMMAND example_${_example})
 endforeach()
 set_tests_properties(example_01_solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "status converged")

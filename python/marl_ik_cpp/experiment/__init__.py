@@ -43,7 +43,7 @@ from .experiments import (
     rows_match,
     workspace_sweep,
 )
-from .output import LOCK_NAME, MANIFEST_NAME, ForeignFile, OutputBusy, OutputDir, record_time
+from .output import LOCK_NAME, MANIFEST_NAME, ForeignFile, OutputBusy, OutputDir, has_time, record_time
 from .reproduce import REPRODUCE_NAMES, Reproduction, reproduce
 from .resultfile import FSYNC_SECONDS, JOURNAL_SUFFIX, ResumeMismatch, parse_value
 from .stats import budget_curve, example_row, summarize
@@ -77,6 +77,7 @@ __all__ = [
     "budget_curve",
     "default_config",
     "example_row",
+    "has_time",
     "load_experiment",
     "model_selection",
     "read_rows",

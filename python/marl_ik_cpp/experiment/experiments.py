@@ -74,7 +74,10 @@ RESULT_KEYS = ("status", "reached", "converged", "error", "episodes", "actions",
 
 
 def default_config(spec: dict) -> SolverConfig:
-    """The paper's preset for a robot spec: paper_baxter for the Baxter, else paper_planar."""
+    """The paper's preset for a robot spec: paper_baxter for the Baxter, for_robot for a
+    continuum arm, else paper_planar."""
+    if spec.get("kind") == "continuum":
+        return SolverConfig.for_robot(robot_from_spec(spec))
     return SolverConfig.paper_baxter() if spec.get("kind") == "baxter_left_arm" else SolverConfig.paper_planar()
 
 

@@ -221,7 +221,8 @@ class OutputDir:
                 raise ValueError(f"{name} is not a file of marl_ik_cpp in {self.path}")  # a bug, not user input
             (self.path / name).unlink(missing_ok=True)
             del doc["files"][name]
-            doc["experiments"].pop(name, None)
+            if name.endswith(".json"):  # an experiment's result file: it is no longer finished
+                doc["experiments"].pop(name[: -len(".json")], None)
         self._save(doc)
 
     # -- the finished experiments
@@ -262,6 +263,11 @@ def record_time(out_dir, name: str, seconds: float, **extra) -> None:
     so the result files are identical between runs and backends)."""
     with OutputDir(out_dir) as out:
         out.record_time(name, seconds, **extra)
+
+
+def has_time(out_dir, name: str) -> bool:
+    """Whether <out_dir>/timings.json has a wall time for `name`."""
+    return OutputDir(out_dir).has_time(name)
 
 
 def say_replaced(directory: Path, names: list[str]) -> None:
