@@ -325,27 +325,30 @@ def test_the_streamed_json_is_what_json_dump_of_the_whole_document_gives(tmp_pat
     assert head["summary"] == res.summary and list(rows) == res.rows
 
 
-def test_summary_statistics_are_numpys_for_few_values_and_exact_beyond():
+def test_summary_statistics_are_numpys_for_few_values_and_exact_beyond(monkeypatch):
+    import math
     from fractions import Fraction
 
-    from marl_ik_cpp.experiment.stats import KEEP_VALUES, Series
+    from marl_ik_cpp.experiment import stats
 
     rng = np.random.default_rng(7)
     for n in (1, 2, 7, 130, 1000):
         x = rng.random(n) * 9.0
-        s = Series(x)
+        s = stats.Series(x)
         assert s.mean() == float(x.mean()) and s.sd() == (float(x.std(ddof=1)) if n > 1 else 0.0)
         assert s.max == max(x.tolist()) and s.n == n
-    x = rng.random(KEEP_VALUES + 5) * 9.0
-    s = Series(x)
+    monkeypatch.setattr(stats, "KEEP_VALUES", 64)  # beyond it the values are dropped: exact sums
+    x = rng.random(1000) * 9.0
+    s = stats.Series(x)
     exact = [Fraction(v) for v in x.tolist()]
     mean = sum(exact) / len(exact)
     assert s.mean() == float(mean)  # exactly rounded
     var = sum((v - mean) ** 2 for v in exact) / (len(exact) - 1)
-    assert s.sd() == float(var) ** 0.5
+    assert s.sd() == math.sqrt(float(var))
     assert abs(s.mean() - float(x.mean())) <= 1e-15 * s.mean()
-    assert Series().mean() is None and Series().sd() is None
-    assert Series([2.0, float("inf")] * KEEP_VALUES).mean() == float("inf")
+    assert stats.Series().mean() is None and stats.Series().sd() is None
+    assert stats.Series([2.0, float("inf")] * 64).mean() == float("inf")
+    assert np.isnan(stats.Series([2.0, float("inf")] * 64).sd())
 
 
 def test_a_task_list_makes_its_tasks_on_demand():
