@@ -474,6 +474,30 @@ class SolverConfig:
     def alpha(self, arg1: typing.Any) -> None:
         ...
     @property
+    def approach_action_scale(self) -> float:
+        """
+        Multiplies the actions while approaching the handover radius (precise pipeline).
+        """
+    @approach_action_scale.setter
+    def approach_action_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def approach_episodes(self) -> int:
+        """
+        Episodes of one approach before the next stage starts a new one (precise pipeline).
+        """
+    @approach_episodes.setter
+    def approach_episodes(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def approach_steps(self) -> int:
+        """
+        Actions per episode while approaching the handover radius (precise pipeline).
+        """
+    @approach_steps.setter
+    def approach_steps(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def attempts(self) -> int:
         """
         Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper).
@@ -506,6 +530,38 @@ class SolverConfig:
     def epsilon(self, arg1: typing.Any) -> None:
         ...
     @property
+    def finish_budget(self) -> int:
+        """
+        FK evaluations of one finish's steps (after its n_active probes) before it hands back to the learners (>= 1).
+        """
+    @finish_budget.setter
+    def finish_budget(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def finish_max_step(self) -> float:
+        """
+        Largest joint motion of one finish step, as a multiple of the largest action.
+        """
+    @finish_max_step.setter
+    def finish_max_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def finish_patience(self) -> int:
+        """
+        Finish steps in a row without progress before it hands back (>= 1).
+        """
+    @finish_patience.setter
+    def finish_patience(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def finish_probe(self) -> float:
+        """
+        Probe motion per joint of the finish, as a fraction of the smallest non-zero action, in (0, 1].
+        """
+    @finish_probe.setter
+    def finish_probe(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def gamma(self) -> float:
         """
         Discount, in [0, 1].
@@ -520,6 +576,22 @@ class SolverConfig:
         """
     @greedy_after.setter
     def greedy_after(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def handover_radius(self) -> float:
+        """
+        [m] the learners' goal radius before the model-free finish takes over (precise pipeline).
+        """
+    @handover_radius.setter
+    def handover_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def keep_learners(self) -> bool:
+        """
+        solve_sequence: the learners' weights carry over from one target to the next.
+        """
+    @keep_learners.setter
+    def keep_learners(self, arg1: typing.Any) -> None:
         ...
     @property
     def lambda_(self) -> float:
@@ -570,6 +642,14 @@ class SolverConfig:
     def ranges(self, arg1: typing.Any) -> None:
         ...
     @property
+    def refine_below(self) -> float:
+        """
+        [m] a target_radius below this runs the precise pipeline: learners to handover_radius, then the model-free finish (0 = never; the paper: 0.008).
+        """
+    @refine_below.setter
+    def refine_below(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def reward_guided(self) -> bool:
         """
         Start episodes from the best pose and halve epsilon on each improvement.
@@ -584,6 +664,14 @@ class SolverConfig:
         """
     @reward_quantum.setter
     def reward_quantum(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stages(self) -> int:
+        """
+        Most learning stages of a precise solve (>= 1).
+        """
+    @stages.setter
+    def stages(self, arg1: typing.Any) -> None:
         ...
     @property
     def steps(self) -> int:
@@ -697,6 +785,11 @@ class SolveResult:
         Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt.
         """
     @property
+    def joint_travel(self) -> float:
+        """
+        Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, probes and finish steps.
+        """
+    @property
     def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Tip position at q [m], shape (3,).
@@ -720,6 +813,11 @@ class SolveResult:
     def seconds(self) -> float:
         """
         Wall time of the solve [s].
+        """
+    @property
+    def stages(self) -> int:
+        """
+        Learning stages run (1 in the paper's mode).
         """
     @property
     def status(self) -> Status:
@@ -782,6 +880,10 @@ class Solver:
         ...
     def __repr__(self) -> str:
         ...
+    def forget(self) -> None:
+        """
+        Forget what solve_sequence has learnt.
+        """
     def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> SolveResult:
         """
         Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.
@@ -790,6 +892,10 @@ class Solver:
     def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
         """
         Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool (threads = 0: all cores). Equal to solving them one by one.
+        """
+    def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
+        """
+        Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt from one target to the next (the pose, a memory of solved targets with their poses and Jacobian estimates, the learners). Target i uses seed + i. The experience persists across calls.
         """
     @property
     def config(self) -> SolverConfig:
@@ -804,6 +910,11 @@ class Solver:
     @property
     def robot(self) -> Robot:
         ...
+    @property
+    def solved_targets(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        The targets solve_sequence has reached so far [m], shape (N, 3).
+        """
     @property
     def tile_coder(self) -> TileCoder:
         ...
