@@ -46,6 +46,11 @@ add_library(marl_ik_core STATIC
   cpp/src/learner.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/json.cpp
+  cpp/src/log.cpp
+  cpp/src/robot_spec.cpp
+  cpp/src/targets_file.cpp
+  cpp/src/result_format.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")
 add_library(marl_ik::core ALIAS marl_ik_core)
 target_include_directories(marl_ik_core PUBLIC

@@ -7,6 +7,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "validation.hpp"
 
@@ -178,6 +179,12 @@ Robot Robot::with_locked(const std::vector<std::string>& names) const {
   }
   copy.finish();
   if (copy.n_active() == 0) fail("locked: every joint is locked; at least one must stay free");
+  return copy;
+}
+
+Robot Robot::with_name(std::string name) const {
+  Robot copy = *this;
+  copy.name_ = std::move(name);
   return copy;
 }
 

@@ -85,6 +85,8 @@ class Robot {
   Robot with_locked(const std::vector<std::string>& joint_names) const;
   /// Copy with other joint limits [rad or m], each of size n_joints, lower <= upper.
   Robot with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const;
+  /// Copy with another name() (not part of the fingerprint).
+  Robot with_name(std::string name) const;
 
   // --- forward kinematics ---
 

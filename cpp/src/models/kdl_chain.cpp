@@ -1,6 +1,5 @@
 #include "marl_ik/models/kdl_chain.hpp"
 
-#include <console_bridge/console.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
@@ -11,10 +10,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 
 #include "marl_ik/errors.hpp"
+#include "marl_ik/log.hpp"
+#include "../console_capture.hpp"
 #include "../validation.hpp"
 
 namespace marl_ik {
@@ -62,39 +62,22 @@ class KdlWorkspace : public ForwardModelWorkspace {
   KDL::Frame frame_;
 };
 
-/// Collects urdfdom's console_bridge messages while a parse runs, so that a
-/// parse error can quote the parser instead of printing to stderr.
-class CapturingOutputHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
-      if (!messages.empty()) messages += "; ";
-      messages += text;
-    }
-  }
-  std::string messages;
-};
-
-std::mutex& console_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-/// Parses URDF text; throws std::runtime_error with the source and urdfdom's message.
-urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
-  std::lock_guard<std::mutex> lock(console_mutex());
-  CapturingOutputHandler handler;
-  console_bridge::useOutputHandler(&handler);
+/// Parses URDF text; throws std::runtime_error with the source and urdfdom's
+/// message, which `capture` (alive for the whole load) has collected.
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source,
+                                         detail::ConsoleCapture& capture) {
   urdf::ModelInterfaceSharedPtr model;
+  std::string error;
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception& e) {
-    handler.messages += std::string(handler.messages.empty() ? "" : "; ") + e.what();
+    error = e.what();
   }
-  console_bridge::restorePreviousOutputHandler();
   if (!model) {
+    std::string messages = capture.take();
+    if (!error.empty()) messages += (messages.empty() ? "" : "; ") + error;
     throw std::runtime_error("failed to parse URDF '" + source + "': " +
-                             (handler.messages.empty() ? "unknown parser error" : handler.messages));
+                             (messages.empty() ? "unknown parser error" : messages));
   }
   return model;
 }
@@ -198,15 +181,26 @@ Robot Robot::from_urdf(const std::string& path, const std::string& base_link,
 
 Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_link,
                               const std::string& tip_link, const std::string& source) {
-  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
+  detail::ConsoleCapture capture;  // console_bridge output of the whole load goes to log_message()
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source, capture);
   for (const auto& [arg, link] : {std::pair{"base_link", base_link}, std::pair{"tip_link", tip_link}}) {
     if (!model->getLink(link)) {
       fail(arg, " '", link, "' is not a link of '", source, "'; links: ", link_list(*model));
     }
   }
+  // kdl_parser warns of a root link's inertia through rosconsole (on stderr, out of
+  // reach of the capture) and ignores it; drop it here and say so to the log instead.
+  if (model->root_link_ && model->root_link_->inertial) {
+    log_message(LogLevel::Warning, "The root link " + model->root_link_->name +
+                                       " has an inertia specified in the URDF, but KDL does not support a root "
+                                       "link with an inertia; it is ignored ('" + source + "')");
+    model->root_link_->inertial.reset();
+  }
   KDL::Tree tree;
   if (!kdl_parser::treeFromUrdfModel(*model, tree)) {
-    throw std::runtime_error("kdl_parser could not build a KDL tree from '" + source + "'");
+    const std::string messages = capture.take();
+    throw std::runtime_error("kdl_parser could not build a KDL tree from '" + source + "'" +
+                             (messages.empty() ? "" : ": " + messages));
   }
   KDL::Chain chain;
   if (!tree.getChain(base_link, tip_link, chain)) {

@@ -1,0 +1,386 @@
+#include "marl_ik/robot_spec.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <variant>
+
+#include "marl_ik/errors.hpp"
+#include "json.hpp"
+#include "validation.hpp"
+
+namespace marl_ik {
+
+namespace {
+
+namespace fs = std::filesystem;
+using detail::fail;
+
+// --------------------------------------------------------------------------- the kinds
+
+/// One JSON field of a kind: its name and the RobotSpec member it fills.
+struct SpecField {
+  const char* name;
+  std::variant<int RobotSpec::*, double RobotSpec::*, std::string RobotSpec::*> member;
+  bool required;  // false: the member's default when the field is missing
+};
+
+/// One kind of robot. `word` spells it on the command line ("" = not spelt, e.g. a
+/// URDF path, recognised as a file); parse reads the ':'-separated fields after it.
+struct RobotKind {
+  const char* name;                      // "kind" in JSON
+  std::vector<const char*> words;        // --robot spellings before the first ':'
+  const char* syntax;                    // for messages and help
+  const char* help;
+  std::vector<SpecField> fields;         // JSON fields besides kind, locked, fingerprint
+  void (*parse)(const std::string& text, const std::vector<std::string>& fields, const RobotArgs& args,
+                RobotSpec& spec);
+  Robot (*build)(const RobotSpec& spec);
+};
+
+long long parse_integer(const std::string& what, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = text.empty() ? 0 : std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v < INT_MIN || v > INT_MAX) {
+    fail(what, " must be an integer, got '", text, "'");
+  }
+  return v;
+}
+
+double parse_number(const std::string& what, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) {
+    fail(what, " must be a finite number, got '", text, "'");
+  }
+  return v;
+}
+
+void parse_planar(const std::string& text, const std::vector<std::string>& fields, const RobotArgs& args,
+                  RobotSpec& spec) {
+  if (fields.size() > 2) fail("robot '", text, "': a planar arm is planar[:N[:LENGTH]]");
+  if (fields.size() >= 1) spec.n_joints = static_cast<int>(parse_integer("robot '" + text + "': N", fields[0]));
+  if (fields.size() >= 2) spec.length = parse_number("robot '" + text + "': LENGTH", fields[1]);
+  if (args.n_joints) {
+    if (fields.size() >= 1) fail("n_joints (--joints) is given twice: by --joints and by '", text, "'");
+    spec.n_joints = *args.n_joints;
+  }
+  if (args.length) {
+    if (fields.size() >= 2) fail("length (--length) is given twice: by --length and by '", text, "'");
+    spec.length = *args.length;
+  }
+}
+
+void parse_no_fields(const std::string& text, const std::vector<std::string>& fields, const RobotArgs&,
+                     RobotSpec&) {
+  if (!fields.empty()) fail("robot '", text, "' takes no ':' fields");
+}
+
+const std::vector<RobotKind>& kinds() {
+  static const std::vector<RobotKind> table = {
+      {"planar", {"planar"}, "planar[:N[:LENGTH]]",
+       "a planar arm of N joints (default 6) and LENGTH metres (default 1)",
+       {{"n_joints", &RobotSpec::n_joints, false}, {"length", &RobotSpec::length, false}}, parse_planar,
+       [](const RobotSpec& s) { return Robot::planar(s.n_joints, s.length); }},
+      {"baxter_left_arm", {"baxter", "baxter_left_arm"}, "baxter", "the shipped Baxter left arm (left_w2 locked)",
+       {}, parse_no_fields, [](const RobotSpec&) { return Robot::baxter_left_arm(); }},
+      // The continuum arm (Robot::continuum, models/continuum.hpp) takes one entry here:
+      //   {"continuum", {"continuum"}, "continuum:PRESET", "a constant-curvature continuum arm",
+      //    {{"preset", &RobotSpec::preset, true}}, parse_continuum,
+      //    [](const RobotSpec& s) { return Robot::continuum(ContinuumParams::preset(s.preset)); }},
+      // with a `preset` member in RobotSpec and parse_continuum reading fields[0].
+      {"urdf", {}, "PATH", "a URDF file; needs base_link and tip_link",
+       {{"path", &RobotSpec::path, true}, {"base_link", &RobotSpec::base_link, true},
+        {"tip_link", &RobotSpec::tip_link, true}},
+       nullptr, [](const RobotSpec& s) { return Robot::from_urdf(s.path, s.base_link, s.tip_link); }},
+      {"urdf_string", {}, "", "URDF text (from Python)",
+       {{"xml", &RobotSpec::xml, true}, {"base_link", &RobotSpec::base_link, true},
+        {"tip_link", &RobotSpec::tip_link, true}},
+       nullptr, [](const RobotSpec& s) { return Robot::from_urdf_string(s.xml, s.base_link, s.tip_link); }},
+  };
+  return table;
+}
+
+const RobotKind* find_kind(const std::string& name) {
+  for (const RobotKind& k : kinds()) {
+    if (name == k.name) return &k;
+  }
+  return nullptr;
+}
+
+const RobotKind* find_word(const std::string& word) {
+  for (const RobotKind& k : kinds()) {
+    for (const char* w : k.words) {
+      if (word == w) return &k;
+    }
+  }
+  return nullptr;
+}
+
+std::string spellings() {
+  std::string out;
+  for (const RobotKind& k : kinds()) {
+    if (!k.words.empty()) out += std::string(out.empty() ? "" : ", ") + k.syntax;
+  }
+  return out + " or a URDF file";
+}
+
+bool is_file_kind(const RobotSpec& spec) { return spec.kind == "urdf" || spec.kind == "urdf_string"; }
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+bool ends_with(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+// --------------------------------------------------------------------------- parsing
+
+RobotSpec parse_robot_spec(const RobotArgs& args) {
+  const std::string& text = args.robot;
+  if (text.empty()) fail("robot must be ", spellings(), ", got ''");
+  RobotSpec spec;
+  const std::string::size_type colon = text.find(':');
+  const RobotKind* kind = find_word(text.substr(0, colon));
+  if (kind) {
+    spec.kind = kind->name;
+    std::vector<std::string> fields;
+    if (colon != std::string::npos) {
+      std::stringstream rest(text.substr(colon + 1));
+      std::string field;
+      while (std::getline(rest, field, ':')) fields.push_back(field);
+      if (text.back() == ':') fields.emplace_back();
+    }
+    kind->parse(text, fields, args, spec);
+  } else {
+    std::error_code ec;
+    const fs::file_status status = fs::status(text, ec);
+    if (fs::is_directory(status)) fail("robot '", text, "' is a directory, not a URDF file");
+    if (!fs::exists(status)) {
+      if (ends_with(text, ".urdf") || ends_with(text, ".xml") || text.find('/') != std::string::npos) {
+        throw FileNotFoundError(text, "URDF file");
+      }
+      fail("robot must be ", spellings(), ", got '", text, "'");
+    }
+    spec.kind = "urdf";
+    spec.path = fs::absolute(text).lexically_normal().string();
+    if (args.base_link.empty() || args.tip_link.empty()) {
+      fail("the URDF robot '", text, "' needs base_link and tip_link (--base-link LINK --tip-link LINK)");
+    }
+    spec.base_link = args.base_link;
+    spec.tip_link = args.tip_link;
+  }
+  if (spec.kind != "planar") {
+    if (args.n_joints) fail("n_joints (--joints) applies only to planar robots, not to '", text, "'");
+    if (args.length) fail("length (--length) applies only to planar robots, not to '", text, "'");
+  }
+  if (!is_file_kind(spec)) {
+    if (!args.base_link.empty()) fail("base_link (--base-link) applies only to URDF robots, not to '", text, "'");
+    if (!args.tip_link.empty()) fail("tip_link (--tip-link) applies only to URDF robots, not to '", text, "'");
+  }
+  spec.locked = args.locked;
+  return spec;
+}
+
+// --------------------------------------------------------------------------- JSON
+
+std::string RobotSpec::to_json() const {
+  const RobotKind* k = find_kind(kind);
+  if (!k) fail("robot spec: unknown kind '", kind, "'; kinds: ", join(robot_kind_names()));
+  std::string out = "{\"kind\":" + detail::json::quote(kind);
+  for (const SpecField& f : k->fields) {
+    out += ",\"" + std::string(f.name) + "\":";
+    std::visit(
+        [&](auto member) {
+          const auto& v = this->*member;
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, int>) out += std::to_string(v);
+          if constexpr (std::is_same_v<T, double>) out += detail::json::number(v);
+          if constexpr (std::is_same_v<T, std::string>) out += detail::json::quote(v);
+        },
+        f.member);
+  }
+  if (!locked.empty()) {
+    out += ",\"locked\":[";
+    for (std::size_t i = 0; i < locked.size(); ++i) out += (i ? "," : "") + detail::json::quote(locked[i]);
+    out += "]";
+  }
+  if (!fingerprint.empty()) out += ",\"fingerprint\":" + detail::json::quote(fingerprint);
+  return out + "}";
+}
+
+RobotSpec robot_spec_from_json(const std::string& text, const std::string& source) {
+  using detail::json::Value;
+  const Value doc = detail::json::parse(text, source);
+  if (doc.type != Value::Type::Object) fail(source, " must be a JSON object, got ", detail::json::type_name(doc.type));
+  const Value* kind_value = doc.find("kind");
+  if (!kind_value || kind_value->type != Value::Type::String) fail(source, " needs \"kind\", a string");
+  const RobotKind* k = find_kind(kind_value->string);
+  if (!k) fail(source, ": unknown kind '", kind_value->string, "'; kinds: ", join(robot_kind_names()));
+  RobotSpec spec;
+  spec.kind = k->name;
+  std::vector<std::string> known = {"kind"};
+  for (const SpecField& f : k->fields) known.emplace_back(f.name);
+  if (k->name == std::string("urdf")) known.emplace_back("fingerprint");
+  known.emplace_back("locked");
+  for (const auto& [key, value] : doc.object) {
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      fail(source, ": kind '", spec.kind, "' has no field '", key, "'; fields: ", join(known));
+    }
+  }
+  for (const SpecField& f : k->fields) {
+    const Value* v = doc.find(f.name);
+    if (!v) {
+      if (f.required) fail(source, ": kind '", spec.kind, "' needs \"", f.name, "\"");
+      continue;
+    }
+    std::visit(
+        [&](auto member) {
+          auto& out = spec.*member;
+          using T = std::decay_t<decltype(out)>;
+          if constexpr (std::is_same_v<T, std::string>) {
+            if (v->type != Value::Type::String) {
+              fail(source, ": \"", f.name, "\" must be a string, got ", detail::json::type_name(v->type));
+            }
+            out = v->string;
+          } else {
+            if (v->type != Value::Type::Number) {
+              fail(source, ": \"", f.name, "\" must be a number, got ", detail::json::type_name(v->type));
+            }
+            if constexpr (std::is_same_v<T, int>) {
+              if (v->number != std::floor(v->number) || std::abs(v->number) > INT_MAX) {
+                fail(source, ": \"", f.name, "\" must be an integer, got ", v->number);
+              }
+              out = static_cast<int>(v->number);
+            } else {
+              out = v->number;
+            }
+          }
+        },
+        f.member);
+  }
+  if (const Value* v = doc.find("locked")) {
+    if (v->type != Value::Type::Array) fail(source, ": \"locked\" must be a list of joint names");
+    for (const Value& item : v->array) {
+      if (item.type != Value::Type::String) fail(source, ": \"locked\" must be a list of joint names");
+      spec.locked.push_back(item.string);
+    }
+  }
+  if (const Value* v = doc.find("fingerprint")) {
+    if (v->type != Value::Type::String) fail(source, ": \"fingerprint\" must be a string");
+    spec.fingerprint = v->string;
+  }
+  return spec;
+}
+
+std::vector<std::string> robot_kind_names() {
+  std::vector<std::string> names;
+  for (const RobotKind& k : kinds()) names.emplace_back(k.name);
+  return names;
+}
+
+std::string robot_spec_help() {
+  std::string out;
+  for (const RobotKind& k : kinds()) {
+    if (k.syntax[0] == '\0') continue;
+    std::string syntax = k.syntax;
+    if (syntax.size() < 22) syntax.resize(22, ' ');
+    out += "  " + syntax + " " + k.help + "\n";
+  }
+  return out;
+}
+
+// --------------------------------------------------------------------------- building
+
+Robot RobotSpec::build() const {
+  const RobotKind* k = find_kind(kind);
+  if (!k) fail("robot spec: unknown kind '", kind, "'; kinds: ", join(robot_kind_names()));
+  Robot robot = k->build(*this);
+  if (!locked.empty()) {
+    std::vector<std::string> all;  // the robot's own locks, then the requested ones
+    for (int i = 0; i < robot.n_joints(); ++i) {
+      if (robot.locked()[i]) all.push_back(robot.joint_names()[i]);
+    }
+    all.insert(all.end(), locked.begin(), locked.end());
+    robot = robot.with_locked(all);
+  }
+  if (!fingerprint.empty() && robot.fingerprint() != fingerprint) {
+    fail("the URDF file '", path, "' has changed since this robot spec was made (fingerprint ", fingerprint,
+         ", now ", robot.fingerprint(), ")");
+  }
+  return robot;
+}
+
+RobotSpec RobotSpec::pinned() const {
+  RobotSpec copy = *this;
+  const Robot robot = build();
+  if (kind == "urdf") copy.fingerprint = robot.fingerprint();
+  return copy;
+}
+
+// --------------------------------------------------------------------------- state
+
+RobotState robot_state(const Robot& robot) {
+  RobotState s;
+  s.model_kind = robot.model().kind();
+  s.content = robot.model().content();
+  if (s.content.empty()) fail("a robot of model kind '", s.model_kind, "' has no content to rebuild it from");
+  s.name = robot.name();
+  s.lower = robot.lower();
+  s.upper = robot.upper();
+  s.rest = robot.rest();
+  for (int i = 0; i < robot.n_joints(); ++i) {
+    if (robot.locked()[i]) s.locked.push_back(robot.joint_names()[i]);
+  }
+  return s;
+}
+
+namespace {
+
+/// The robot of a KdlChainModel's content (models/kdl_chain.cpp writes it):
+/// "urdf\nBASE\nTIP\nXML" or "planar N LENGTH".
+Robot kdl_robot_from_content(const std::string& content, const std::string& name) {
+  if (content.rfind("urdf\n", 0) == 0) {
+    const std::string::size_type base_end = content.find('\n', 5);
+    const std::string::size_type tip_end =
+        base_end == std::string::npos ? std::string::npos : content.find('\n', base_end + 1);
+    if (tip_end == std::string::npos) fail("robot state: malformed URDF content");
+    return Robot::from_urdf_string(content.substr(tip_end + 1), content.substr(5, base_end - 5),
+                                   content.substr(base_end + 1, tip_end - base_end - 1), name);
+  }
+  std::istringstream in(content);
+  std::string word;
+  int n = 0;
+  double length = 0.0;
+  if (in >> word >> n >> length && word == "planar") return Robot::planar(n, length);
+  fail("robot state: unknown kdl_chain content");
+}
+
+}  // namespace
+
+Robot robot_from_state(const RobotState& s) {
+  Robot robot = [&] {
+    if (s.model_kind == "kdl_chain") return kdl_robot_from_content(s.content, s.name);
+    // Other models rebuild here from their content, e.g. "continuum" from its parameters.
+    fail("robot state: cannot rebuild a robot of model kind '", s.model_kind, "'");
+  }();
+  const auto differs = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return a.size() != b.size() || a != b;
+  };
+  if (differs(robot.lower(), s.lower) || differs(robot.upper(), s.upper)) robot = robot.with_limits(s.lower, s.upper);
+  if (differs(robot.rest(), s.rest)) robot = robot.with_rest(s.rest);
+  return robot.with_locked(s.locked).with_name(s.name);
+}
+
+}  // namespace marl_ik
