@@ -1,5 +1,6 @@
 #include "cli.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +15,10 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+
+#include "marl_ik/log.hpp"
+#include "marl_ik/result_format.hpp"
+#include "marl_ik/targets_file.hpp"
 
 namespace marl_ik::cli {
 
@@ -79,12 +84,6 @@ uint64_t parse_uint64(const std::string& text, const std::string& what) {
 
 }  // namespace
 
-std::string format_double(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
 // ---------------------------------------------------------------------------
 // Command line
 // ---------------------------------------------------------------------------
@@ -135,22 +134,17 @@ std::vector<double> read_target(ArgReader& in) {
   return xyz;
 }
 
-TraceMode parse_trace_mode(const std::string& text) {
-  if (text == "accumulating") return TraceMode::Accumulating;
-  if (text == "replacing") return TraceMode::Replacing;
-  throw UsageError("--traces must be 'accumulating' or 'replacing', got '" + text + "'");
-}
-
-/// Robot flags; returns false if `flag` is not one of them.
-bool read_robot_flag(const std::string& flag, ArgReader& in, RobotOptions& robot) {
+/// Robot flags; returns false if `flag` is not one of them. --base and --tip are
+/// the older names of --base-link and --tip-link.
+bool read_robot_flag(const std::string& flag, ArgReader& in, RobotArgs& robot) {
   if (flag == "--robot") {
-    robot.robot = in.value(flag, "planar|baxter|PATH.urdf");
-  } else if (flag == "--base") {
-    robot.base = in.value(flag, "LINK");
-  } else if (flag == "--tip") {
-    robot.tip = in.value(flag, "LINK");
+    robot.robot = in.value(flag, "ROBOT");
+  } else if (flag == "--base-link" || flag == "--base") {
+    robot.base_link = in.value(flag, "LINK");
+  } else if (flag == "--tip-link" || flag == "--tip") {
+    robot.tip_link = in.value(flag, "LINK");
   } else if (flag == "--joints") {
-    robot.joints = parse_int(in.value(flag, "N"), flag);
+    robot.n_joints = parse_int(in.value(flag, "N"), flag);
   } else if (flag == "--length") {
     robot.length = parse_double(in.value(flag, "L"), flag);
   } else if (flag == "--lock") {
@@ -161,35 +155,52 @@ bool read_robot_flag(const std::string& flag, ArgReader& in, RobotOptions& robot
   return true;
 }
 
-/// Config override flags; returns false if `flag` is not one of them.
-bool read_override_flag(const std::string& flag, ArgReader& in, ConfigOverrides& c) {
-  if (flag == "--episodes") {
-    c.episodes = parse_int(in.value(flag, "N"), flag);
-  } else if (flag == "--steps") {
-    c.steps = parse_int(in.value(flag, "N"), flag);
-  } else if (flag == "--tilings") {
-    c.tilings = parse_int(in.value(flag, "N"), flag);
-  } else if (flag == "--alpha") {
-    c.alpha = parse_double(in.value(flag, "A"), flag);
-  } else if (flag == "--epsilon") {
-    c.epsilon = parse_double(in.value(flag, "E"), flag);
-  } else if (flag == "--lambda") {
-    c.lambda = parse_double(in.value(flag, "L"), flag);
-  } else if (flag == "--gamma") {
-    c.gamma = parse_double(in.value(flag, "G"), flag);
-  } else if (flag == "--radius") {
-    c.radius = parse_double(in.value(flag, "R"), flag);
-  } else if (flag == "--traces") {
-    c.trace_mode = parse_trace_mode(in.value(flag, "accumulating|replacing"));
-  } else if (flag == "--no-reward-guided") {
-    c.no_reward_guided = true;
-  } else if (flag == "--attempts") {
-    c.attempts = parse_int(in.value(flag, "N"), flag);
-  } else if (flag == "--max-seconds") {
-    c.max_seconds = parse_double(in.value(flag, "S"), flag);
-  } else {
-    return false;
+/// The flags that are aliases of --set FIELD=VALUE.
+struct SettingAlias {
+  const char* flag;
+  const char* field;
+  const char* metavar;  // nullptr: the flag takes no value and sets `value`
+  const char* value;
+};
+constexpr SettingAlias kSettingAliases[] = {
+    {"--episodes", "episodes", "N", nullptr},     {"--steps", "steps", "N", nullptr},
+    {"--tilings", "tilings", "N", nullptr},       {"--alpha", "alpha", "A", nullptr},
+    {"--epsilon", "epsilon", "E", nullptr},       {"--lambda", "lambda_", "L", nullptr},
+    {"--gamma", "gamma", "G", nullptr},           {"--radius", "target_radius", "R", nullptr},
+    {"--traces", "trace_mode", "accumulating|replacing", nullptr},
+    {"--no-reward-guided", "reward_guided", nullptr, "false"},
+    {"--attempts", "attempts", "N", nullptr},     {"--max-seconds", "max_seconds", "S", nullptr},
+};
+
+/// Checks a setting against its field's own rule, naming the flag that gave it.
+void check_setting(const Setting& s) {
+  SolverConfig scratch;
+  try {
+    set_config_field(scratch, s.field, s.text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(s.flag + ": " + e.what());
   }
+}
+
+/// --set and its aliases; returns false if `flag` is not one of them.
+bool read_setting_flag(const std::string& flag, ArgReader& in, std::vector<Setting>& settings) {
+  Setting s;
+  if (flag == "--set") {
+    const std::string text = in.value(flag, "KEY=VALUE");
+    const std::string::size_type equals = text.find('=');
+    if (equals == std::string::npos || equals == 0) throw UsageError("--set expects KEY=VALUE, got '" + text + "'");
+    s = {text.substr(0, equals), text.substr(equals + 1), "--set " + text};
+  } else {
+    const SettingAlias* alias = nullptr;
+    for (const SettingAlias& a : kSettingAliases) {
+      if (flag == a.flag) alias = &a;
+    }
+    if (!alias) return false;
+    const std::string text = alias->metavar ? in.value(flag, alias->metavar) : alias->value;
+    s = {alias->field, text, alias->metavar ? flag + " " + text : flag};
+  }
+  check_setting(s);
+  settings.push_back(std::move(s));
   return true;
 }
 
@@ -199,12 +210,13 @@ bool read_common_flag(const std::string& flag, ArgReader& in, Options& o) {
     o.seed = parse_uint64(in.value(flag, "N"), flag);
   } else if (flag == "--threads") {
     o.threads = parse_count(in.value(flag, "N"), flag);
+  } else if (flag == "--verbose") {
+    o.verbose = true;
   } else {
-    return read_robot_flag(flag, in, o.robot) || read_override_flag(flag, in, o.overrides);
+    return read_robot_flag(flag, in, o.robot) || read_setting_flag(flag, in, o.settings);
   }
   return true;
 }
-
 
 /// Flags only `solve` takes; returns false if `flag` is not one of them.
 bool read_solve_flag(const std::string& flag, ArgReader& in, Options& o) {
@@ -221,7 +233,7 @@ bool read_solve_flag(const std::string& flag, ArgReader& in, Options& o) {
 /// Flags only `sweep` takes; returns false if `flag` is not one of them.
 bool read_sweep_flag(const std::string& flag, ArgReader& in, Options& o) {
   if (flag == "--targets") {
-    o.targets_path = in.value(flag, "FILE.csv");
+    o.targets_path = in.value(flag, "FILE");
   } else if (flag == "--out") {
     o.out_path = in.value(flag, "FILE.csv");
   } else {
@@ -252,29 +264,12 @@ const char* command_name(Command command) { return command == Command::Solve ? "
   throw UsageError("unknown flag '" + arg + "' for '" + here + "'");
 }
 
-/// Checks that the robot flags fit together (not their values: the core does that).
-void check_robot_options(const RobotOptions& r) {
-  if (r.robot.empty()) throw UsageError("missing --robot planar|baxter|PATH.urdf");
-  const RobotKind kind = robot_kind(r.robot);
-  if (kind != RobotKind::Planar) {
-    if (r.joints) throw UsageError("--joints applies only to --robot planar");
-    if (r.length) throw UsageError("--length applies only to --robot planar");
-  }
-  if (kind == RobotKind::Urdf) {
-    if (r.base.empty()) throw UsageError("--robot " + r.robot + " needs --base LINK");
-    if (r.tip.empty()) throw UsageError("--robot " + r.robot + " needs --tip LINK");
-  } else {
-    if (!r.base.empty()) throw UsageError("--base applies only to --robot PATH.urdf");
-    if (!r.tip.empty()) throw UsageError("--tip applies only to --robot PATH.urdf");
-  }
-}
-
-/// Checks that the flags a command needs are there.
+/// Checks that the flags a command needs are there (their values are the core's to check).
 void check_required(const Options& o) {
-  check_robot_options(o.robot);
+  if (o.robot.robot.empty()) throw UsageError("missing --robot ROBOT (planar[:N[:LENGTH]], baxter or a URDF file)");
   if (o.command == Command::Solve && o.target.empty()) throw UsageError("missing --target X Y [Z]");
   if (o.command == Command::Sweep) {
-    if (o.targets_path.empty()) throw UsageError("missing --targets FILE.csv");
+    if (o.targets_path.empty()) throw UsageError("missing --targets FILE");
     if (o.out_path.empty()) throw UsageError("missing --out FILE.csv");
   }
 }
@@ -282,16 +277,6 @@ void check_required(const Options& o) {
 bool is_help_flag(const std::string& arg) { return arg == "-h" || arg == "--help"; }
 
 }  // namespace
-
-RobotKind robot_kind(const std::string& robot) {
-  if (robot == "planar") return RobotKind::Planar;
-  if (robot == "baxter") return RobotKind::Baxter;
-  const std::string suffix = ".urdf";
-  if (robot.size() > suffix.size() && robot.compare(robot.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    return RobotKind::Urdf;
-  }
-  throw UsageError("--robot must be 'planar', 'baxter' or a path ending in .urdf, got '" + robot + "'");
-}
 
 Options parse_args(const std::vector<std::string>& args) {
   Options o;
@@ -337,44 +322,51 @@ Options parse_args(const std::vector<std::string>& args) {
 
 namespace {
 
-const char* const kRobotHelp =
-    "Robot:\n"
-    "  --robot planar|baxter|PATH.urdf\n"
-    "        planar: a planar arm, Robot::planar(joints, length), config paper_planar()\n"
-    "                (Table 1) with r_max = length\n"
-    "        baxter: the shipped Baxter left arm (left_w2 locked), config paper_baxter()\n"
-    "                (Table 3)\n"
-    "        PATH.urdf: the chain --base -> --tip of a URDF file, config paper_baxter()\n"
-    "                with the tile-coding ranges estimated from the robot's workspace\n"
-    "                (RangeMode::Estimate)\n"
-    "  --joints N       planar only: number of joints (default 6)\n"
-    "  --length L       planar only: total arm length [m] (default 1.0)\n"
-    "  --base LINK      URDF only, required: base link of the chain\n"
-    "  --tip LINK       URDF only, required: tip link of the chain\n"
-    "  --lock JOINT     hold JOINT at its rest value; repeatable; adds to the robot's\n"
-    "                   own locks (baxter locks left_w2)\n";
+std::string robot_help() {
+  return "Robot (the same spellings as python -m marl_ik_cpp):\n"
+         "  --robot ROBOT    one of:\n" +
+         robot_spec_help() +
+         "  --base-link LINK URDF only, required: base link of the chain (also --base)\n"
+         "  --tip-link LINK  URDF only, required: tip link of the chain (also --tip)\n"
+         "  --joints N       planar only: number of joints, as planar:N\n"
+         "  --length L       planar only: total arm length [m], as planar:N:L\n"
+         "  --lock JOINT     hold JOINT at its rest value; repeatable; adds to the robot's\n"
+         "                   own locks (baxter locks left_w2)\n"
+         "  --verbose        print the warnings of URDF loading (urdfdom, kdl_parser) on stderr\n"
+         "The config is SolverConfig::for_robot: paper_planar() (Table 1) with r_max = the\n"
+         "arm's reach for planar arms, paper_baxter() (Table 3) for 3-D chains.\n";
+}
 
 const char* const kConfigHelp =
-    "Solver settings (unset ones keep the robot's preset; ranges are checked by the solver):\n"
-    "  --episodes N     episodes per target\n"
-    "  --steps N        actions per episode\n"
-    "  --tilings N      number of tilings\n"
-    "  --alpha A        step size\n"
-    "  --epsilon E      initial exploration rate\n"
-    "  --lambda L       trace decay\n"
-    "  --gamma G        discount\n"
-    "  --radius R       target radius [m]\n"
-    "  --traces accumulating|replacing   eligibility trace rule\n"
-    "  --no-reward-guided   start every episode at the rest pose\n"
-    "  --attempts N     beyond the paper: fresh learners (new seeds) tried in turn\n"
-    "                   until one reaches the goal (default 1, the paper)\n"
-    "  --max-seconds S  time budget per solve [s] (status time_limit; default none)\n"
+    "Solver settings (applied in order to the robot's config; the rules between fields,\n"
+    "such as r_min < r_max, are checked once all are set):\n"
+    "  --set KEY=VALUE  any SolverConfig field, repeatable: --set alpha=0.05,\n"
+    "                   --set tiles=40,24,1, --set trace_mode=accumulating\n"
+    "  --episodes N     the same as --set episodes=N\n"
+    "  --steps N        --set steps=N\n"
+    "  --tilings N      --set tilings=N\n"
+    "  --alpha A        --set alpha=A\n"
+    "  --epsilon E      --set epsilon=E\n"
+    "  --lambda L       --set lambda_=L\n"
+    "  --gamma G        --set gamma=G\n"
+    "  --radius R       --set target_radius=R [m]\n"
+    "  --traces accumulating|replacing   --set trace_mode=...\n"
+    "  --no-reward-guided   --set reward_guided=false: every episode starts at the rest pose\n"
+    "  --attempts N     --set attempts=N: beyond the paper, fresh learners (new seeds)\n"
+    "                   tried in turn until one reaches the goal (default 1, the paper)\n"
+    "  --max-seconds S  --set max_seconds=S: time budget per solve [s] (status time_limit)\n"
     "  --seed N         random seed, a non-negative integer (default 0)\n"
     "  --threads N      sweep: worker threads, 0 = all cores (default); solve ignores it\n";
 
 const char* const kExitHelp =
     "Exit status: 0 on success, whether or not the target was reached (see status);\n"
     "2 for a bad command line or a bad or missing input file.\n";
+
+std::string field_list() {
+  std::string out;
+  for (const auto& name : config_field_names()) out += (out.empty() ? "" : ", ") + name;
+  return "SolverConfig fields: " + out + "\n";
+}
 
 std::string general_help() {
   return std::string(
@@ -383,49 +375,56 @@ std::string general_help() {
              "\n"
              "Usage:\n"
              "  marl_ik solve --robot ROBOT --target X Y [Z] [options]\n"
-             "  marl_ik sweep --robot ROBOT --targets FILE.csv --out FILE.csv [options]\n"
+             "  marl_ik sweep --robot ROBOT --targets FILE --out FILE.csv [options]\n"
              "  marl_ik solve --help | marl_ik sweep --help\n"
              "  marl_ik --help | -h\n"
              "  marl_ik --version\n"
              "\n") +
-         kRobotHelp + "\n" + kConfigHelp + "\n" + kExitHelp;
+         robot_help() + "\n" + kConfigHelp + field_list() + "\n" + kExitHelp;
 }
 
 std::string solve_help() {
   return std::string(
-             "Usage: marl_ik solve --robot ROBOT [--base LINK --tip LINK] --target X Y [Z]\n"
+             "Usage: marl_ik solve --robot ROBOT [--base-link LINK --tip-link LINK] --target X Y [Z]\n"
              "                     [--seed N] [--json] [solver settings]\n"
              "\n"
              "Solves one position target and prints status, error [mm], q [rad], tip\n"
-             "position [m], episodes and actions.\n"
+             "position [m], episodes, actions and the other fields of the result.\n"
              "\n"
              "  --target X Y [Z] target position [m] in the base frame; X Y only for planar arms\n"
-             "  --json           print one JSON object instead: robot, target, seed, status,\n"
-             "                   reached, error [m], q [rad], position [m], episodes, actions,\n"
-             "                   fk_evaluations\n"
+             "  --json           print one JSON object instead: robot, seed, status, reached,\n"
+             "                   error [m], q [rad], position [m], target [m], episodes, actions,\n"
+             "                   fk_evaluations, goal_hits, attempts, target_distance [m],\n"
+             "                   reach [m], seconds [s], config\n"
              "\n") +
-         kRobotHelp + "\n" + kConfigHelp + "\n" + kExitHelp;
+         robot_help() + "\n" + kConfigHelp + "\n" + kExitHelp;
 }
 
 std::string sweep_help() {
   return std::string(
-             "Usage: marl_ik sweep --robot ROBOT [--base LINK --tip LINK] --targets FILE.csv\n"
+             "Usage: marl_ik sweep --robot ROBOT [--base-link LINK --tip-link LINK] --targets FILE\n"
              "                     --out FILE.csv [--seed N] [--threads N] [solver settings]\n"
              "\n"
-             "Solves every target of a CSV file; target i (counting from 0) uses seed + i, so\n"
-             "the results do not depend on --threads.\n"
+             "Solves every target of a file; target i (counting from 0) uses seed + i, so\n"
+             "the results do not depend on --threads. Targets are read, solved and written\n"
+             "in blocks, so memory does not grow with their number.\n"
              "\n"
-             "  --targets FILE.csv  input: a header line x,y or x,y,z (an optional leading id\n"
-             "                      column is ignored), then one target [m] per line. Blank\n"
-             "                      lines and lines starting with '#' are skipped.\n"
-             "  --out FILE.csv      output, one row per target: index,x,y,z,seed,status,\n"
-             "                      reached,error,episodes,actions,q0..q{n-1} (error [m],\n"
-             "                      q [rad]). Written to a temporary file and renamed once\n"
-             "                      every target has run, so a failed run leaves no file.\n"
+             "  --targets FILE   input, the same files as python -m marl_ik_cpp reads:\n"
+             "                   .csv/.txt: one target [m] per line, values separated by commas\n"
+             "                   or whitespace, an optional header x,y or x,y,z (an id column\n"
+             "                   may come first), '#' comments; .json: a list of [x, y(, z)]\n"
+             "                   or {\"targets\": [...]}; .npy: float64/float32, shape (N, 2|3)\n"
+             "  --out FILE.csv   output, one row per target: index,x,y,z,seed,status,\n"
+             "                   reached,error,episodes,actions,q0..q{n-1} (error [m],\n"
+             "                   q [rad]). A regular file is written to a temporary file and\n"
+             "                   renamed once every target has run, so a failed run leaves\n"
+             "                   what was there; a symlink is followed; devices and FIFOs\n"
+             "                   (/dev/stdout, a pipe) are written as the rows come. --out\n"
+             "                   may not be the --targets file.\n"
              "\n"
              "Prints one summary line: targets reached and mean error [mm].\n"
              "\n") +
-         kRobotHelp + "\n" + kConfigHelp + "\n" + kExitHelp;
+         robot_help() + "\n" + kConfigHelp + "\n" + kExitHelp;
 }
 
 }  // namespace
@@ -442,7 +441,7 @@ std::string usage_hint(const std::vector<std::string>& args) {
     return "usage: marl_ik solve --robot ROBOT --target X Y [Z] [options]; see 'marl_ik solve --help'";
   }
   if (command == "sweep") {
-    return "usage: marl_ik sweep --robot ROBOT --targets FILE.csv --out FILE.csv [options]; "
+    return "usage: marl_ik sweep --robot ROBOT --targets FILE --out FILE.csv [options]; "
            "see 'marl_ik sweep --help'";
   }
   return "usage: marl_ik solve|sweep --robot ROBOT ... ; see 'marl_ik --help'";
@@ -451,193 +450,19 @@ std::string usage_hint(const std::vector<std::string>& args) {
 std::string version_text() { return std::string("marl_ik ") + MARL_IK_VERSION; }
 
 // ---------------------------------------------------------------------------
-// Robot and config
+// Config
 // ---------------------------------------------------------------------------
 
-namespace {
-
-Robot make_unlocked_robot(const RobotOptions& o) {
-  switch (robot_kind(o.robot)) {
-    case RobotKind::Planar: return Robot::planar(o.joints.value_or(6), o.length.value_or(1.0));
-    case RobotKind::Baxter: return Robot::baxter_left_arm();
-    case RobotKind::Urdf: break;
-  }
-  return Robot::from_urdf(o.robot, o.base, o.tip);
-}
-
-void apply_overrides(const ConfigOverrides& o, SolverConfig& c) {
-  if (o.episodes) c.episodes = *o.episodes;
-  if (o.steps) c.steps = *o.steps;
-  if (o.tilings) c.tilings = *o.tilings;
-  if (o.alpha) c.alpha = *o.alpha;
-  if (o.epsilon) c.epsilon = *o.epsilon;
-  if (o.lambda) c.lambda = *o.lambda;
-  if (o.gamma) c.gamma = *o.gamma;
-  if (o.radius) c.target_radius = *o.radius;
-  if (o.attempts) c.attempts = *o.attempts;
-  if (o.max_seconds) c.max_seconds = *o.max_seconds;
-  if (o.trace_mode) c.trace_mode = *o.trace_mode;
-  if (o.no_reward_guided) c.reward_guided = false;
-}
-
-}  // namespace
-
-Robot make_robot(const RobotOptions& options) {
-  const Robot robot = make_unlocked_robot(options);
-  if (options.locked.empty()) return robot;
-  std::vector<std::string> locked;  // the robot's own locks, then the requested ones
-  for (int i = 0; i < robot.n_joints(); ++i) {
-    if (robot.locked()[i]) locked.push_back(robot.joint_names()[i]);
-  }
-  locked.insert(locked.end(), options.locked.begin(), options.locked.end());
-  return robot.with_locked(locked);
-}
-
-SolverConfig make_config(const RobotOptions& options, const ConfigOverrides& overrides) {
-  SolverConfig config;
-  switch (robot_kind(options.robot)) {
-    case RobotKind::Planar:
-      config = SolverConfig::paper_planar();
-      config.r_max = options.length.value_or(1.0);  // the paper's arm is 1 m long
-      break;
-    case RobotKind::Baxter:
-      config = SolverConfig::paper_baxter();
-      break;
-    case RobotKind::Urdf:
-      config = SolverConfig::paper_baxter();
-      config.ranges = RangeMode::Estimate;
-      break;
-  }
-  apply_overrides(overrides, config);
-  return config;
-}
-
-// ---------------------------------------------------------------------------
-// Targets CSV
-// ---------------------------------------------------------------------------
-
-namespace {
-
-std::string trim(const std::string& text) {
-  const char* space = " \t\r\n";
-  const std::string::size_type first = text.find_first_not_of(space);
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(space) - first + 1);
-}
-
-std::string lowercase(std::string text) {
-  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return text;
-}
-
-/// The comma-separated cells of a line, each trimmed.
-std::vector<std::string> split_cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') cells.push_back("");  // getline drops a last empty cell
-  return cells;
-}
-
-std::string join(const std::vector<std::string>& parts) {
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : ",") + p;
-  return out;
-}
-
-/// The columns the header declares.
-struct CsvHeader {
-  bool has_id = false;               ///< a leading id column, ignored
-  std::vector<std::string> columns;  ///< every column, id included, as named in the header
-  int coordinates = 0;               ///< 2 (x,y) or 3 (x,y,z)
-};
-
-CsvHeader parse_header(const std::string& line, const std::string& where) {
-  CsvHeader header;
-  header.columns = split_cells(line);
-  std::vector<std::string> names;
-  for (const auto& c : header.columns) names.push_back(lowercase(c));
-  header.has_id = !names.empty() && names[0] == "id";
-  if (header.has_id) names.erase(names.begin());
-  if (names == std::vector<std::string>{"x", "y"}) {
-    header.coordinates = 2;
-  } else if (names == std::vector<std::string>{"x", "y", "z"}) {
-    header.coordinates = 3;
-  } else {
-    throw UsageError(where + ": the header must be x,y or x,y,z (optionally after an id column), got '" +
-                     trim(line) + "'");
-  }
-  return header;
-}
-
-double parse_cell(const std::string& cell, const std::string& column, const std::string& where) {
-  if (cell.empty()) throw UsageError(where + ": column '" + column + "' is empty");
-  double value = 0.0;
-  if (!parses_as_double(cell, value)) {
-    throw UsageError(where + ": column '" + column + "': '" + cell + "' is not a number");
-  }
-  if (!std::isfinite(value)) {
-    throw UsageError(where + ": column '" + column + "': '" + cell + "' is not a finite number");
-  }
-  return value;
-}
-
-/// The coordinates of one data line.
-std::vector<double> parse_row(const std::string& line, const CsvHeader& header, const std::string& where) {
-  const std::vector<std::string> cells = split_cells(line);
-  if (cells.size() != header.columns.size()) {
-    throw UsageError(where + ": expected " + std::to_string(header.columns.size()) + " columns (" +
-                     join(header.columns) + "), got " + std::to_string(cells.size()));
-  }
-  std::vector<double> row;
-  for (std::size_t i = header.has_id ? 1 : 0; i < cells.size(); ++i) {
-    row.push_back(parse_cell(cells[i], header.columns[i], where));
-  }
-  return row;
-}
-
-bool is_skipped(const std::string& line) {
-  const std::string text = trim(line);
-  return text.empty() || text[0] == '#';
-}
-
-}  // namespace
-
-TargetTable parse_targets_csv(std::istream& in, const std::string& source) {
-  std::optional<CsvHeader> header;
-  std::vector<std::vector<double>> rows;
-  TargetTable table;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte order mark
-    if (is_skipped(line)) continue;
-    const std::string where = source + ":" + std::to_string(number);
-    if (!header) {
-      header = parse_header(line, where);
-      continue;
+SolverConfig make_config(const Robot& robot, const std::vector<Setting>& settings) {
+  SolverConfig config = SolverConfig::for_robot(robot);
+  for (const Setting& s : settings) {
+    try {
+      set_config_field(config, s.field, s.text);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(s.flag + ": " + e.what());
     }
-    rows.push_back(parse_row(line, *header, where));
-    table.lines.push_back(number);
   }
-  if (!header) throw UsageError(source + ": no header line; expected x,y or x,y,z");
-  if (rows.empty()) throw UsageError(source + ": no targets after the header");
-
-  table.targets.resize(static_cast<Eigen::Index>(rows.size()), header->coordinates);
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (int j = 0; j < header->coordinates; ++j) table.targets(static_cast<Eigen::Index>(i), j) = rows[i][j];
-  }
-  return table;
-}
-
-TargetTable read_targets_file(const std::string& path) {
-  if (fs::is_directory(path)) throw UsageError("--targets '" + path + "' is a directory");
-  std::ifstream in(path);
-  if (!in) {
-    if (!fs::exists(path)) throw UsageError("--targets file not found: '" + path + "'");
-    throw UsageError("--targets file cannot be read: '" + path + "'");
-  }
-  return parse_targets_csv(in, path);
+  return config;
 }
 
 // ---------------------------------------------------------------------------
@@ -646,126 +471,82 @@ TargetTable read_targets_file(const std::string& path) {
 
 namespace {
 
-/// A JSON number, or null for NaN and infinities (JSON has no such numbers).
-std::string json_number(double value) { return std::isfinite(value) ? format_double(value) : "null"; }
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(c));
-      out += buffer;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-template <typename Vector>
-std::string json_array(const Vector& v) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? "," : "") + json_number(v[i]);
-  return out + "]";
-}
-
-/// Values separated by spaces, printed with `format` (a printf format for one double).
-template <typename Vector>
-std::string spaced(const Vector& v, const char* format) {
-  std::string out;
-  char buffer[64];
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    std::snprintf(buffer, sizeof buffer, format, v[i]);
-    out += (i ? " " : "") + std::string(buffer);
-  }
-  return out;
-}
-
 std::string millimetres(double metres) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.3f mm", metres * 1000.0);
   return buffer;
 }
 
-const char* yes_no(bool value) { return value ? "yes" : "no"; }
-const char* true_false(bool value) { return value ? "true" : "false"; }
-
 }  // namespace
 
 std::string format_solve_text(const std::string& robot_name, uint64_t seed, const SolveResult& r) {
-  std::ostringstream out;
-  out << "robot:          " << robot_name << "\n"
-      << "target:         " << spaced(r.target, "%.6f") << " [m]\n"
-      << "seed:           " << seed << "\n"
-      << "status:         " << to_string(r.status) << "\n"
-      << "reached:        " << yes_no(r.reached) << "\n"
-      << "error:          " << millimetres(r.error) << "\n"
-      << "q:              " << spaced(r.q, "%.6f") << " [rad]\n"
-      << "position:       " << spaced(r.position, "%.6f") << " [m]\n"
-      << "episodes:       " << r.episodes << "\n"
-      << "actions:        " << r.actions << "\n"
-      << "fk_evaluations: " << r.fk_evaluations << "\n";
-  return out.str();
+  return "robot:           " + robot_name + "\nseed:            " + std::to_string(seed) + "\n" + to_string(r);
 }
 
-std::string format_solve_json(const std::string& robot_name, uint64_t seed, const SolveResult& r) {
-  std::ostringstream out;
-  out << "{\"robot\":" << json_string(robot_name)
-      << ",\"target\":" << json_array(r.target)
-      << ",\"seed\":" << seed
-      << ",\"status\":" << json_string(to_string(r.status))
-      << ",\"reached\":" << true_false(r.reached)
-      << ",\"error\":" << json_number(r.error)
-      << ",\"q\":" << json_array(r.q)
-      << ",\"position\":" << json_array(r.position)
-      << ",\"episodes\":" << r.episodes
-      << ",\"actions\":" << r.actions
-      << ",\"fk_evaluations\":" << r.fk_evaluations << "}\n";
-  return out.str();
+std::string format_solve_json(const std::string& robot_name, uint64_t seed, const SolveResult& r,
+                              const SolverConfig& config) {
+  const std::string fields = to_json(r);  // "{...}"
+  return "{\"robot\":" + json_quote(robot_name) + ",\"seed\":" + std::to_string(seed) + "," +
+         fields.substr(1, fields.size() - 2) + ",\"config\":" + to_json(config) + "}\n";
 }
 
-std::string format_sweep_csv(const std::vector<SolveResult>& results, uint64_t seed, int n_joints) {
-  std::ostringstream out;
-  out << "index,x,y,z,seed,status,reached,error,episodes,actions";
-  for (int j = 0; j < n_joints; ++j) out << ",q" << j;
-  out << "\n";
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    const SolveResult& r = results[i];
-    out << i << "," << format_double(r.target.x()) << "," << format_double(r.target.y()) << ","
-        << format_double(r.target.z()) << "," << seed + i << "," << to_string(r.status) << ","
-        << true_false(r.reached) << "," << format_double(r.error) << "," << r.episodes << ","
-        << r.actions;
-    for (Eigen::Index j = 0; j < r.q.size(); ++j) out << "," << format_double(r.q[j]);
-    out << "\n";
-  }
-  return out.str();
+std::string sweep_csv_header(int n_joints) {
+  std::string out = "index,x,y,z,seed,status,reached,error,episodes,actions";
+  for (int j = 0; j < n_joints; ++j) out += ",q" + std::to_string(j);
+  return out + "\n";
 }
 
-std::string format_sweep_summary(const std::vector<SolveResult>& results, const std::string& out_path) {
-  int reached = 0;
-  double error_sum = 0.0;
-  for (const SolveResult& r : results) {
-    reached += r.reached ? 1 : 0;
-    error_sum += r.error;
-  }
-  const double mean = results.empty() ? 0.0 : error_sum / static_cast<double>(results.size());
-  return "reached " + std::to_string(reached) + " of " + std::to_string(results.size()) +
-         " targets, mean error " + millimetres(mean) + ", wrote " + out_path + "\n";
+std::string sweep_csv_row(long long index, uint64_t seed, const SolveResult& r) {
+  std::string out = std::to_string(index) + "," + format_double(r.target.x()) + "," + format_double(r.target.y()) +
+                    "," + format_double(r.target.z()) + "," + std::to_string(seed) + "," + to_string(r.status) +
+                    "," + (r.reached ? "true" : "false") + "," + format_double(r.error) + "," +
+                    std::to_string(r.episodes) + "," + std::to_string(r.actions);
+  for (Eigen::Index j = 0; j < r.q.size(); ++j) out += "," + format_double(r.q[j]);
+  return out + "\n";
+}
+
+void SweepSummary::add(const SolveResult& r) {
+  ++targets;
+  reached += r.reached ? 1 : 0;
+  error_sum += r.error;
+}
+
+std::string SweepSummary::text(const std::string& out_path) const {
+  const double mean = targets == 0 ? 0.0 : error_sum / static_cast<double>(targets);
+  return "reached " + std::to_string(reached) + " of " + std::to_string(targets) + " targets, mean error " +
+         millimetres(mean) + ", wrote " + out_path + "\n";
 }
 
 // ---------------------------------------------------------------------------
-// Files
+// The --out file
 // ---------------------------------------------------------------------------
 
-void check_output_path(const std::string& path) {
+namespace {
+
+bool same_regular_file(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return S_ISREG(sa.st_mode) && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/// The folder that will hold `file` (a new path or a regular file).
+fs::path folder_of(const fs::path& file) { return file.parent_path().empty() ? fs::path(".") : file.parent_path(); }
+
+}  // namespace
+
+void OutputFile::check(const std::string& path, const std::string& input) {
   if (path.empty()) throw UsageError("--out must not be empty");
-  const fs::path file(path);
-  if (fs::is_directory(file)) throw UsageError("--out '" + path + "' is a directory");
-  const fs::path folder = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);  // follows links
+  if (fs::is_directory(status)) throw UsageError("--out '" + path + "' is a directory");
+  if (!input.empty() && same_regular_file(path, input)) {
+    throw UsageError("--out '" + path + "' is the same file as --targets '" + input +
+                     "': the results would overwrite the targets");
+  }
+  if (fs::exists(status) && !fs::is_regular_file(status)) return;  // a device or FIFO: written through
+  if (!fs::exists(status) && fs::is_symlink(fs::symlink_status(path, ec))) return;  // dangling: written through
+  // A new file or a regular one (through a link: its target) is renamed into its folder.
+  const fs::path folder = folder_of(fs::exists(status) ? fs::canonical(path, ec) : fs::path(path));
   if (!fs::is_directory(folder)) {
     throw UsageError("--out '" + path + "': folder '" + folder.string() + "' does not exist");
   }
@@ -774,26 +555,61 @@ void check_output_path(const std::string& path) {
   }
 }
 
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create '" + temporary + "'");
-    out << content;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-      throw std::runtime_error("cannot write '" + temporary + "'");
-    }
+OutputFile::OutputFile(const std::string& path, const std::string& input) : path_(path), final_(path) {
+  check(path, input);
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  const bool is_link = fs::is_symlink(fs::symlink_status(path, ec));
+  const bool through = (fs::exists(status) && !fs::is_regular_file(status)) || (is_link && !fs::exists(status));
+  if (through) {  // a device, FIFO or socket; or a dangling link, whose target the open creates
+    stream_.open(path, std::ios::binary | std::ios::out | std::ios::trunc);
+    if (!stream_) throw std::runtime_error("cannot open --out '" + path + "' for writing");
+    return;
   }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) {
+  if (is_link) final_ = fs::canonical(path).string();  // replace the link's target, keep the link
+  const fs::path target(final_);
+  std::string name = (folder_of(target) / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) throw std::runtime_error("cannot create a temporary file beside '" + final_ + "'");
+  struct stat old {};
+  mode_t mode = 0;
+  if (::stat(final_.c_str(), &old) == 0) {
+    mode = old.st_mode & 07777;  // keep the permissions of the file it replaces
+  } else {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    mode = 0666 & ~mask;
+  }
+  ::fchmod(fd, mode);
+  ::close(fd);
+  temporary_ = name;
+  stream_.open(temporary_, std::ios::binary | std::ios::out | std::ios::trunc);
+  if (!stream_) throw std::runtime_error("cannot write the temporary file '" + temporary_ + "'");
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_ && !temporary_.empty()) {
+    stream_.close();
     std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "': " + error.message());
+    fs::remove(temporary_, ignored);
   }
+}
+
+std::ostream& OutputFile::stream() {
+  if (!stream_) throw std::runtime_error("cannot write --out '" + path_ + "'");
+  return stream_;
+}
+
+void OutputFile::commit() {
+  stream_.flush();
+  stream_.close();
+  if (!stream_) throw std::runtime_error("cannot write --out '" + path_ + "'");
+  if (!temporary_.empty()) {
+    std::error_code error;
+    fs::rename(temporary_, final_, error);
+    if (error) throw std::runtime_error("cannot rename '" + temporary_ + "' to '" + final_ + "': " + error.message());
+  }
+  committed_ = true;
 }
 
 // ---------------------------------------------------------------------------
@@ -802,42 +618,81 @@ void write_file_atomically(const std::string& path, const std::string& content) 
 
 namespace {
 
-/// Every target row must suit the robot (the core's Solver::check_target),
-/// checked before any solve so that the message can name the file and line.
-void check_targets_fit_robot(const TargetTable& table, const Solver& solver, const std::string& path) {
-  for (Eigen::Index i = 0; i < table.targets.rows(); ++i) {
+/// Sends the libraries' messages to `err` while it lives (--verbose).
+class VerboseLog {
+ public:
+  VerboseLog(bool enabled, std::ostream& err) : enabled_(enabled) {
+    if (enabled_) {
+      previous_ = set_log_callback([&err](LogLevel level, const std::string& message) {
+        err << "marl_ik: " << to_string(level) << ": " << message << "\n";
+      });
+    }
+  }
+  ~VerboseLog() {
+    if (enabled_) set_log_callback(previous_);
+  }
+
+ private:
+  bool enabled_;
+  LogCallback previous_;
+};
+
+/// Every row must suit the robot (the core's Solver::check_target); the message names the file and line.
+void check_rows_fit_robot(const TargetRows& rows, const Solver& solver) {
+  for (Eigen::Index i = 0; i < rows.targets.rows(); ++i) {
     try {
-      solver.check_target(table.targets.row(i).transpose(), "target");
+      solver.check_target(rows.targets.row(i).transpose(), "target");
     } catch (const std::invalid_argument& e) {
-      throw UsageError(path + ":" + std::to_string(table.lines[i]) + ": " + e.what());
+      throw UsageError(rows.where(i) + ": " + e.what());
     }
   }
 }
 
 void run_solve(const Options& o, std::ostream& out) {
-  const Robot robot = make_robot(o.robot);
-  const Solver solver(robot, make_config(o.robot, o.overrides));
+  const Robot robot = parse_robot_spec(o.robot).build();
+  const Solver solver(robot, make_config(robot, o.settings));
   const Eigen::VectorXd target =
       Eigen::Map<const Eigen::VectorXd>(o.target.data(), static_cast<Eigen::Index>(o.target.size()));
   const SolveResult result = solver.solve(target, o.seed);
-  out << (o.json ? format_solve_json(robot.name(), o.seed, result)
+  out << (o.json ? format_solve_json(robot.name(), o.seed, result, solver.config())
                  : format_solve_text(robot.name(), o.seed, result));
 }
 
 void run_sweep(const Options& o, std::ostream& out) {
-  const TargetTable table = read_targets_file(o.targets_path);
-  check_output_path(o.out_path);
-  const Robot robot = make_robot(o.robot);
-  const Solver solver(robot, make_config(o.robot, o.overrides));
-  check_targets_fit_robot(table, solver, o.targets_path);
-  const std::vector<SolveResult> results = solver.solve_many(table.targets, o.seed, o.threads);
-  write_file_atomically(o.out_path, format_sweep_csv(results, o.seed, robot.n_joints()));
-  out << format_sweep_summary(results, o.out_path);
+  TargetFileReader reader(o.targets_path);
+  OutputFile::check(o.out_path, o.targets_path);
+  const Robot robot = parse_robot_spec(o.robot).build();
+  const Solver solver(robot, make_config(robot, o.settings));
+  TargetRows rows;
+  // A file read twice: every row is checked before the first solve, so a bad last
+  // line fails at once. A pipe is read once, each block checked before it is solved.
+  std::error_code ec;
+  const bool rereadable = fs::is_regular_file(o.targets_path, ec);
+  if (rereadable) {
+    TargetFileReader check(o.targets_path);
+    while (check.next(kSweepBlock, rows)) check_rows_fit_robot(rows, solver);
+  }
+  OutputFile file(o.out_path, o.targets_path);
+  file.stream() << sweep_csv_header(robot.n_joints());
+  SweepSummary summary;
+  while (reader.next(kSweepBlock, rows)) {
+    if (!rereadable) check_rows_fit_robot(rows, solver);
+    const uint64_t first_seed = o.seed + static_cast<uint64_t>(summary.targets);
+    const std::vector<SolveResult> results = solver.solve_many(rows.targets, first_seed, o.threads);
+    std::ostream& csv = file.stream();
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      csv << sweep_csv_row(summary.targets, first_seed + i, results[i]);
+      summary.add(results[i]);
+    }
+  }
+  file.commit();
+  out << summary.text(o.out_path);
 }
 
 }  // namespace
 
-void run(const Options& options, std::ostream& out) {
+void run(const Options& options, std::ostream& out, std::ostream& err) {
+  const VerboseLog log(options.verbose, err);
   switch (options.command) {
     case Command::Help: out << help_text(options.help_topic); return;
     case Command::Version: out << version_text() << "\n"; return;

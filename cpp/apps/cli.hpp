@@ -1,27 +1,27 @@
 #pragma once
 /// \file cli.hpp
 /// The parts of the `marl_ik` command-line program that can be tested without
-/// a terminal: argument parsing, target CSV parsing, building the robot and
-/// config, and formatting results. Every bad argument or input file throws
-/// UsageError with a message naming the flag, or the file and line.
-
-#include <Eigen/Core>
+/// a terminal: argument parsing, the config from --set, the output formats and
+/// the --out file. The robot spec (robot_spec.hpp), the target files
+/// (targets_file.hpp) and the result text (result_format.hpp) come from the core,
+/// shared with Python. Every bad argument throws UsageError naming the flag;
+/// bad files throw std::invalid_argument naming the file and line.
 
 #include <cstdint>
+#include <fstream>
 #include <iosfwd>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/robot_spec.hpp"
 #include "marl_ik/solver.hpp"
 
 namespace marl_ik::cli {
 
-/// A bad command line or input file. main() prints it and exits with code 2.
+/// A bad command line. main() prints it and exits with code 2.
 class UsageError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
@@ -32,58 +32,35 @@ enum class Command {
   Help,     ///< print a help text (Options::help_topic says which)
   Version,  ///< print the version
   Solve,    ///< solve one target
-  Sweep,    ///< solve every target of a CSV file
+  Sweep,    ///< solve every target of a file
 };
 
-/// The three kinds of robot that --robot accepts.
-enum class RobotKind {
-  Planar,  ///< "planar": Robot::planar(joints, length)
-  Baxter,  ///< "baxter": Robot::baxter_left_arm()
-  Urdf,    ///< a path ending in ".urdf": Robot::from_urdf(path, base, tip)
-};
-
-/// Which robot to build: --robot, --base, --tip, --joints, --length, --lock.
-struct RobotOptions {
-  std::string robot;                ///< "planar", "baxter" or a path ending in ".urdf"
-  std::string base;                 ///< base link, URDF files only
-  std::string tip;                  ///< tip link, URDF files only
-  std::optional<int> joints;        ///< number of joints, planar only (default 6)
-  std::optional<double> length;     ///< total arm length [m], planar only (default 1.0)
-  std::vector<std::string> locked;  ///< joints to lock, added to the robot's own locks
-};
-
-/// Optional changes to the robot's preset SolverConfig. Unset fields keep the preset.
-struct ConfigOverrides {
-  std::optional<int> episodes;          ///< --episodes
-  std::optional<int> steps;             ///< --steps
-  std::optional<int> tilings;           ///< --tilings
-  std::optional<double> alpha;          ///< --alpha
-  std::optional<double> epsilon;        ///< --epsilon
-  std::optional<double> lambda;         ///< --lambda
-  std::optional<double> gamma;          ///< --gamma
-  std::optional<double> radius;         ///< --radius, target_radius [m]
-  std::optional<TraceMode> trace_mode;  ///< --traces accumulating|replacing
-  bool no_reward_guided = false;        ///< --no-reward-guided
-  std::optional<int> attempts;          ///< --attempts, fresh learners tried in turn
-  std::optional<double> max_seconds;    ///< --max-seconds, time budget per solve [s]
+/// One config field set on the command line: `--set field=text`, or a flag that
+/// is an alias of it (--alpha A is --set alpha=A).
+struct Setting {
+  std::string field;  ///< a name of config_field_names() (or "lambda")
+  std::string text;   ///< the value as set_config_field reads it
+  std::string flag;   ///< how it was written, for messages: "--set alpha=2", "--alpha 2"
 };
 
 /// A parsed command line.
 struct Options {
   Command command = Command::Help;
   Command help_topic = Command::Help;  ///< with Command::Help: Help (general), Solve or Sweep
-  RobotOptions robot;
-  ConfigOverrides overrides;
-  std::vector<double> target;  ///< solve: x y [z] [m], size 2 or 3
-  uint64_t seed = 0;           ///< seed of the solve (sweep: target i gets seed + i)
-  int threads = 0;             ///< sweep: worker threads, 0 = all cores (solve ignores it)
-  bool json = false;           ///< solve: print one JSON object
-  std::string targets_path;    ///< sweep: input CSV
-  std::string out_path;        ///< sweep: output CSV
+  RobotArgs robot;                     ///< --robot, --base-link, --tip-link, --joints, --length, --lock
+  std::vector<Setting> settings;       ///< --set and its aliases, in command-line order
+  std::vector<double> target;          ///< solve: x y [z] [m], size 2 or 3
+  uint64_t seed = 0;                   ///< seed of the solve (sweep: target i gets seed + i)
+  int threads = 0;                     ///< sweep: worker threads, 0 = all cores (solve ignores it)
+  bool json = false;                   ///< solve: print one JSON object
+  bool verbose = false;                ///< print the libraries' warnings (URDF loading) on stderr
+  std::string targets_path;            ///< sweep: input target file
+  std::string out_path;                ///< sweep: output CSV
 };
 
-/// Parses the arguments after the program name (argv[1..argc)).
-/// Throws UsageError naming the unknown, repeated-badly or malformed flag.
+/// Parses the arguments after the program name (argv[1..argc)). Each setting is
+/// checked against its field's own rule here. Throws UsageError naming the
+/// unknown, repeated-badly or malformed flag.
 Options parse_args(const std::vector<std::string>& args);
 
 /// The help text for a topic: Command::Help (general), Command::Solve or Command::Sweep.
@@ -93,55 +70,74 @@ std::string usage_hint(const std::vector<std::string>& args);
 /// "marl_ik <MARL_IK_VERSION>".
 std::string version_text();
 
-/// The kind of robot a --robot value names; throws UsageError for anything else.
-RobotKind robot_kind(const std::string& robot);
-/// Builds the robot. Throws std::runtime_error (missing or broken URDF file) and
-/// std::invalid_argument (unknown link or joint) from the core.
-Robot make_robot(const RobotOptions& options);
-/// The robot's preset (paper_planar or paper_baxter; URDF files use paper_baxter
-/// with estimated ranges; planar arms get r_max = length) with the overrides applied.
-/// Does not validate: the Solver constructor does.
-SolverConfig make_config(const RobotOptions& options, const ConfigOverrides& overrides);
+/// SolverConfig::for_robot(robot) with the settings applied in order, each
+/// checking its own field's rule (set_config_field); the rules between fields are
+/// left to the Solver, so the order of the settings never matters. Throws
+/// UsageError naming the setting's flag.
+SolverConfig make_config(const Robot& robot, const std::vector<Setting>& settings);
 
-/// Targets read from a CSV file.
-struct TargetTable {
-  Eigen::MatrixXd targets;  ///< shape N x 2 (columns x,y) or N x 3 (x,y,z) [m]
-  std::vector<int> lines;   ///< 1-based line of each row in the file, size N
+/// The report of one solve: "robot:" and "seed:" lines, then to_string(result).
+std::string format_solve_text(const std::string& robot_name, uint64_t seed, const SolveResult& result);
+/// The report of one solve as one JSON object on one line and a newline: "robot"
+/// (its name), "seed", every field of to_json(result), then "config".
+std::string format_solve_json(const std::string& robot_name, uint64_t seed, const SolveResult& result,
+                              const SolverConfig& config);
+
+/// The sweep CSV's header: index,x,y,z,seed,status,reached,error,episodes,actions,q0..q{n_joints-1}.
+std::string sweep_csv_header(int n_joints);
+/// The sweep CSV's row of target `index` (0-based), solved with `seed` (error [m], q [rad]).
+std::string sweep_csv_row(long long index, uint64_t seed, const SolveResult& result);
+
+/// The counts behind the sweep's summary line, added to result by result.
+struct SweepSummary {
+  long long targets = 0;
+  long long reached = 0;
+  double error_sum = 0.0;  ///< [m]
+  void add(const SolveResult& result);
+  /// "reached R of N targets, mean error E mm, wrote PATH\n".
+  std::string text(const std::string& out_path) const;
 };
 
-/// Parses a targets CSV. The first line that is neither blank nor a '#' comment
-/// is the header: x,y or x,y,z, optionally preceded by an id column that is
-/// ignored. Blank and '#' lines are skipped everywhere. `source` names the
-/// input in messages, which read "SOURCE:LINE: ...". Throws UsageError.
-TargetTable parse_targets_csv(std::istream& in, const std::string& source);
-/// Opens `path` and parses it with parse_targets_csv; throws UsageError if it cannot be read.
-TargetTable read_targets_file(const std::string& path);
+/// Where `sweep --out` writes, so that it never destroys anything: a regular file
+/// or a new path gets a temporary file beside it, renamed over it by commit()
+/// (a failed run leaves what was there); a symlink is followed to its target (the
+/// link stays); devices (/dev/null), FIFOs and other special files are written
+/// through, as they come.
+class OutputFile {
+ public:
+  /// Throws UsageError naming --out for a path that cannot be written: empty, a
+  /// directory, in a missing or read-only folder, or the same file as `input`
+  /// (--targets; st_dev and st_ino, through links). Called before a sweep starts.
+  static void check(const std::string& path, const std::string& input);
+  /// Checks (as check()) and opens. Throws std::runtime_error if it cannot.
+  OutputFile(const std::string& path, const std::string& input);
+  /// Removes the temporary file if commit() was not reached.
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
 
-/// A double with enough digits to read back the same value (%.17g).
-std::string format_double(double value);
-/// The human-readable report of one solve, one "name: value" line each.
-std::string format_solve_text(const std::string& robot_name, uint64_t seed,
-                              const SolveResult& result);
-/// The report of one solve as one JSON object on one line, followed by a newline.
-std::string format_solve_json(const std::string& robot_name, uint64_t seed,
-                              const SolveResult& result);
-/// The sweep output CSV: a header and one row per result; row i used seed + i.
-/// Columns: index,x,y,z,seed,status,reached,error,episodes,actions,q0..q{n_joints-1}.
-std::string format_sweep_csv(const std::vector<SolveResult>& results, uint64_t seed,
-                             int n_joints);
-/// One line: how many targets were reached, the mean error [mm] and the output path.
-std::string format_sweep_summary(const std::vector<SolveResult>& results,
-                                 const std::string& out_path);
+  /// Where to write; throws std::runtime_error naming the path if a write failed.
+  std::ostream& stream();
+  /// Flushes, closes and (regular files) renames the temporary file into place.
+  void commit();
+  /// True if the output goes through a temporary file and a rename.
+  bool atomic() const { return !temporary_.empty(); }
 
-/// Throws UsageError naming --out if `path` cannot be a new file (its folder is
-/// missing or it is a folder). Called before a sweep starts, so it fails fast.
-void check_output_path(const std::string& path);
-/// Writes `content` to a temporary file beside `path`, then renames it to `path`,
-/// so a failed write never leaves half a file. Throws std::runtime_error.
-void write_file_atomically(const std::string& path, const std::string& content);
+ private:
+  std::string path_;       // as given
+  std::string final_;      // where the rename goes (the link's target for a symlink)
+  std::string temporary_;  // empty when written through
+  std::ofstream stream_;
+  bool committed_ = false;
+};
 
-/// Runs a parsed Command::Solve or Command::Sweep, writing its report to `out`.
-/// Help and Version print their text. Throws on bad input (see main()).
-void run(const Options& options, std::ostream& out);
+/// Targets per block of a sweep: read, solved and written before the next, so
+/// memory does not grow with the number of targets.
+constexpr std::size_t kSweepBlock = 512;
+
+/// Runs a parsed Command::Solve or Command::Sweep, writing its report to `out`
+/// (and, with --verbose, the libraries' warnings to `err`). Help and Version
+/// print their text. Throws on bad input (see main()).
+void run(const Options& options, std::ostream& out, std::ostream& err);
 
 }  // namespace marl_ik::cli

@@ -5,6 +5,7 @@
 ///   1  an unexpected internal error
 ///   2  a bad command line, bad values, or a missing or bad input file
 
+#include <csignal>
 #include <exception>
 #include <iostream>
 #include <stdexcept>
@@ -28,9 +29,10 @@ int report_bad_input(const std::exception& error, const std::vector<std::string>
 
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed pipe or FIFO on --out or stdout is a write error, not a silent death
   try {
     const marl_ik::cli::Options options = marl_ik::cli::parse_args(args);
-    marl_ik::cli::run(options, std::cout);
+    marl_ik::cli::run(options, std::cout, std::cerr);
     std::cout.flush();
     if (!std::cout) {
       std::cerr << "marl_ik: error: cannot write to standard output\n";

@@ -23,6 +23,7 @@ if(TARGET marl_ik)
   add_executable(test_cli test_cli.cpp ${PROJECT_SOURCE_DIR}/cpp/apps/cli.cpp)
   target_include_directories(test_cli PRIVATE ${PROJECT_SOURCE_DIR}/cpp/apps)
   target_link_libraries(test_cli PRIVATE marl_ik::core GTest::gtest_main)
+  target_compile_definitions(test_cli PRIVATE MARL_IK_TEST_DATA_DIR="${MARL_IK_TEST_DATA_DIR}")
   target_compile_options(test_cli PRIVATE -Wall -Wextra)
   gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 30)
 
@@ -55,14 +56,14 @@ endif()
   marl_ik_cli_test(cli_help 0 "Usage:" --help)
   marl_ik_cli_test(cli_solve_help 0 "--json" solve --help)
   marl_ik_cli_test(cli_solve_planar 0 "status: +converged" solve --robot planar --target 0.5 0.3)
-  marl_ik_cli_test(cli_solve_planar_json 0 "^{\"robot\":\"planar-6\".*\"fk_evaluations\":[0-9]+}"
+  marl_ik_cli_test(cli_solve_planar_json 0 "^{\"robot\":\"planar-6\",\"seed\":1,\"status\":.*\"config\":{.*}}"
                    solve --robot planar --target 0.5 0.3 --seed 1 --json)
   marl_ik_cli_test(cli_solve_baxter 0 "robot: +baxter_left_arm"
                    solve --robot baxter --target 0.6 0.5 0.2 --episodes 20)
   marl_ik_cli_test(cli_sweep_planar 0 "of 5 targets"
                    sweep --robot planar --targets "${_targets}" --out cli_sweep_out.csv --threads 2)
   marl_ik_cli_test(cli_error_no_command 2 "marl_ik: error: no command")
-  marl_ik_cli_test(cli_error_bad_number 2 "--alpha expects a number, got '1.5x'"
+  marl_ik_cli_test(cli_error_bad_number 2 "--alpha 1.5x: alpha must be a number, got '1.5x'"
                    solve --robot planar --target 0.5 0.3 --alpha 1.5x)
   marl_ik_cli_test(cli_error_unknown_flag 2 "unknown flag '--frobnicate'"
                    solve --robot planar --target 0.5 0.3 --frobnicate)
@@ -72,10 +73,15 @@ endif()
                    solve --robot baxter --target 0.5 0.3)
   marl_ik_cli_test(cli_error_missing_urdf 2 "URDF file not found"
                    solve --robot missing.urdf --base base --tip tip --target 1 2 3)
-  marl_ik_cli_test(cli_error_urdf_needs_base 2 "needs --base LINK"
-                   solve --robot arm.urdf --tip tip --target 1 2 3)
+  marl_ik_cli_test(cli_error_urdf_needs_base 2 "needs base_link and tip_link"
+                   solve --robot "${MARL_IK_TEST_DATA_DIR}/spin_slide.urdf" --tip tip --target 1 2 3)
   marl_ik_cli_test(cli_error_csv_line 2 "cli_bad_targets.csv:3: column 'y'"
                    sweep --robot planar --targets cli_bad_targets.csv --out cli_never.csv)
+  marl_ik_cli_test(cli_sweep_set_and_out_dev_null 0 "reached [0-9]+ of 5 targets.*wrote /dev/null"
+                   sweep --robot planar:6:1.0 --set r_min=1.5 --set r_max=2 --targets "${_targets}" --out /dev/null
+                   --episodes 2)
+  marl_ik_cli_test(cli_error_out_is_targets 2 "is the same file as --targets"
+                   sweep --robot planar --targets "${_targets}" --out "${_targets}")
   marl_ik_cli_test(cli_error_csv_planar_z 2 "cli_planar_z.csv:3: target\\[2\\] must be 0 for a planar arm"
                    sweep --robot planar --targets cli_planar_z.csv --out cli_never.csv)
 endif()

@@ -11,7 +11,17 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <future>
+#include <thread>
+
 #include "cli.hpp"
+#include "marl_ik/result_format.hpp"
+#include "marl_ik/robot_spec.hpp"
+#include "test_helpers.hpp"
 
 namespace cli = marl_ik::cli;
 using cli::Command;
@@ -31,22 +41,31 @@ std::string parse_error(const std::vector<std::string>& args) {
   return "";
 }
 
-/// The message of the UsageError that parse_targets_csv throws for `text`.
-std::string csv_error(const std::string& text) {
-  std::istringstream in(text);
-  try {
-    cli::parse_targets_csv(in, "targets.csv");
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "parse_targets_csv did not throw UsageError";
-  return "";
+/// The message of the std::invalid_argument that `f` throws (fails if none).
+template <typename F>
+std::string error_of(F&& f) {
+  return marl_ik::testing::error_message<std::invalid_argument>(std::forward<F>(f));
 }
 
-cli::TargetTable parse_csv(const std::string& text) {
-  std::istringstream in(text);
-  return cli::parse_targets_csv(in, "targets.csv");
+/// The parse error of a planar solve with one more flag and its value.
+std::string solve_error_with(const std::string& flag, const std::string& value) {
+  return parse_error({"solve", "--robot", "planar", "--target", "0.5", "0.3", flag, value});
 }
+
+/// A fresh, empty folder under the temporary directory.
+std::filesystem::path fresh_folder(const std::string& name) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / ("marl_ik_test_cli_" + name);
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  return folder;
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write_file(const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 /// A small, fast planar solve result.
 marl_ik::SolveResult quick_planar_result() {
@@ -77,7 +96,9 @@ TEST(CliParse, HelpTextsMentionTheirFlags) {
   EXPECT_NE(cli::help_text(Command::Help).find("--version"), std::string::npos);
   EXPECT_NE(cli::help_text(Command::Solve).find("--json"), std::string::npos);
   EXPECT_NE(cli::help_text(Command::Sweep).find("--targets"), std::string::npos);
-  EXPECT_NE(cli::help_text(Command::Solve).find("RangeMode::Estimate"), std::string::npos);
+  EXPECT_NE(cli::help_text(Command::Solve).find("SolverConfig::for_robot"), std::string::npos);
+  EXPECT_NE(cli::help_text(Command::Sweep).find("--set KEY=VALUE"), std::string::npos);
+  EXPECT_NE(cli::help_text(Command::Sweep).find("planar[:N[:LENGTH]]"), std::string::npos);
 }
 
 TEST(CliParse, VersionTextIsTheCoreVersion) {
@@ -99,7 +120,7 @@ TEST(CliParse, SolveWithDefaults) {
   EXPECT_EQ(o.target, (std::vector<double>{0.5, 0.3}));
   EXPECT_EQ(o.seed, 0u);
   EXPECT_FALSE(o.json);
-  EXPECT_FALSE(o.overrides.episodes.has_value());
+  EXPECT_TRUE(o.settings.empty());
 }
 
 TEST(CliParse, SolveTargetTakesThreeNumbersIncludingNegativeOnes) {
@@ -129,90 +150,85 @@ TEST(CliParse, TargetNeedsTwoOrThreeNumbers) {
 
 TEST(CliParse, SolveWithoutTargetOrRobotIsAnError) {
   EXPECT_EQ(parse_error({"solve", "--robot", "planar"}), "missing --target X Y [Z]");
-  EXPECT_EQ(parse_error({"solve", "--target", "1", "0"}), "missing --robot planar|baxter|PATH.urdf");
+  EXPECT_EQ(parse_error({"solve", "--target", "1", "0"}),
+            "missing --robot ROBOT (planar[:N[:LENGTH]], baxter or a URDF file)");
 }
 
-// --- robots ---
+// --- robots: the flags are collected here, the core's robot spec reads them ---
 
-TEST(CliParse, PlanarTakesJointsAndLength) {
-  const Options o = cli::parse_args(
-      {"solve", "--robot", "planar", "--joints", "4", "--length", "2.5", "--target", "1", "1"});
-  EXPECT_EQ(o.robot.joints, 4);
-  EXPECT_EQ(o.robot.length, 2.5);
-}
-
-TEST(CliParse, JointsAndLengthAreOnlyForPlanar) {
-  EXPECT_EQ(parse_error({"solve", "--robot", "baxter", "--joints", "4", "--target", "1", "1", "1"}),
-            "--joints applies only to --robot planar");
-  EXPECT_EQ(parse_error({"solve", "--robot", "baxter", "--length", "1", "--target", "1", "1", "1"}),
-            "--length applies only to --robot planar");
-}
-
-TEST(CliParse, UrdfRobotNeedsBaseAndTip) {
-  const Options o = cli::parse_args({"solve", "--robot", "arm.urdf", "--base", "b", "--tip", "t",
-                                     "--lock", "j1", "--lock", "j2", "--target", "1", "1", "1"});
-  EXPECT_EQ(o.robot.base, "b");
-  EXPECT_EQ(o.robot.tip, "t");
+TEST(CliParse, RobotFlagsAndTheirOldSpellingsAreCollected) {
+  const Options o = cli::parse_args({"solve", "--robot", "arm.urdf", "--base", "b", "--tip-link", "t", "--lock",
+                                     "j1", "--lock", "j2", "--target", "1", "1", "1"});
+  EXPECT_EQ(o.robot.base_link, "b");
+  EXPECT_EQ(o.robot.tip_link, "t");
   EXPECT_EQ(o.robot.locked, (std::vector<std::string>{"j1", "j2"}));
-  EXPECT_EQ(parse_error({"solve", "--robot", "arm.urdf", "--tip", "t", "--target", "1", "1", "1"}),
-            "--robot arm.urdf needs --base LINK");
-  EXPECT_EQ(parse_error({"solve", "--robot", "arm.urdf", "--base", "b", "--target", "1", "1", "1"}),
-            "--robot arm.urdf needs --tip LINK");
-  EXPECT_EQ(parse_error({"solve", "--robot", "planar", "--base", "b", "--target", "1", "1"}),
-            "--base applies only to --robot PATH.urdf");
+  const Options p = cli::parse_args(
+      {"solve", "--robot", "planar", "--joints", "4", "--length", "2.5", "--target", "1", "1"});
+  EXPECT_EQ(p.robot.n_joints, 4);
+  EXPECT_EQ(p.robot.length, 2.5);
 }
 
-TEST(CliParse, UnknownRobotIsAnError) {
-  EXPECT_NE(parse_error({"solve", "--robot", "puma", "--target", "1", "1", "1"}).find("got 'puma'"),
+TEST(CliRun, RobotErrorsComeFromTheCoresSpecParser) {
+  auto run_error = [](const std::vector<std::string>& args) {
+    const Options o = cli::parse_args(args);
+    std::ostringstream out, err;
+    return error_of([&] { cli::run(o, out, err); });
+  };
+  EXPECT_EQ(run_error({"solve", "--robot", "baxter", "--joints", "4", "--target", "1", "1", "1"}),
+            "n_joints (--joints) applies only to planar robots, not to 'baxter'");
+  EXPECT_EQ(run_error({"solve", "--robot", "planar", "--base", "b", "--target", "1", "1"}),
+            "base_link (--base-link) applies only to URDF robots, not to 'planar'");
+  EXPECT_NE(run_error({"solve", "--robot", "puma", "--target", "1", "1", "1"}).find("got 'puma'"),
             std::string::npos);
-  EXPECT_THROW(cli::robot_kind(".urdf"), UsageError);
-  EXPECT_EQ(cli::robot_kind("models/arm.urdf"), cli::RobotKind::Urdf);
 }
 
-// --- config overrides ---
+// --- settings: --set and its aliases ---
 
-TEST(CliParse, ConfigOverridesAreParsed) {
-  const Options o = cli::parse_args(
-      {"solve", "--robot", "planar", "--target", "0.5", "0.3", "--episodes", "50", "--steps", "80",
-       "--tilings", "8", "--alpha", "0.2", "--epsilon", "0.05", "--lambda", "0.8", "--gamma", "0.99",
-       "--radius", "0.01", "--traces", "accumulating", "--no-reward-guided", "--threads", "2"});
-  EXPECT_EQ(o.overrides.episodes, 50);
-  EXPECT_EQ(o.overrides.steps, 80);
-  EXPECT_EQ(o.overrides.tilings, 8);
-  EXPECT_EQ(o.overrides.alpha, 0.2);
-  EXPECT_EQ(o.overrides.epsilon, 0.05);
-  EXPECT_EQ(o.overrides.lambda, 0.8);
-  EXPECT_EQ(o.overrides.gamma, 0.99);
-  EXPECT_EQ(o.overrides.radius, 0.01);
-  EXPECT_EQ(o.overrides.trace_mode, marl_ik::TraceMode::Accumulating);
-  EXPECT_TRUE(o.overrides.no_reward_guided);
+TEST(CliParse, SettingsKeepTheirOrderAndFlag) {
+  const Options o = cli::parse_args({"solve", "--robot", "planar", "--target", "0.5", "0.3", "--episodes", "50",
+                                     "--set", "r_min=1.5", "--no-reward-guided", "--set", "r_max=2", "--lambda",
+                                     "0.8", "--traces", "accumulating", "--threads", "2"});
+  ASSERT_EQ(o.settings.size(), 6u);
+  EXPECT_EQ(o.settings[0].field, "episodes");
+  EXPECT_EQ(o.settings[0].flag, "--episodes 50");
+  EXPECT_EQ(o.settings[1].field, "r_min");
+  EXPECT_EQ(o.settings[1].text, "1.5");
+  EXPECT_EQ(o.settings[2].field, "reward_guided");
+  EXPECT_EQ(o.settings[2].text, "false");
+  EXPECT_EQ(o.settings[4].field, "lambda_");
+  EXPECT_EQ(o.settings[5].field, "trace_mode");
   EXPECT_EQ(o.threads, 2);
 }
 
-TEST(CliParse, NumbersMustParseFully) {
-  const std::vector<std::string> base{"solve", "--robot", "planar", "--target", "0.5", "0.3"};
-  auto with = [&](const std::string& flag, const std::string& value) {
-    std::vector<std::string> args = base;
-    args.push_back(flag);
-    args.push_back(value);
-    return parse_error(args);
-  };
-  EXPECT_EQ(with("--alpha", "1.5x"), "--alpha expects a number, got '1.5x'");
-  EXPECT_EQ(with("--radius", ""), "--radius expects a number, got ''");
-  EXPECT_EQ(with("--episodes", "1.5"), "--episodes expects an integer, got '1.5'");
-  EXPECT_EQ(with("--steps", "ten"), "--steps expects an integer, got 'ten'");
-  EXPECT_EQ(with("--tilings", "99999999999"), "--tilings is out of range, got '99999999999'");
+TEST(CliParse, SettingsAreCheckedByTheirFieldsRuleNamingTheFlag) {
+  const auto with = solve_error_with;
+  EXPECT_EQ(with("--alpha", "1.5x"), "--alpha 1.5x: alpha must be a number, got '1.5x'");
+  EXPECT_EQ(with("--alpha", "1.5"), "--alpha 1.5: alpha must be in (0, 1], got 1.5");
+  EXPECT_EQ(with("--set", "alpha=1.5"), "--set alpha=1.5: alpha must be in (0, 1], got 1.5");
+  EXPECT_EQ(with("--episodes", "1.5"), "--episodes 1.5: episodes must be an integer, got '1.5'");
+  EXPECT_EQ(with("--set", "tilings=1.5"), "--set tilings=1.5: tilings must be an integer, got '1.5'");
+  EXPECT_NE(with("--traces", "dutch").find("--traces dutch: trace_mode must be one of"), std::string::npos);
+  EXPECT_NE(with("--set", "nope=1").find("--set nope=1: SolverConfig has no field 'nope'; fields: tilings"),
+            std::string::npos);
+  EXPECT_EQ(with("--set", "alpha"), "--set expects KEY=VALUE, got 'alpha'");
+  EXPECT_EQ(with("--set", "=1"), "--set expects KEY=VALUE, got '=1'");
+}
+
+TEST(CliParse, CountsAndSeedsMustParseFully) {
+  const auto with = solve_error_with;
+  EXPECT_EQ(with("--joints", "4.5"), "--joints expects an integer, got '4.5'");
+  EXPECT_EQ(with("--length", "1m"), "--length expects a number, got '1m'");
   EXPECT_EQ(with("--seed", "-1"), "--seed expects a non-negative integer, got '-1'");
   EXPECT_EQ(with("--seed", "1e3"), "--seed expects a non-negative integer, got '1e3'");
   EXPECT_EQ(with("--threads", "-2"), "--threads expects a non-negative integer, got '-2'");
-  EXPECT_EQ(with("--traces", "dutch"), "--traces must be 'accumulating' or 'replacing', got 'dutch'");
 }
 
 TEST(CliParse, MissingValuesAreErrors) {
   EXPECT_EQ(parse_error({"solve", "--robot", "planar", "--target", "1", "0", "--episodes"}),
             "missing value for --episodes N");
-  EXPECT_EQ(parse_error({"solve", "--robot", "--target", "1", "0"}),
-            "missing value for --robot planar|baxter|PATH.urdf");
+  EXPECT_EQ(parse_error({"solve", "--robot", "--target", "1", "0"}), "missing value for --robot ROBOT");
+  EXPECT_EQ(parse_error({"solve", "--robot", "planar", "--target", "1", "0", "--set"}),
+            "missing value for --set KEY=VALUE");
   EXPECT_EQ(parse_error({"sweep", "--robot", "planar", "--targets", "in.csv", "--out"}),
             "missing value for --out FILE.csv");
 }
@@ -236,68 +252,33 @@ TEST(CliParse, UnknownFlagsAreErrorsNamingTheFlag) {
             "--json is a flag of 'solve', not of 'sweep'");
 }
 
-TEST(CliConfig, PresetsFollowTheRobot) {
-  cli::RobotOptions planar;
-  planar.robot = "planar";
-  planar.length = 2.0;
-  const marl_ik::SolverConfig p = cli::make_config(planar, {});
-  EXPECT_EQ(p.tiles, marl_ik::SolverConfig::paper_planar().tiles);
-  EXPECT_EQ(p.r_max, 2.0);
+// --- config: SolverConfig::for_robot, then the settings in order ---
 
-  cli::RobotOptions urdf;
-  urdf.robot = "arm.urdf";
-  const marl_ik::SolverConfig u = cli::make_config(urdf, {});
-  EXPECT_EQ(u.ranges, marl_ik::RangeMode::Estimate);
-  EXPECT_EQ(u.actions, marl_ik::SolverConfig::paper_baxter().actions);
+TEST(CliConfig, PresetIsForRobotWhateverTheRobot) {
+  const marl_ik::Robot planar = marl_ik::Robot::planar(6, 2.0);
+  EXPECT_EQ(marl_ik::to_json(cli::make_config(planar, {})),
+            marl_ik::to_json(marl_ik::SolverConfig::for_robot(planar)));
+  EXPECT_NEAR(cli::make_config(planar, {}).r_max, 2.0, 1e-12);  // the arm's reach, not the paper's 1 m
+  const marl_ik::Robot urdf =
+      marl_ik::Robot::from_urdf_string(marl_ik::Robot::baxter_left_arm_urdf(), "base", "left_wrist");
+  EXPECT_EQ(marl_ik::to_json(cli::make_config(urdf, {})), marl_ik::to_json(marl_ik::SolverConfig::for_robot(urdf)));
 }
 
-TEST(CliConfig, OverridesReplacePresetValues) {
-  cli::RobotOptions baxter;
-  baxter.robot = "baxter";
-  cli::ConfigOverrides o;
-  o.episodes = 7;
-  o.radius = 0.02;
-  o.trace_mode = marl_ik::TraceMode::Accumulating;
-  o.no_reward_guided = true;
-  const marl_ik::SolverConfig c = cli::make_config(baxter, o);
-  EXPECT_EQ(c.episodes, 7);
-  EXPECT_EQ(c.target_radius, 0.02);
-  EXPECT_EQ(c.trace_mode, marl_ik::TraceMode::Accumulating);
-  EXPECT_FALSE(c.reward_guided);
-  EXPECT_EQ(c.steps, marl_ik::SolverConfig::paper_baxter().steps);
+TEST(CliConfig, SettingsApplyInOrderAndRulesBetweenFieldsWaitForTheSolver) {
+  const marl_ik::Robot planar = marl_ik::Robot::planar(6, 1.0);
+  // r_min = 1.5 alone is above the preset's r_max = 1: fine until the Solver checks the whole config.
+  const marl_ik::SolverConfig c =
+      cli::make_config(planar, {{"r_min", "1.5", "--set r_min=1.5"}, {"r_max", "2", "--set r_max=2"},
+                                {"episodes", "7", "--episodes 7"}, {"episodes", "9", "--set episodes=9"}});
+  EXPECT_EQ(c.r_min, 1.5);
+  EXPECT_EQ(c.r_max, 2.0);
+  EXPECT_EQ(c.episodes, 9);
+  EXPECT_NO_THROW(marl_ik::Solver(planar, c));
+  const marl_ik::SolverConfig bad = cli::make_config(planar, {{"r_min", "1.5", "--set r_min=1.5"}});
+  EXPECT_NE(error_of([&] { marl_ik::Solver(planar, bad); }).find("r_max"), std::string::npos);
 }
 
-TEST(CliConfig, OutOfRangeValuesAreLeftToTheCoresValidation) {
-  cli::RobotOptions planar;
-  planar.robot = "planar";
-  cli::ConfigOverrides o;
-  o.alpha = 1.5;
-  const marl_ik::SolverConfig c = cli::make_config(planar, o);  // no throw here
-  try {
-    marl_ik::Solver(cli::make_robot(planar), c);
-    FAIL() << "the Solver accepted alpha = 1.5";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("alpha"), std::string::npos) << e.what();
-  }
-}
-
-TEST(CliRobot, LockAddsToTheRobotsOwnLocks) {
-  cli::RobotOptions baxter;
-  baxter.robot = "baxter";
-  baxter.locked = {"left_e0"};
-  const marl_ik::Robot robot = cli::make_robot(baxter);
-  EXPECT_EQ(robot.n_active(), robot.n_joints() - 2);  // left_w2 and left_e0
-}
-
-TEST(CliRobot, MissingUrdfFileIsARuntimeError) {
-  cli::RobotOptions urdf;
-  urdf.robot = "/nonexistent/arm.urdf";
-  urdf.base = "base";
-  urdf.tip = "tip";
-  EXPECT_THROW(cli::make_robot(urdf), std::runtime_error);
-}
-
-// --- sweep and the targets CSV ---
+// --- sweep ---
 
 TEST(CliParse, SweepNeedsTargetsAndOut) {
   const Options o = cli::parse_args(
@@ -305,113 +286,43 @@ TEST(CliParse, SweepNeedsTargetsAndOut) {
   EXPECT_EQ(o.command, Command::Sweep);
   EXPECT_EQ(o.targets_path, "in.csv");
   EXPECT_EQ(o.out_path, "out.csv");
-  EXPECT_EQ(parse_error({"sweep", "--robot", "planar", "--out", "o.csv"}), "missing --targets FILE.csv");
+  EXPECT_EQ(parse_error({"sweep", "--robot", "planar", "--out", "o.csv"}), "missing --targets FILE");
   EXPECT_EQ(parse_error({"sweep", "--robot", "planar", "--targets", "i.csv"}), "missing --out FILE.csv");
-}
-
-TEST(CliCsv, ParsesTwoAndThreeColumnFiles) {
-  const cli::TargetTable xy = parse_csv("x,y\n0.5,0.3\n-0.2,0.4\n");
-  ASSERT_EQ(xy.targets.rows(), 2);
-  ASSERT_EQ(xy.targets.cols(), 2);
-  EXPECT_EQ(xy.targets(1, 0), -0.2);
-  EXPECT_EQ(xy.lines, (std::vector<int>{2, 3}));
-
-  const cli::TargetTable xyz = parse_csv(" X , Y , Z \r\n0.6, 0.5 ,0.2\r\n");
-  ASSERT_EQ(xyz.targets.cols(), 3);
-  EXPECT_EQ(xyz.targets(0, 2), 0.2);
-}
-
-TEST(CliCsv, SkipsBlankAndCommentLinesAndIgnoresALeadingIdColumn) {
-  const cli::TargetTable t = parse_csv("# targets for a test\n\nid,x,y\n# first\na,1,2\n\n  \nb,3,4\n");
-  ASSERT_EQ(t.targets.rows(), 2);
-  EXPECT_EQ(t.targets(1, 1), 4.0);
-  EXPECT_EQ(t.lines, (std::vector<int>{5, 8}));
-}
-
-TEST(CliCsv, SkipsAByteOrderMark) {
-  EXPECT_EQ(parse_csv("\xEF\xBB\xBFx,y\n1,2\n").targets.rows(), 1);
-}
-
-TEST(CliCsv, BadNumberNamesFileLineAndColumn) {
-  EXPECT_EQ(csv_error("x,y,z\n1,2,3\n\n1,abc,3\n"), "targets.csv:4: column 'y': 'abc' is not a number");
-  EXPECT_EQ(csv_error("x,y\n1.5x,2\n"), "targets.csv:2: column 'x': '1.5x' is not a number");
-  EXPECT_EQ(csv_error("x,y\n1,nan\n"), "targets.csv:2: column 'y': 'nan' is not a finite number");
-  EXPECT_EQ(csv_error("x,y\n1,\n"), "targets.csv:2: column 'y' is empty");
-}
-
-TEST(CliCsv, WrongColumnCountNamesTheLine) {
-  EXPECT_EQ(csv_error("x,y\n1,2\n1,2,3\n"), "targets.csv:3: expected 2 columns (x,y), got 3");
-  EXPECT_EQ(csv_error("id,x,y,z\n1,2,3\n"), "targets.csv:2: expected 4 columns (id,x,y,z), got 3");
-}
-
-TEST(CliCsv, BadHeaderIsAnError) {
-  EXPECT_NE(csv_error("x,y,z,w\n1,2,3,4\n").find("targets.csv:1: the header must be x,y or x,y,z"),
-            std::string::npos);
-  EXPECT_NE(csv_error("\n# c\n1,2\n").find("targets.csv:3: the header must be"), std::string::npos);
-  EXPECT_NE(csv_error("y,x\n1,2\n").find("got 'y,x'"), std::string::npos);
-}
-
-TEST(CliCsv, FileWithoutTargetsIsAnError) {
-  EXPECT_EQ(csv_error(""), "targets.csv: no header line; expected x,y or x,y,z");
-  EXPECT_EQ(csv_error("# only comments\n\n"), "targets.csv: no header line; expected x,y or x,y,z");
-  EXPECT_EQ(csv_error("x,y\n# nothing\n"), "targets.csv: no targets after the header");
-}
-
-TEST(CliCsv, MissingFileIsAUsageErrorNamingIt) {
-  try {
-    cli::read_targets_file("/nonexistent/targets.csv");
-    FAIL() << "no error for a missing file";
-  } catch (const UsageError& e) {
-    EXPECT_EQ(std::string(e.what()), "--targets file not found: '/nonexistent/targets.csv'");
-  }
 }
 
 // --- output ---
 
-TEST(CliOutput, DoublesRoundTrip) {
-  for (const double v : {0.1, 1.0 / 3.0, -2.5e-17, 123456789.123456789}) {
-    EXPECT_EQ(std::stod(cli::format_double(v)), v);
-  }
-}
-
-TEST(CliOutput, SolveJsonHasEveryField) {
+TEST(CliOutput, SolveJsonIsTheCoresJsonWithRobotSeedAndConfig) {
   const marl_ik::SolveResult r = quick_planar_result();
-  const std::string json = cli::format_solve_json("planar-3", 7, r);
-  for (const char* key : {"\"robot\":\"planar-3\"", "\"target\":[0.5,", "\"seed\":7", "\"status\":\"",
-                          "\"reached\":", "\"error\":", "\"q\":[", "\"position\":[", "\"episodes\":",
-                          "\"actions\":", "\"fk_evaluations\":"}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key << " not in " << json;
-  }
-  EXPECT_EQ(json.front(), '{');
-  EXPECT_EQ(json.substr(json.size() - 2), "}\n");
-  EXPECT_NE(json.find("\"status\":\"" + marl_ik::to_string(r.status) + "\""), std::string::npos);
+  const marl_ik::SolverConfig config = marl_ik::SolverConfig::paper_planar();
+  const std::string json = cli::format_solve_json("planar-3", 7, r, config);
+  const std::string core = marl_ik::to_json(r);
+  EXPECT_EQ(json, "{\"robot\":\"planar-3\",\"seed\":7," + core.substr(1, core.size() - 2) +
+                      ",\"config\":" + marl_ik::to_json(config) + "}\n");
 }
 
 TEST(CliOutput, SolveJsonEscapesTheRobotName) {
-  const std::string json = cli::format_solve_json("arm \"x\"\\y", 0, quick_planar_result());
+  const std::string json = cli::format_solve_json("arm \"x\"\\y", 0, quick_planar_result(), {});
   EXPECT_NE(json.find("\"robot\":\"arm \\\"x\\\"\\\\y\""), std::string::npos) << json;
 }
 
-TEST(CliOutput, SolveTextReportsErrorInMillimetres) {
+TEST(CliOutput, SolveTextIsTheCoresTextAfterRobotAndSeed) {
   const marl_ik::SolveResult r = quick_planar_result();
-  const std::string text = cli::format_solve_text("planar-3", 7, r);
-  EXPECT_NE(text.find("status:         " + marl_ik::to_string(r.status) + "\n"), std::string::npos);
-  EXPECT_NE(text.find(" mm\n"), std::string::npos);
-  EXPECT_NE(text.find("[rad]"), std::string::npos);
+  EXPECT_EQ(cli::format_solve_text("planar-3", 7, r),
+            "robot:           planar-3\nseed:            7\n" + marl_ik::to_string(r));
 }
 
-TEST(CliOutput, SweepCsvHasOneRowPerTargetAndOneColumnPerJoint) {
+TEST(CliOutput, SweepCsvHasOneColumnPerJointAndRoundTrippingNumbers) {
   const marl_ik::SolveResult r = quick_planar_result();
-  const std::string csv = cli::format_sweep_csv({r, r}, 10, 3);
-  std::istringstream in(csv);
-  std::string header, row0, row1, extra;
-  std::getline(in, header);
-  std::getline(in, row0);
-  std::getline(in, row1);
-  EXPECT_FALSE(std::getline(in, extra));
-  EXPECT_EQ(header, "index,x,y,z,seed,status,reached,error,episodes,actions,q0,q1,q2");
-  EXPECT_EQ(row0.rfind("0,0.5,", 0), 0u) << row0;
-  EXPECT_NE(row1.find(",11," + marl_ik::to_string(r.status) + ","), std::string::npos) << row1;
+  EXPECT_EQ(cli::sweep_csv_header(3), "index,x,y,z,seed,status,reached,error,episodes,actions,q0,q1,q2\n");
+  const std::string row = cli::sweep_csv_row(4, 11, r);
+  EXPECT_EQ(row.rfind("4,0.5,0.3,0,11," + marl_ik::to_string(r.status) + ",", 0), 0u) << row;
+  std::istringstream cells(row);
+  std::vector<std::string> items;
+  for (std::string c; std::getline(cells, c, ',');) items.push_back(c);
+  ASSERT_EQ(items.size(), 13u);
+  EXPECT_EQ(std::stod(items[7]), r.error);
+  EXPECT_EQ(std::stod(items[12]), r.q[2]);
 }
 
 TEST(CliOutput, SweepSummaryCountsReachedTargets) {
@@ -419,49 +330,178 @@ TEST(CliOutput, SweepSummaryCountsReachedTargets) {
   hit.reached = true;
   hit.error = 0.002;
   miss.error = 0.004;
-  EXPECT_EQ(cli::format_sweep_summary({hit, miss}, "out.csv"),
-            "reached 1 of 2 targets, mean error 3.000 mm, wrote out.csv\n");
+  cli::SweepSummary s;
+  s.add(hit);
+  s.add(miss);
+  EXPECT_EQ(s.text("out.csv"), "reached 1 of 2 targets, mean error 3.000 mm, wrote out.csv\n");
 }
 
-// --- files ---
+// --- the --out file never destroys anything ---
 
-TEST(CliFiles, OutputPathMustBeInAnExistingFolder) {
-  EXPECT_THROW(cli::check_output_path("/nonexistent-folder/out.csv"), UsageError);
-  EXPECT_THROW(cli::check_output_path(std::filesystem::temp_directory_path().string()), UsageError);
-  EXPECT_NO_THROW(cli::check_output_path("out.csv"));
+TEST(CliOutputFile, PathMustBeANewOrWritableFileInAnExistingFolder) {
+  EXPECT_EQ(error_of([] { cli::OutputFile::check("/nonexistent-folder/out.csv", ""); }),
+            "--out '/nonexistent-folder/out.csv': folder '/nonexistent-folder' does not exist");
+  const std::string tmp = std::filesystem::temp_directory_path().string();
+  EXPECT_EQ(error_of([&] { cli::OutputFile::check(tmp, ""); }), "--out '" + tmp + "' is a directory");
+  EXPECT_EQ(error_of([] { cli::OutputFile::check("", ""); }), "--out must not be empty");
+  EXPECT_NO_THROW(cli::OutputFile::check("out.csv", ""));
 }
 
-TEST(CliFiles, AtomicWriteReplacesTheFileAndLeavesNoTemporary) {
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "marl_ik_test_cli_atomic";
-  std::filesystem::remove_all(folder);
-  std::filesystem::create_directories(folder);
+TEST(CliOutputFile, RegularFileIsReplacedAtOnceAndAFailedRunLeavesIt) {
+  const auto folder = fresh_folder("regular");
   const std::string path = (folder / "out.csv").string();
-  cli::write_file_atomically(path, "old\n");
-  cli::write_file_atomically(path, "new\n");
-  std::ifstream in(path);
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(content, "new\n");
+  write_file(path, "old\n");
+  ::chmod(path.c_str(), 0640);
+  {
+    cli::OutputFile out(path, "");
+    EXPECT_TRUE(out.atomic());
+    out.stream() << "half";
+  }  // no commit: a failed run
+  EXPECT_EQ(read_file(path), "old\n");
+  {
+    cli::OutputFile out(path, "");
+    out.stream() << "new\n";
+    EXPECT_EQ(read_file(path), "old\n");  // not yet
+    out.commit();
+  }
+  EXPECT_EQ(read_file(path), "new\n");
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0640u);  // the replaced file's permissions
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(folder), std::filesystem::directory_iterator()), 1);
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliOutputFile, SymlinkIsWrittenThroughToItsTarget) {
+  const auto folder = fresh_folder("symlink");
+  const auto target = folder / "real.csv";
+  const auto link = folder / "link.csv";
+  write_file(target, "old\n");
+  std::filesystem::create_symlink(target, link);
+  cli::OutputFile out(link.string(), "");
+  out.stream() << "new\n";
+  out.commit();
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  EXPECT_EQ(read_file(target), "new\n");
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliOutputFile, DeviceIsWrittenThroughAndStaysADevice) {
+  {
+    cli::OutputFile out("/dev/null", "");
+    EXPECT_FALSE(out.atomic());
+    out.stream() << "rows\n";
+    out.commit();
+  }
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+}
+
+TEST(CliOutputFile, FifoIsWrittenThroughToItsReader) {
+  const auto folder = fresh_folder("fifo");
+  const std::string fifo = (folder / "rows").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto reader = std::async(std::launch::async, [&] { return read_file(fifo); });
+  {
+    cli::OutputFile out(fifo, "");  // opens when the reader has
+    EXPECT_FALSE(out.atomic());
+    out.stream() << "a,b\n1,2\n";
+    out.commit();
+  }
+  EXPECT_EQ(reader.get(), "a,b\n1,2\n");
+  struct stat st {};
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliOutputFile, OutThatIsTheTargetsFileIsRefusedAlsoThroughALink) {
+  const auto folder = fresh_folder("same");
+  const auto targets = folder / "t.csv";
+  write_file(targets, "x,y\n0.5,0.3\n");
+  std::filesystem::create_symlink(targets, folder / "link.csv");
+  const std::string t = targets.string();
+  EXPECT_EQ(error_of([&] { cli::OutputFile::check(t, t); }),
+            "--out '" + t + "' is the same file as --targets '" + t + "': the results would overwrite the targets");
+  const std::string link = (folder / "link.csv").string();
+  EXPECT_NE(error_of([&] { cli::OutputFile::check(link, t); }).find("is the same file as --targets"),
+            std::string::npos);
+  std::filesystem::create_hard_link(targets, folder / "hard.csv");
+  EXPECT_NE(error_of([&] { cli::OutputFile::check((folder / "hard.csv").string(), t); }).find("same file"),
+            std::string::npos);
+  EXPECT_EQ(read_file(targets), "x,y\n0.5,0.3\n");
   std::filesystem::remove_all(folder);
 }
 
 // --- run ---
 
 TEST(CliRun, SolveRunsAndPrintsJson) {
-  const Options o = cli::parse_args(
-      {"solve", "--robot", "planar", "--joints", "3", "--target", "0.5", "0.3", "--episodes", "5", "--json"});
-  std::ostringstream out;
-  cli::run(o, out);
+  const Options o = cli::parse_args({"solve", "--robot", "planar:3", "--target", "0.5", "0.3", "--episodes", "5",
+                                     "--json"});
+  std::ostringstream out, err;
+  cli::run(o, out, err);
   EXPECT_EQ(out.str().rfind("{\"robot\":\"planar-3\"", 0), 0u) << out.str();
 }
 
 TEST(CliRun, TargetSizeErrorComesFromTheCore) {
   const Options o = cli::parse_args({"solve", "--robot", "baxter", "--target", "0.5", "0.3"});
-  std::ostringstream out;
-  try {
-    cli::run(o, out);
-    FAIL() << "a 2-number target was accepted for baxter";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("target"), std::string::npos) << e.what();
+  std::ostringstream out, err;
+  EXPECT_NE(error_of([&] { cli::run(o, out, err); }).find("target"), std::string::npos);
+}
+
+TEST(CliRun, SweepInBlocksEqualsSolvingEachTargetWithItsSeed) {
+  const auto folder = fresh_folder("sweep");
+  std::string csv = "x,y\n";
+  const int n = static_cast<int>(cli::kSweepBlock) + 3;  // two blocks
+  for (int i = 0; i < n; ++i) csv += std::to_string(0.2 + 0.5 * i / n) + ",0.3\n";
+  write_file(folder / "t.csv", csv);
+  const std::string out_path = (folder / "o.csv").string();
+  const Options o = cli::parse_args({"sweep", "--robot", "planar:3", "--targets", (folder / "t.csv").string(),
+                                     "--out", out_path, "--episodes", "1", "--seed", "5", "--threads", "2"});
+  std::ostringstream out, err;
+  cli::run(o, out, err);
+  EXPECT_NE(out.str().find(" of " + std::to_string(n) + " targets"), std::string::npos) << out.str();
+  const std::string rows = read_file(out_path);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), n + 1);
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::for_robot(marl_ik::Robot::planar(3, 1.0));
+  c.episodes = 1;
+  const marl_ik::Solver solver(marl_ik::Robot::planar(3, 1.0), c);
+  const int last = n - 1;
+  const marl_ik::SolveResult r = solver.solve(Eigen::Vector2d(std::stod(std::to_string(0.2 + 0.5 * last / n)), 0.3),
+                                              5 + static_cast<uint64_t>(last));
+  EXPECT_NE(rows.find("\n" + cli::sweep_csv_row(last, 5 + static_cast<uint64_t>(last), r)), std::string::npos);
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliRun, BadTargetRowFailsBeforeAnySolveNamingFileAndLine) {
+  const auto folder = fresh_folder("badrow");
+  write_file(folder / "t.csv", "x,y\n0.5,0.3\n0.4,0.2,0.1\n");
+  const std::string out_path = (folder / "o.csv").string();
+  write_file(out_path, "previous\n");
+  const Options o = cli::parse_args(
+      {"sweep", "--robot", "planar", "--targets", (folder / "t.csv").string(), "--out", out_path});
+  std::ostringstream out, err;
+  EXPECT_EQ(error_of([&] { cli::run(o, out, err); }),
+            (folder / "t.csv").string() + ":3: expected 2 values (x,y), got 3");
+  EXPECT_EQ(read_file(out_path), "previous\n");
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliRun, VerbosePrintsTheWarningsOfLoadingAUrdfAndQuietDoesNot) {
+  const auto folder = fresh_folder("verbose");
+  write_file(folder / "arm.urdf", read_file(MARL_IK_TEST_DATA_DIR "/root_inertia.urdf"));
+  const std::string urdf = (folder / "arm.urdf").string();
+  for (const bool verbose : {false, true}) {
+    std::vector<std::string> args = {"solve", "--robot", urdf, "--base-link", "base", "--tip-link", "tip",
+                                     "--target", "0.3", "0", "0.1", "--episodes", "1"};
+    if (verbose) args.push_back("--verbose");
+    std::ostringstream out, err;
+    testing::internal::CaptureStderr();
+    cli::run(cli::parse_args(args), out, err);
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+    EXPECT_EQ(err.str().find("marl_ik: warning: The root link base has an inertia") != std::string::npos, verbose)
+        << err.str();
   }
+  std::filesystem::remove_all(folder);
 }

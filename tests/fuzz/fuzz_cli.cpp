@@ -1,23 +1,24 @@
 /// \file fuzz_cli.cpp
-/// Fuzz target: the `marl_ik` executable's argument and target-file parsing
-/// (cpp/apps/cli.hpp). Every input goes through both parsers:
+/// Fuzz target: the `marl_ik` executable's argument parsing (cpp/apps/cli.hpp),
+/// the core's robot specs and its target-file reader (targets_file.hpp). Every
+/// input goes through:
 ///
 ///  1. split at ASCII whitespace into argv tokens (argv[1..]) for parse_args;
 ///     usage_hint(args) always, as main() prints it with every error. When
 ///     parsing succeeds, what run() does before it opens a file or starts a
-///     solve: help_text, robot_kind and make_config, and for the robots that
-///     need no file (planar, baxter) make_robot, the Solver constructor (the
-///     config's validation, the tile coder), check_target on --target, and the
-///     tile coder's feature count that every solve starts with;
-///  2. as the text of a targets CSV file for parse_targets_csv.
+///     solve: help_text, parse_robot_spec, and for the robots that need no
+///     file (planar, baxter) RobotSpec::build, make_config, the Solver
+///     constructor (the config's validation, the tile coder), check_target on
+///     --target, and the tile coder's feature count that every solve starts with;
+///  2. as the content of a target file, read as text (CSV/TXT), JSON and NPY.
 ///
-/// Documented errors: UsageError (a std::invalid_argument) from both parsers;
+/// Documented errors: UsageError (a std::invalid_argument) from the parser;
 /// std::invalid_argument and std::runtime_error from the core. Anything else
 /// escaping, a crash, a hang, a sanitizer report, or a parsed table that
-/// breaks parse_targets_csv's contract (checked below) is a finding.
+/// breaks parse_targets's contract (checked below) is a finding.
 ///
 /// Caps of this harness (not of marl_ik): the robot and solver are built only
-/// for --joints <= kMaxJoints and --tilings <= kMaxTilings, and learner_bytes()
+/// for planar arms of at most kMaxJoints joints and --tilings <= kMaxTilings, and learner_bytes()
 /// (which allocates one agent) only for at most kMaxFeatures features. marl_ik
 /// accepts any int there and then allocates in proportion (docs/reliability.md,
 /// "Findings"); without the caps every fuzz run would end in out-of-memory.
@@ -37,7 +38,9 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "marl_ik/robot_spec.hpp"
 #include "marl_ik/solver.hpp"
+#include "marl_ik/targets_file.hpp"
 
 namespace {
 
@@ -69,12 +72,14 @@ std::vector<std::string> split_tokens(const std::string& text) {
 
 /// What run() does with parsed options before any file or solve, for robots without a file.
 void prepare_solve(const cli::Options& options) {
-  const cli::RobotKind kind = cli::robot_kind(options.robot.robot);  // parse_args accepted it
-  const marl_ik::SolverConfig config = cli::make_config(options.robot, options.overrides);
-  if (kind == cli::RobotKind::Urdf) return;
-  if (options.robot.joints.value_or(6) > kMaxJoints || config.tilings > kMaxTilings) return;
   try {
-    const marl_ik::Solver solver(cli::make_robot(options.robot), config);
+    const marl_ik::RobotSpec spec = marl_ik::parse_robot_spec(options.robot);
+    if (spec.kind == "urdf" || spec.kind == "urdf_string") return;  // loading files is fuzz_urdf's
+    if (spec.kind == "planar" && spec.n_joints > kMaxJoints) return;
+    const marl_ik::Robot robot = spec.build();
+    const marl_ik::SolverConfig config = cli::make_config(robot, options.settings);
+    if (config.tilings > kMaxTilings) return;
+    const marl_ik::Solver solver(robot, config);
     if (options.command == cli::Command::Solve) {
       (void)solver.check_target(Eigen::Map<const Eigen::VectorXd>(
           options.target.data(), static_cast<Eigen::Index>(options.target.size())),
@@ -111,25 +116,22 @@ void fuzz_arguments(const std::string& text) {
   }
 }
 
-void fuzz_targets_csv(const std::string& text) {
-  std::istringstream in(text);
+/// The core's target-file reader on `text` as `format`: a table that breaks its contract is a finding.
+void fuzz_targets(const std::string& text, marl_ik::TargetFormat format) {
   try {
-    const cli::TargetTable table = cli::parse_targets_csv(in, "<fuzz input>");
+    const marl_ik::TargetRows table = marl_ik::parse_targets(text, format, "<fuzz input>");
     const Eigen::Index rows = table.targets.rows();
-    if (rows < 1) contract_broken("parse_targets_csv: no rows returned without an error");
-    if (table.targets.cols() != 2 && table.targets.cols() != 3) {
-      contract_broken("parse_targets_csv: not 2 or 3 columns");
-    }
-    if (static_cast<std::size_t>(rows) != table.lines.size()) {
-      contract_broken("parse_targets_csv: lines.size() != rows");
-    }
+    if (rows < 1) contract_broken("parse_targets: no rows returned without an error");
+    if (table.targets.cols() != 2 && table.targets.cols() != 3) contract_broken("parse_targets: not 2 or 3 columns");
+    if (static_cast<std::size_t>(rows) != table.lines.size()) contract_broken("parse_targets: lines.size() != rows");
     for (std::size_t i = 0; i < table.lines.size(); ++i) {
-      if (table.lines[i] < 2 || (i > 0 && table.lines[i] <= table.lines[i - 1])) {
-        contract_broken("parse_targets_csv: line numbers not increasing from 2");
+      if (table.lines[i] < (table.numbered_rows ? 0 : 1) ||
+          (i > 0 && format != marl_ik::TargetFormat::Json && table.lines[i] <= table.lines[i - 1])) {
+        contract_broken("parse_targets: line numbers not increasing");
       }
     }
-    if (!table.targets.allFinite()) contract_broken("parse_targets_csv: non-finite coordinate accepted");
-  } catch (const cli::UsageError&) {
+    if (!table.targets.allFinite()) contract_broken("parse_targets: non-finite coordinate accepted");
+  } catch (const std::invalid_argument&) {
   }
 }
 
@@ -138,6 +140,8 @@ void fuzz_targets_csv(const std::string& text) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   fuzz_arguments(text);
-  fuzz_targets_csv(text);
+  fuzz_targets(text, marl_ik::TargetFormat::Text);
+  fuzz_targets(text, marl_ik::TargetFormat::Json);
+  fuzz_targets(text, marl_ik::TargetFormat::Npy);
   return 0;
 }
