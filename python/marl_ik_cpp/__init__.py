@@ -9,11 +9,14 @@ BioRob 2016). Only observed tip positions are used: no Jacobian, no model.
 >>> res = mik.Solver(arm, mik.SolverConfig.paper_planar()).solve([0.5, 0.3], seed=1)
 """
 
+import logging as _logging
+
 from ._core import (
     OffsetMode,
     RangeMode,
     Reward,
     Robot,
+    RobotSpec,
     SolveResult,
     Solver,
     SolverConfig,
@@ -24,11 +27,16 @@ from ._core import (
 )
 from . import targets
 
+# The core's library messages (URDF loading warnings) go to this logger; they are
+# shown only if the application configures logging (the CLI's --verbose does).
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
+
 __all__ = [
     "OffsetMode",
     "RangeMode",
     "Reward",
     "Robot",
+    "RobotSpec",
     "SolveResult",
     "Solver",
     "SolverConfig",

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
 import os
 import sys
 import time
@@ -79,15 +78,12 @@ def _float_list(text: str) -> list[float]:
     return vals
 
 
-def _setting(text: str) -> tuple[str, object]:
-    if "=" not in text:
+def _setting(text: str) -> tuple[str, str]:
+    """--set KEY=VALUE: the text goes to SolverConfig.set_from_text, as marl_ik's --set does."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
-    key, value = text.split("=", 1)
-    try:
-        parsed = json.loads(value)
-    except json.JSONDecodeError:
-        parsed = value
-    return key.strip(), parsed
+    return key.strip(), value
 
 
 def _add_run_options(p: argparse.ArgumentParser, *, out_default: str = "results") -> None:
@@ -245,20 +241,33 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
 
 
 def _robot_and_config(parser, args):
-    from .backends import config_from_dict, robot_spec
-    from .experiment import default_config
+    """The robot spec and config of --robot, --base-link, --tip-link, --joints, --length, --lock and --set:
+    the core's robot spec, SolverConfig.for_robot, then each --set in order (checked as a whole at the end)."""
+    import logging
 
+    from . import SolverConfig
+    from .backends import robot_from_spec, robot_spec
+
+    if args.verbose:  # the warnings of URDF loading (urdfdom, kdl_parser) on stderr
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(name)s: %(levelname)s: %(message)s"))
+        logging.getLogger("marl_ik_cpp").addHandler(handler)
     try:
-        spec = robot_spec(args.robot, base_link=args.base_link, tip_link=args.tip_link)
+        spec = robot_spec(args.robot, base_link=args.base_link, tip_link=args.tip_link, n_joints=args.joints,
+                          length=args.length, locked=args.lock)
+        robot = robot_from_spec(spec)
     except (ValueError, RuntimeError, FileNotFoundError) as e:
         raise ValueError(f"--robot: {e}") from None  # main prints "error: ..." and exits 2
-    cfg = default_config(spec)
-    if args.set:
+    cfg = SolverConfig.for_robot(robot)
+    for key, value in args.set:
         try:
-            cfg = config_from_dict({**cfg.to_dict(), **dict(args.set)})
-            cfg.validate()
-        except (ValueError, TypeError, AttributeError) as e:
-            raise ValueError(f"--set: {e}") from None
+            cfg.set_from_text(key, value)
+        except ValueError as e:
+            raise ValueError(f"--set {key}={value}: {e}") from None
+    try:
+        cfg.validate()
+    except ValueError as e:
+        raise ValueError(f"--set: {e}") from None
     return spec, cfg
 
 
@@ -282,7 +291,7 @@ def _targets_arg(parser, args, spec):
             parser.error(f"--targets random:N needs N >= 1, got {n}")
         return random_reachable(robot_from_spec(spec), n, seed=args.seed)
     try:
-        return load_targets(text)
+        return load_targets(text)  # the core's reader, the same as marl_ik sweep --targets
     except (ValueError, FileNotFoundError, OSError) as e:
         raise ValueError(f"--targets: {e}") from None
 
@@ -373,11 +382,22 @@ def build_parser() -> argparse.ArgumentParser:
     for which, text in helps.items():
         e = esub.add_parser(which, help=text, description=text)
         e.add_argument("--robot", default="planar",
-                       help="planar, planar:N, planar:N:LENGTH, baxter, or a URDF file (default: planar)")
-        e.add_argument("--base-link", default=None, help="base link of a URDF robot")
-        e.add_argument("--tip-link", default=None, help="tip link of a URDF robot")
+                       help="planar, planar:N, planar:N:LENGTH, baxter, or a URDF file (default: planar); the "
+                            "same spellings as marl_ik --robot")
+        e.add_argument("--base-link", "--base", dest="base_link", default=None, metavar="LINK",
+                       help="base link of a URDF robot")
+        e.add_argument("--tip-link", "--tip", dest="tip_link", default=None, metavar="LINK",
+                       help="tip link of a URDF robot")
+        e.add_argument("--joints", type=int, default=None, metavar="N", help="planar only: as planar:N")
+        e.add_argument("--length", type=float, default=None, metavar="L", help="planar only: as planar:N:L [m]")
+        e.add_argument("--lock", action="append", default=[], metavar="JOINT",
+                       help="hold JOINT at its rest value; repeatable; adds to the robot's own locks")
         e.add_argument("--set", action="append", type=_setting, default=[], metavar="KEY=VALUE",
-                       help="override a SolverConfig field, e.g. --set alpha=0.05 --set trace_mode=accumulating")
+                       help="set a SolverConfig field as marl_ik --set does, e.g. --set alpha=0.05 "
+                            "--set tiles=40,24,1 --set trace_mode=accumulating; applied in order to "
+                            "SolverConfig.for_robot(robot)")
+        e.add_argument("--verbose", action="store_true",
+                       help="print the warnings of URDF loading (urdfdom, kdl_parser) on stderr")
         e.add_argument("--name", default=None, help="base name of the output files")
         if which == "grid":
             e.add_argument("--tilings", type=_int_list, default=[2, 4, 8, 16, 32], help="e.g. 2,4,8,16,32")

@@ -258,6 +258,14 @@ class Robot:
         """Short name: "planar-6", "baxter_left_arm", the URDF file stem or robot name."""
     def __repr__(self) -> str:
         """Robot(name=..., n_joints=..., n_active=..., base_link=..., tip_link=...)."""
+    def __copy__(self) -> Robot:
+        """The object itself is immutable: a copy shares its content."""
+    def __deepcopy__(self, memo: dict[int, Any]) -> Robot:
+        """As __copy__."""
+    def __getstate__(self) -> dict[str, Any]:
+        """The content that rebuilds the robot without a file: model kind and content (URDF text, planar parameters), name, limits, rest, locked joints."""
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuild from __getstate__ (pickle, process pools)."""
 
 # --- config -----------------------------------------------------------------
 
@@ -467,8 +475,20 @@ class SolveResult:
     @property
     def history(self) -> numpy.typing.NDArray[numpy.void]:
         """Per-episode record array, shape (episodes,), fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt."""
+    def to_json(self, *, history: bool = False) -> str:
+        """Every field as one JSON object (result_format.hpp); the per-episode history too if history=True."""
+    def to_string(self) -> str:
+        """One 'name: value' line per field."""
     def __repr__(self) -> str:
-        """SolveResult(status=..., error=... mm, reached=..., episodes=..., actions=..., q=[...])."""
+        """SolveResult(status=..., reached=..., error=... mm, episodes=..., actions=..., q=[...] rad, position=[...] m)."""
+    def __copy__(self) -> SolveResult:
+        """The object itself is immutable: a copy shares its content."""
+    def __deepcopy__(self, memo: dict[int, Any]) -> SolveResult:
+        """As __copy__."""
+    def __getstate__(self) -> tuple[Any, ...]:
+        """Every field, the history included."""
+    def __setstate__(self, state: tuple[Any, ...]) -> None:
+        """Rebuild from __getstate__ (pickle, process pools)."""
 
 class TileCoder:
     """Spherical tile coder (read-only view of a solver's)."""
@@ -529,6 +549,62 @@ class Solver:
         """Bytes of learner state (weights, trace slots) one solve allocates."""
     def __repr__(self) -> str:
         """Solver(robot=..., n_agents=..., features=...)."""
+    def __copy__(self) -> Solver:
+        """The object itself is immutable: a copy shares its content."""
+    def __deepcopy__(self, memo: dict[int, Any]) -> Solver:
+        """As __copy__."""
+    def __getstate__(self) -> tuple[Robot, SolverConfig]:
+        """(robot, config): a Solver pickles by its robot and config."""
+    def __setstate__(self, state: tuple[Robot, SolverConfig]) -> None:
+        """Rebuild from __getstate__ (pickle, process pools)."""
+
+# --- shared I/O (bind_io.cpp) -------------------------------------------------
+
+class RobotSpec:
+    """A robot named as the command lines and experiment rows name it (robot_spec.hpp)."""
+
+    @staticmethod
+    def parse(robot: str, *, base_link: str | None = None, tip_link: str | None = None,
+              n_joints: _Int | None = None, length: _Float | None = None,
+              locked: Sequence[str] = ...) -> RobotSpec:
+        """Parse 'planar[:N[:LENGTH]]', 'baxter' or a URDF path with its links and locks (loads nothing)."""
+    @staticmethod
+    def from_json(json: str, source: str = "robot spec") -> RobotSpec:
+        """The spec of its canonical JSON object (to_json)."""
+    @staticmethod
+    def kinds() -> list[str]:
+        """The kinds, as written in specs."""
+    def to_json(self) -> str:
+        """The canonical JSON object: kind, its fields, locked, fingerprint."""
+    def build(self) -> Robot:
+        """The robot (checks the URDF file's fingerprint when the spec has one)."""
+    def pinned(self) -> RobotSpec:
+        """A copy with the fingerprint of the URDF file as it is now."""
+    @property
+    def kind(self) -> str: ...
+    @property
+    def n_joints(self) -> int: ...
+    @property
+    def length(self) -> float:
+        """[m]"""
+    @property
+    def path(self) -> str: ...
+    @property
+    def base_link(self) -> str: ...
+    @property
+    def tip_link(self) -> str: ...
+    @property
+    def locked(self) -> list[str]: ...
+    @property
+    def fingerprint(self) -> str: ...
+    def __eq__(self, other: object) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+def read_targets(path: str) -> _Matrix:
+    """Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp)."""
+
+def parse_targets(text: str | bytes, *, format: str = "text", source: str = "<text>") -> _Matrix:
+    """Targets [m] of file content; format 'text', 'json' or 'npy'."""
 
 # --- building blocks --------------------------------------------------------
 

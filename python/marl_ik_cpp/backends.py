@@ -29,10 +29,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ._core import Robot, SolveResult, Solver, SolverConfig
+from ._core import Robot, RobotSpec, SolveResult, Solver, SolverConfig
 
 __all__ = [
     "BACKENDS",
+    "HISTORY_FIELDS",
     "RESULT_FIELDS",
     "Task",
     "check_run_arguments",
@@ -51,59 +52,36 @@ BACKENDS = ("threads", "ray")
 # --------------------------------------------------------------------------- robots, configs
 
 
-def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None) -> dict:
+def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None,
+               n_joints: int | None = None, length: float | None = None, locked: Sequence[str] = ()) -> dict:
     """A plain, JSON-able description of a robot, from which :func:`robot_from_spec` rebuilds it.
 
-    Accepts a spec dict (returned normalised), or a string: ``"planar"`` (6 joints,
-    1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``, ``"baxter"`` (the shipped left
-    arm), or the path of a URDF file (then ``base_link`` and ``tip_link`` are needed).
+    The core's robot spec (``robot_spec.hpp``), the same as ``marl_ik --robot``:
+    a string ``"planar"`` (6 joints, 1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``
+    (or ``n_joints`` / ``length``), ``"baxter"`` (the shipped left arm), or the path
+    of a URDF file (then ``base_link`` and ``tip_link`` are needed); ``locked``
+    joints are held at rest besides the robot's own. A URDF spec records the file's
+    content fingerprint, so a file changed since is refused when rebuilt. A spec
+    dict is returned in its canonical form (pinned, if it was not).
     """
-    if isinstance(robot, dict):
-        spec = dict(robot)
-        robot_from_spec(spec)  # validates
-        return spec
     if isinstance(robot, Robot):
         raise TypeError("pass a robot spec (a string or dict, see robot_spec), not a Robot: rows must "
                         "record how to rebuild the robot")
-    if not isinstance(robot, str) or not robot:
+    if isinstance(robot, dict):
+        if base_link or tip_link or n_joints is not None or length is not None or locked:
+            raise ValueError("robot_spec: a spec dict takes no base_link, tip_link, n_joints, length or locked")
+        spec = RobotSpec.from_json(json.dumps(robot))
+    elif isinstance(robot, (str, os.PathLike)) and os.fspath(robot):
+        spec = RobotSpec.parse(os.fspath(robot), base_link=base_link, tip_link=tip_link, n_joints=n_joints,
+                               length=length, locked=list(locked))
+    else:
         raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or a URDF path, got {robot!r}")
-    if robot == "baxter" or robot == "baxter_left_arm":
-        return {"kind": "baxter_left_arm"}
-    if robot == "planar" or robot.startswith("planar:"):
-        parts = robot.split(":")
-        try:
-            n = int(parts[1]) if len(parts) > 1 else 6
-            length = float(parts[2]) if len(parts) > 2 else 1.0
-        except ValueError:
-            raise ValueError(f"robot 'planar:N:LENGTH' needs an integer N and a number LENGTH, got {robot!r}") from None
-        if len(parts) > 3:
-            raise ValueError(f"robot 'planar:N:LENGTH' has at most two fields, got {robot!r}")
-        spec = {"kind": "planar", "n_joints": n, "length": length}
-        robot_from_spec(spec)
-        return spec
-    if not os.path.isfile(robot):
-        if robot.lower().endswith((".urdf", ".xml")) or os.sep in robot:
-            raise FileNotFoundError(f"URDF file not found: {robot!r}")
-        raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or an existing URDF file, got {robot!r}")
-    if not base_link or not tip_link:
-        raise ValueError("a URDF robot needs base_link and tip_link")
-    spec = {"kind": "urdf", "path": os.path.abspath(robot), "base_link": base_link, "tip_link": tip_link}
-    robot_from_spec(spec)
-    return spec
+    return json.loads(spec.pinned().to_json())
 
 
 def robot_from_spec(spec: dict) -> Robot:
-    """The robot a :func:`robot_spec` dict describes."""
-    kind = spec.get("kind")
-    if kind == "planar":
-        return Robot.planar(n_joints=int(spec.get("n_joints", 6)), length=float(spec.get("length", 1.0)))
-    if kind == "baxter_left_arm":
-        return Robot.baxter_left_arm()
-    if kind == "urdf":
-        return Robot.from_urdf(spec["path"], base_link=spec["base_link"], tip_link=spec["tip_link"])
-    if kind == "urdf_string":
-        return Robot.from_urdf_string(spec["xml"], base_link=spec["base_link"], tip_link=spec["tip_link"])
-    raise ValueError(f"unknown robot kind {kind!r} in robot spec {spec!r}")
+    """The robot a :func:`robot_spec` dict describes (ValueError if its URDF file changed since)."""
+    return RobotSpec.from_json(json.dumps(spec)).build()
 
 
 def config_from_dict(d: dict) -> SolverConfig:
@@ -141,39 +119,45 @@ def _num(v) -> float | int:
     return int(f) if f.is_integer() and abs(f) < 2**53 else f
 
 
-def _history(res: SolveResult) -> dict:
-    h = res.history
-    return {
-        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
-        "best_reward": [_num(v) for v in h["best_reward"]],
-        "steps": [int(v) for v in h["steps"]],
-        "epsilon": [float(v) for v in h["epsilon"]],
-        "reached_goal": [bool(v) for v in h["reached_goal"]],
-    }
-
-
 #: The result fields of a row, in the order :func:`result_fields` gives them
 #: ("history" follows them when the row has it).
 RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations", "goal_hits",
                  "accumulated_abs_reward", "q", "position")
 
 
+#: The per-episode lists of a row's "history", in order (the core's JSON also has "attempt").
+HISTORY_FIELDS = ("accumulated_reward", "best_reward", "steps", "epsilon", "reached_goal")
+
+
+def _float(v) -> float:
+    """A float of the core's JSON, where null stands for a non-finite number."""
+    return float("nan") if v is None else float(v)
+
+
 def result_fields(res: SolveResult, history: bool = True) -> dict:
-    """The plain-value fields of a SolveResult (SolveResult itself does not pickle);
-    the per-episode history too unless history=False."""
-    hist = _history(res)
+    """The plain-value fields of a row, from the core's JSON of the result
+    (``SolveResult.to_json``); the per-episode history too unless history=False."""
+    d = json.loads(res.to_json(history=True))
+    h = d["history"]
+    hist = {
+        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
+        "best_reward": [_num(v) for v in h["best_reward"]],
+        "steps": [int(v) for v in h["steps"]],
+        "epsilon": [_float(v) for v in h["epsilon"]],
+        "reached_goal": [bool(v) for v in h["reached_goal"]],
+    }
     out = {
-        "status": res.status.name,
-        "reached": bool(res.reached),
-        "converged": res.status.name == "converged",
-        "error": float(res.error),
-        "episodes": int(res.episodes),
-        "actions": int(res.actions),
-        "fk_evaluations": int(res.fk_evaluations),
-        "goal_hits": int(res.goal_hits),
+        "status": d["status"],
+        "reached": bool(d["reached"]),
+        "converged": d["status"] == "converged",
+        "error": _float(d["error"]),
+        "episodes": int(d["episodes"]),
+        "actions": int(d["actions"]),
+        "fk_evaluations": int(d["fk_evaluations"]),
+        "goal_hits": int(d["goal_hits"]),
         "accumulated_abs_reward": float(sum(abs(v) for v in hist["accumulated_reward"])),
-        "q": [float(v) for v in res.q],
-        "position": [float(v) for v in res.position],
+        "q": [_float(v) for v in d["q"]],
+        "position": [_float(v) for v in d["position"]],
     }
     if history:
         out["history"] = hist

@@ -11,9 +11,11 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
-from ._core import Robot
+from ._core import Robot, read_targets
 
 __all__ = [
     "GOLDEN_ANGLE",
@@ -85,47 +87,20 @@ def planar_workspace(
 def load_targets(path) -> np.ndarray:
     """Targets [m] from a file, shape (N, 3) (a 2-column file gets z = 0).
 
-    - ``.npy``: an array of shape (N, 2) or (N, 3);
+    The core's reader (``targets_file.hpp``), the same as ``marl_ik sweep --targets``:
+
+    - ``.npy``: float64 or float32, C order, shape (N, 2) or (N, 3);
     - ``.json``: a list of [x, y(, z)] or an object with a ``"targets"`` list;
     - anything else (``.csv``, ``.txt``): one target per line, values separated by
-      commas or whitespace; a first line that is not numbers (a header) and
-      lines starting with ``#`` are skipped.
-    """
-    import json
-    from pathlib import Path
+      commas or whitespace, an optional header ``x,y`` or ``x,y,z`` (an ``id``
+      column may come first), ``#`` comments, an optional UTF-8 byte-order mark.
 
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"target file not found: {p}")
-    suffix = p.suffix.lower()
-    if suffix == ".npy":
-        data = np.load(p, allow_pickle=False)
-    elif suffix == ".json":
-        obj = json.loads(p.read_text())
-        if isinstance(obj, dict):
-            if "targets" not in obj:
-                raise ValueError(f"{p}: a JSON object must hold a 'targets' list")
-            obj = obj["targets"]
-        data = np.asarray(obj, dtype=float)
-    else:
-        rows = []
-        for lineno, line in enumerate(p.read_text().splitlines(), start=1):
-            line = line.strip()
-            if not line or line.startswith("#"):
-                continue
-            fields = line.replace(",", " ").split()
-            try:
-                rows.append([float(v) for v in fields])
-            except ValueError:
-                if not rows and lineno == 1:  # a header
-                    continue
-                raise ValueError(f"{p}:{lineno}: not a row of numbers: {line!r}") from None
-        data = np.asarray(rows, dtype=float)
-    data = np.asarray(data, dtype=float)
-    if data.ndim != 2 or data.shape[1] not in (2, 3) or data.shape[0] == 0:
-        raise ValueError(f"{p}: targets must have shape (N, 2) or (N, 3) with N >= 1, got {data.shape}")
-    if not np.all(np.isfinite(data)):
-        raise ValueError(f"{p}: targets must be finite")
+    Every row has as many values as the header or the first row. Raises
+    FileNotFoundError for a missing file and ValueError naming the file and line
+    for an empty cell, a short or long row, a ';'-separated line, a value that is
+    not a finite number, or a file without targets.
+    """
+    data = read_targets(os.fspath(path))
     if data.shape[1] == 2:
         data = np.column_stack([data, np.zeros(len(data))])
     return data

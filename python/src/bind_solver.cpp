@@ -4,9 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
-
 #include "convert.hpp"
+#include "marl_ik/result_format.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/solver.hpp"
 #include "marl_ik/tile_coder.hpp"
@@ -14,15 +13,6 @@
 namespace marl_ik::bindings {
 
 namespace {
-
-std::string vec_repr(const Eigen::VectorXd& v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
-  out << "]";
-  return out.str();
-}
 
 py::array history_array(const std::vector<EpisodeRecord>& h) {
   py::array_t<EpisodeRecord> out(static_cast<py::ssize_t>(h.size()));
@@ -55,14 +45,7 @@ void bind_solver(py::module_& m) {
       .def_property_readonly(
           "history", [](const SolveResult& r) { return history_array(r.history); },
           "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt.")
-      .def("__repr__", [](const SolveResult& r) {
-        std::ostringstream out;
-        out.precision(6);
-        out << "SolveResult(status=" << to_string(r.status) << ", error=" << r.error * 1000.0
-            << " mm, reached=" << (r.reached ? "True" : "False") << ", episodes=" << r.episodes
-            << ", actions=" << r.actions << ", q=" << vec_repr(r.q) << ")";
-        return out.str();
-      });
+      .def("__repr__", [](const SolveResult& r) { return "SolveResult(" + to_string(r, TextLayout::OneLine) + ")"; });
 
   py::class_<TileCoder>(m, "TileCoder", "Spherical tile coder (read-only view of a solver's).")
       .def_property_readonly("tilings", &TileCoder::tilings)

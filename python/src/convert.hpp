@@ -83,5 +83,6 @@ Result run_interruptible(const std::function<Result(const std::atomic<bool>*)>& 
 void bind_robot(py::module_& m);
 void bind_config(py::module_& m);
 void bind_solver(py::module_& m);
+void bind_io(py::module_& m);
 
 }  // namespace marl_ik::bindings

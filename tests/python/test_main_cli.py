@@ -119,19 +119,19 @@ def _bad_input(tmp_path, kind: str) -> tuple:
                 "links: base, left_arm_mount")
     if kind == "targets_bad_row":
         (tmp_path / "bad.csv").write_text("x,y\n0.1,0.2\n0.3,oops\n")
-        return ("--targets", tmp_path / "bad.csv"), "bad.csv:3: not a row of numbers"
+        return ("--targets", tmp_path / "bad.csv"), "bad.csv:3: column 'y': 'oops' is not a number"
     if kind == "targets_bad_shape":
         (tmp_path / "wide.csv").write_text("0.1,0.2,0.3,0.4\n")
-        return ("--targets", tmp_path / "wide.csv"), "targets must have shape (N, 2) or (N, 3)"
+        return ("--targets", tmp_path / "wide.csv"), "wide.csv:1: a target has 2 (x,y) or 3 (x,y,z) values, got 4"
     if kind == "targets_not_finite":
         (tmp_path / "nan.csv").write_text("0.1,nan\n")
-        return ("--targets", tmp_path / "nan.csv"), "targets must be finite"
+        return ("--targets", tmp_path / "nan.csv"), "nan.csv:1: value 2: 'nan' is not a finite number"
     if kind == "targets_bad_json":
         (tmp_path / "t.json").write_text("[[0.1, 0.2],")
         return ("--targets", tmp_path / "t.json"), "--targets:"
     if kind == "targets_empty":
         (tmp_path / "empty.csv").write_text("x,y\n")
-        return ("--targets", tmp_path / "empty.csv"), "with N >= 1"
+        return ("--targets", tmp_path / "empty.csv"), "empty.csv: no targets after the header"
     raise AssertionError(kind)
 
 
@@ -166,7 +166,7 @@ def test_bad_inputs_print_the_error_and_exit_two(tmp_path, kind):
 def test_out_of_range_config_overrides_exit_two(tmp_path, setting, message):
     r = run("experiment", "sweep", "--n", "2", "--set", setting, "--quiet", "--out", tmp_path, cwd=tmp_path)
     assert r.returncode == 2, (r.stdout, r.stderr)
-    assert r.stderr.startswith("error: --set: ") and message in r.stderr, r.stderr
+    assert r.stderr.startswith(f"error: --set {setting}: ") and message in r.stderr, r.stderr
     assert "Traceback" not in r.stderr
 
 
@@ -204,3 +204,100 @@ def test_resume_is_an_option_of_reproduce_and_experiment():
     for sub in (("reproduce", "--help"), ("experiment", "sweep", "--help"), ("experiment", "grid", "--help")):
         r = run(*sub)
         assert r.returncode == 0 and "--resume" in r.stdout
+
+
+# --------------------------------------------------------------------------- the same robot, config and flags as marl_ik
+
+
+def _marl_ik(*args, cwd=None):
+    import shutil
+
+    exe = shutil.which("marl_ik")
+    if exe is None:
+        pytest.skip("the marl_ik executable is not on PATH")
+    return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=120)
+
+
+def _python_config(tmp_path, *robot_args) -> dict:
+    r = run("experiment", "sweep", *robot_args, "--targets", "random:1", "--set", "episodes=1", "--quiet", "--threads",
+            "1", "--out", tmp_path / "py", "--name", "c", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    return json.loads((tmp_path / "py" / "c.json").read_text())["rows"][0]["config"]
+
+
+def _cpp_config(tmp_path, target, *robot_args) -> dict:
+    r = _marl_ik("solve", *robot_args, "--target", *target, "--set", "episodes=1", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)["config"]
+
+
+def test_a_urdf_arm_gets_the_same_config_from_both_command_lines(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(mik.Robot.baxter_left_arm_urdf())
+    robot = ("--robot", urdf, "--base-link", "base", "--tip-link", "left_wrist")
+    py = _python_config(tmp_path, *robot)
+    assert py == _cpp_config(tmp_path, (0.6, 0.5, 0.2), *robot)
+    for_robot = mik.SolverConfig.for_robot(mik.Robot.from_urdf(str(urdf), base_link="base", tip_link="left_wrist"))
+    assert py == json.loads(for_robot.replace(episodes=1).to_json())
+
+
+def test_planar_6_2_gets_r_max_2_from_both_command_lines(tmp_path):
+    py = _python_config(tmp_path, "--robot", "planar:6:2.0")
+    assert py == _cpp_config(tmp_path, (0.5, 0.3), "--robot", "planar:6:2.0")
+    assert py["r_max"] == mik.Robot.planar(n_joints=6, length=2.0).reach and abs(py["r_max"] - 2.0) < 1e-12
+    assert _python_config(tmp_path, "--robot", "planar", "--joints", "6", "--length", "2") == py  # the aliases
+
+
+def test_set_r_min_above_the_presets_r_max_then_r_max_works_in_both(tmp_path):
+    args = ("--robot", "planar", "--set", "r_min=1.5", "--set", "r_max=2")
+    r = run("experiment", "sweep", *args, "--n", "2", "--set", "episodes=2", "--quiet", "--threads", "1", "--out",
+            tmp_path / "py", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    c = _marl_ik("solve", *args, "--target", "0.5", "0.3", "--episodes", "2", "--json", cwd=tmp_path)
+    assert c.returncode == 0, c.stderr
+    assert (json.loads(c.stdout)["config"]["r_min"], json.loads(c.stdout)["config"]["r_max"]) == (1.5, 2.0)
+
+
+def test_both_command_lines_read_the_same_target_files(tmp_path):
+    (tmp_path / "t.txt").write_text("\ufeff# no header\n0.3 0.2\n-0.4 0.1\n")
+    r = run("experiment", "sweep", "--targets", tmp_path / "t.txt", "--out", tmp_path, "--name", "f", *FAST)
+    assert r.returncode == 0, r.stderr
+    rows = json.loads((tmp_path / "f.json").read_text())["rows"]
+    c = _marl_ik("sweep", "--robot", "planar", "--targets", tmp_path / "t.txt", "--out", tmp_path / "c.csv",
+                 "--set", "episodes=40")
+    assert c.returncode == 0, c.stderr
+    cpp_rows = (tmp_path / "c.csv").read_text().splitlines()[1:]
+    assert [r["target"] for r in rows] == [[float(v) for v in line.split(",")[1:4]] for line in cpp_rows]
+    (tmp_path / "bad.csv").write_text("0.1,0.2,0.3\n0.4,0.5\n")
+    py_bad = run("experiment", "sweep", "--targets", tmp_path / "bad.csv", "--out", tmp_path / "o", *FAST)
+    cpp_bad = _marl_ik("sweep", "--robot", "planar", "--targets", tmp_path / "bad.csv", "--out", tmp_path / "o.csv")
+    message = f"{tmp_path / 'bad.csv'}:2: expected 3 values like line 1, got 2"
+    assert py_bad.returncode == cpp_bad.returncode == 2
+    assert message in py_bad.stderr and message in cpp_bad.stderr
+
+
+def test_lock_and_the_old_link_flags_work_in_the_python_command_line(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(mik.Robot.baxter_left_arm_urdf())
+    r = run("experiment", "sweep", "--robot", urdf, "--base", "base", "--tip", "left_wrist", "--lock", "left_e0",
+            "--targets", "random:1", "--out", tmp_path, "--name", "l", *FAST)
+    assert r.returncode == 0, r.stderr
+    robot = json.loads((tmp_path / "l.json").read_text())["rows"][0]["robot"]
+    assert robot["locked"] == ["left_e0"] and robot["tip_link"] == "left_wrist" and len(robot["fingerprint"]) == 16
+    r = run("experiment", "sweep", "--robot", "planar", "--lock", "elbow", "--out", tmp_path, *FAST)
+    assert r.returncode == 2 and "locked joint 'elbow' is not a movable joint" in r.stderr
+
+
+def test_verbose_prints_the_urdf_warnings_and_quiet_does_not(tmp_path):
+    from conftest import DATA_DIR
+
+    args = ("--robot", DATA_DIR / "root_inertia.urdf", "--base-link", "base", "--tip-link", "tip", "--targets",
+            "random:1", "--out", tmp_path, *FAST)
+    quiet = run("experiment", "sweep", *args)
+    assert quiet.returncode == 0 and "root link" not in quiet.stderr, quiet.stderr
+    loud = run("experiment", "sweep", *args, "--verbose")
+    assert loud.returncode == 0 and "marl_ik_cpp: WARNING: The root link base has an inertia" in loud.stderr
+    c = _marl_ik("solve", *args[:6], "--target", "0.2", "0", "0.1", "--episodes", "1")
+    assert c.returncode == 0 and c.stderr == "", c.stderr
+    c = _marl_ik("solve", *args[:6], "--target", "0.2", "0", "0.1", "--episodes", "1", "--verbose")
+    assert "marl_ik: warning: The root link base has an inertia" in c.stderr
