@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # libFuzzer runs of the fuzz targets in tests/fuzz (docs/reliability.md):
 #   fuzz_urdf  Robot::from_urdf_string on arbitrary URDF text
-#   fuzz_cli   the marl_ik argument parser and the targets-CSV parser
+#   fuzz_cli   the marl_ik argument parser, robot specs and the target-file reader
 # Built by Debian's clang in build/fuzz, the core included (a clang-built copy
 # of marl_ik_core), with -fsanitize=fuzzer,address,undefined. Each target runs
 # for FUZZ_SECONDS (default and CI maximum 60) from the seed corpus in

@@ -1,5 +1,5 @@
 # Fuzz targets (docs/reliability.md): URDF loading (fuzz_urdf.cpp) and the
-# marl_ik command line's argument and targets-CSV parsing (fuzz_cli.cpp).
+# marl_ik command line's argument parsing, robot specs and target files (fuzz_cli.cpp).
 # Each defines LLVMFuzzerTestOneInput and is built in one or both ways:
 #
 #  MARL_IK_BUILD_TESTS    fuzz_replay_urdf, fuzz_replay_cli: the entry point
