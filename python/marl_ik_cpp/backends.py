@@ -33,7 +33,6 @@ from ._core import Robot, RobotSpec, SolveResult, Solver, SolverConfig
 
 __all__ = [
     "BACKENDS",
-    "HISTORY_FIELDS",
     "RESULT_FIELDS",
     "Task",
     "check_run_arguments",
@@ -125,10 +124,6 @@ RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions
                  "accumulated_abs_reward", "q", "position")
 
 
-#: The per-episode lists of a row's "history", in order (the core's JSON also has "attempt").
-HISTORY_FIELDS = ("accumulated_reward", "best_reward", "steps", "epsilon", "reached_goal")
-
-
 def _float(v) -> float:
     """A float of the core's JSON, where null stands for a non-finite number."""
     return float("nan") if v is None else float(v)
@@ -136,7 +131,8 @@ def _float(v) -> float:
 
 def result_fields(res: SolveResult, history: bool = True) -> dict:
     """The plain-value fields of a row, from the core's JSON of the result
-    (``SolveResult.to_json``); the per-episode history too unless history=False."""
+    (``SolveResult.to_json``); the per-episode history too unless history=False
+    (its lists of the core's JSON but "attempt")."""
     d = json.loads(res.to_json(history=True))
     h = d["history"]
     hist = {
