@@ -1,22 +1,19 @@
 // Tests of the marl_ik command-line pieces in cpp/apps/cli.hpp: argument
-// parsing, target CSV parsing and output formatting.
+// parsing, the config from --set, the output formats, the --out file and runs.
+// The robot spec, target files and result text are the core's (test_io.cpp).
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
-#include <cstdio>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <sys/stat.h>
-#include <sys/types.h>
-#include <unistd.h>
-
-#include <future>
-#include <thread>
 
 #include "cli.hpp"
 #include "marl_ik/result_format.hpp"
