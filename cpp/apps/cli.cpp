@@ -584,7 +584,11 @@ OutputFile::OutputFile(const std::string& path, const std::string& input) : path
   ::close(fd);
   temporary_ = name;
   stream_.open(temporary_, std::ios::binary | std::ios::out | std::ios::trunc);
-  if (!stream_) throw std::runtime_error("cannot write the temporary file '" + temporary_ + "'");
+  if (!stream_) {  // the destructor does not run for a constructor that throws
+    std::error_code ignored;
+    fs::remove(temporary_, ignored);
+    throw std::runtime_error("cannot write the temporary file '" + name + "'");
+  }
 }
 
 OutputFile::~OutputFile() {
