@@ -154,6 +154,8 @@ Solver& Solver::operator=(const Solver& other) {
   return *this;
 }
 
+Solver::Solver(Solver&&) noexcept = default;
+Solver& Solver::operator=(Solver&&) noexcept = default;
 Solver::~Solver() = default;
 
 std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }

@@ -7,7 +7,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['OffsetMode', 'RangeMode', 'Reward', 'Robot', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'status_name']
+__all__: list[str] = ['OffsetMode', 'RangeMode', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'parse_targets', 'read_targets', 'status_name']
 class Status:
     """
     Outcome of a solve.
@@ -265,7 +265,15 @@ class Robot:
         """
         Planar arm in the x-y plane: n_joints equal links of total length [m], joints in [-pi, pi].
         """
+    def __copy__(self) -> Robot:
+        ...
+    def __deepcopy__(self, memo: dict) -> Robot:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def fk(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
@@ -749,8 +757,24 @@ class SolveResult:
     """
     What a solve returns.
     """
+    def __copy__(self) -> SolveResult:
+        ...
+    def __deepcopy__(self, memo: dict) -> SolveResult:
+        ...
+    def __getstate__(self) -> tuple:
+        ...
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def to_json(self, *, history: bool = False) -> str:
+        """
+        Every field as one JSON object (result_format.hpp); the per-episode history too if history=True.
+        """
+    def to_string(self) -> str:
+        """
+        One 'name: value' line per field.
+        """
     @property
     def actions(self) -> int:
         """
@@ -876,9 +900,17 @@ class Solver:
     """
     Multi-agent Sarsa(lambda) IK solver for one robot and config.
     """
+    def __copy__(self) -> Solver:
+        ...
+    def __deepcopy__(self, memo: dict) -> Solver:
+        ...
+    def __getstate__(self) -> tuple[Robot, SolverConfig]:
+        ...
     def __init__(self, robot: Robot, config: SolverConfig = ...) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def forget(self) -> None:
         """
@@ -932,6 +964,76 @@ class Reward:
     @property
     def target_radius(self) -> float:
         ...
+class RobotSpec:
+    """
+    A robot named as the command lines and experiment rows name it (robot_spec.hpp).
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def from_json(json: str, source: str = 'robot spec') -> RobotSpec:
+        """
+        The spec of its canonical JSON object (to_json).
+        """
+    @staticmethod
+    def kinds() -> list[str]:
+        """
+        The kinds, as written in specs.
+        """
+    @staticmethod
+    def parse(robot: str, *, base_link: str | None = None, tip_link: str | None = None, n_joints: typing.SupportsInt | typing.SupportsIndex | None = None, length: typing.SupportsFloat | typing.SupportsIndex | None = None, locked: collections.abc.Sequence[str] = []) -> RobotSpec:
+        """
+        Parse 'planar[:N[:LENGTH]]', 'baxter' or a URDF path with its links and locks (loads nothing).
+        """
+    def __eq__(self, arg0: RobotSpec) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def build(self) -> Robot:
+        """
+        The robot (checks the URDF file's fingerprint when the spec has one).
+        """
+    def pinned(self) -> RobotSpec:
+        """
+        A copy with the fingerprint of the URDF file as it is now.
+        """
+    def to_json(self) -> str:
+        """
+        The canonical JSON object: kind, its fields, locked, fingerprint.
+        """
+    @property
+    def base_link(self) -> str:
+        ...
+    @property
+    def fingerprint(self) -> str:
+        ...
+    @property
+    def kind(self) -> str:
+        ...
+    @property
+    def length(self) -> float:
+        """
+        [m]
+        """
+    @property
+    def locked(self) -> list[str]:
+        ...
+    @property
+    def n_joints(self) -> int:
+        ...
+    @property
+    def path(self) -> str:
+        ...
+    @property
+    def tip_link(self) -> str:
+        ...
+def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Targets [m] of file content; format 'text', 'json' or 'npy'.
+    """
+def read_targets(path: str) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).
+    """
 def status_name(status: Status) -> str:
     ...
 __version__: str = '0.1.0'

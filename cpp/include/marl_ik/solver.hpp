@@ -79,8 +79,8 @@ class Solver {
   /// Copies hold their own experience (a copy of this one's).
   Solver(const Solver& other);
   Solver& operator=(const Solver& other);
-  Solver(Solver&&) noexcept = default;
-  Solver& operator=(Solver&&) noexcept = default;
+  Solver(Solver&&) noexcept;
+  Solver& operator=(Solver&&) noexcept;
   ~Solver();
 
   /// Solves for target [m], size 3, or size 2 (x, y) for planar arms. If `stop`
