@@ -41,6 +41,7 @@ configure_file(cmake/baxter_urdf.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/b
 add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
   cpp/src/models/kdl_chain.cpp
+  cpp/src/models/xml_nesting.cpp
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
   cpp/src/learner.cpp

@@ -74,12 +74,18 @@ Robot Robot::from_model(std::shared_ptr<const ForwardModel> model, ArmDescriptio
   }
   check_limits(arm.joint_names, arm.lower, arm.upper, "lower", "upper");
   if (arm.dims != 2 && arm.dims != 3) fail("dims must be 2 or 3, got ", arm.dims);
-  if (arm.origin) detail::require_finite("origin", *arm.origin);
+  if (arm.origin) {
+    detail::require_finite("origin", *arm.origin);
+    if (arm.origin->norm() > kMaxReach) {
+      fail("origin must be within ", kMaxReach, " m (Robot::kMaxReach) of the base, got |origin| = ",
+           arm.origin->norm(), " m");
+    }
+  }
   if (arm.dims == 2 && arm.origin && (*arm.origin)[2] != 0.0) {
     fail("origin[2] must be 0 for a planar arm (dims = 2), got ", (*arm.origin)[2]);
   }
-  if (arm.reach && !(std::isfinite(*arm.reach) && *arm.reach >= 0.0)) {
-    fail("reach must be finite and >= 0, got ", *arm.reach);
+  if (arm.reach && !(std::isfinite(*arm.reach) && *arm.reach >= 0.0 && *arm.reach <= kMaxReach)) {
+    fail("reach must be finite and in [0, ", kMaxReach, "] m (Robot::kMaxReach), got ", *arm.reach);
   }
 
   Robot robot;
@@ -146,9 +152,16 @@ void Robot::derive_reach() {
     }
     reach_estimated_ = !reach_given_;
   }
-  detail::require_finite("origin", origin_);
-  if (!(std::isfinite(reach_) && reach_ >= 0.0)) {
-    fail("the reach bound of '", name_, "' is ", reach_, ": its geometry is not representable");
+  // Origins and strokes of 1e300 m are finite but not representable: the distances
+  // between tip positions overflow or lose every digit.
+  const double from_base = origin_.stableNorm();
+  if (!(std::isfinite(from_base) && from_base <= kMaxReach)) {
+    fail("the origin of '", name_, "' is ", from_base, " m from its base, more than Robot::kMaxReach = ", kMaxReach,
+         " m: its geometry is not representable (check the joint origins)");
+  }
+  if (!(std::isfinite(reach_) && reach_ >= 0.0 && reach_ <= kMaxReach)) {
+    fail("the reach bound of '", name_, "' is ", reach_, " m, more than Robot::kMaxReach = ", kMaxReach,
+         " m: its geometry is not representable (check the link lengths, joint origins and prismatic limits)");
   }
 }
 

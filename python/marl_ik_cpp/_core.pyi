@@ -4,6 +4,7 @@ Hand-written stub of python/src/bindings.cpp. Arrays come back as float64
 NumPy arrays; array arguments accept anything NumPy can turn into float64.
 """
 
+import os
 from collections.abc import Sequence
 from typing import Any, ClassVar, SupportsFloat, SupportsIndex, SupportsInt, TypedDict, Union
 
@@ -195,8 +196,10 @@ class Robot:
     def baxter_left_arm() -> Robot:
         """The shipped Baxter left arm, base -> left_gripper, rest = neutral pose, left_w2 locked."""
     @staticmethod
-    def from_urdf(path: str, *, base_link: str, tip_link: str) -> Robot:
-        """Chain base_link -> tip_link of a URDF file; limits from the file."""
+    def from_urdf(path: Union[str, os.PathLike[str]], *, base_link: str, tip_link: str) -> Robot:
+        """Chain base_link -> tip_link of a URDF file (str or os.PathLike); limits from the file.
+
+        A <mimic> joint follows its leader and is not one of the robot's joints."""
     @staticmethod
     def from_urdf_string(xml: str, *, base_link: str, tip_link: str, source: str = "<urdf string>") -> Robot:
         """Same as from_urdf, from URDF text; source names it in error messages."""

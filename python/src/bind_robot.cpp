@@ -2,6 +2,9 @@
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <filesystem>
 
 #include "convert.hpp"
 #include "marl_ik/robot.hpp"
@@ -15,8 +18,14 @@ void bind_robot(py::module_& m) {
                   "Planar arm in the x-y plane: n_joints equal links of total length [m], joints in [-pi, pi].")
       .def_static("baxter_left_arm", &Robot::baxter_left_arm,
                   "The shipped Baxter left arm, base -> left_gripper, rest = neutral pose, left_w2 locked.")
-      .def_static("from_urdf", &Robot::from_urdf, py::arg("path"), py::kw_only(), py::arg("base_link"),
-                  py::arg("tip_link"), "Chain base_link -> tip_link of a URDF file; limits from the file.")
+      .def_static(
+          "from_urdf",
+          [](const std::filesystem::path& path, const std::string& base_link, const std::string& tip_link) {
+            return Robot::from_urdf(path.string(), base_link, tip_link);
+          },
+          py::arg("path"), py::kw_only(), py::arg("base_link"), py::arg("tip_link"),
+          "Chain base_link -> tip_link of a URDF file (str or os.PathLike); limits from the file. A <mimic> "
+          "joint follows its leader and is not one of the robot's joints.")
       .def_static("from_urdf_string", &Robot::from_urdf_string, py::arg("xml"), py::kw_only(),
                   py::arg("base_link"), py::arg("tip_link"), py::arg("source") = "<urdf string>",
                   "Same as from_urdf, from URDF text.")

@@ -23,6 +23,8 @@ PYBIND11_MODULE(_core, m) {
       if (p) std::rethrow_exception(p);
     } catch (const FileNotFoundError& e) {
       py::set_error(PyExc_FileNotFoundError, e.what());
+    } catch (const IsADirectoryError& e) {
+      py::set_error(PyExc_IsADirectoryError, e.what());
     }
   });
 

@@ -18,6 +18,12 @@ foreach(_concept IN ITEMS robot tile_coder agent solver config)
   gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 30)
 endforeach()
 
+# test_robot checks the URDF nesting scan (cpp/src/models/xml_nesting.hpp) against
+# TinyXML itself, urdfdom's XML parser (libtinyxml-dev comes with liburdfdom-dev).
+find_library(MARL_IK_TINYXML tinyxml REQUIRED)
+target_link_libraries(test_robot PRIVATE ${MARL_IK_TINYXML})
+target_include_directories(test_robot PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PROJECT_SOURCE_DIR}/tests/fuzz)
+
 # The marl_ik command line: its parsing functions, then the binary end to end.
 if(TARGET marl_ik)
   add_executable(test_cli test_cli.cpp ${PROJECT_SOURCE_DIR}/cpp/apps/cli.cpp)
@@ -78,6 +84,12 @@ endif()
                    sweep --robot planar --targets cli_bad_targets.csv --out cli_never.csv)
   marl_ik_cli_test(cli_error_csv_planar_z 2 "cli_planar_z.csv:3: target\\[2\\] must be 0 for a planar arm"
                    sweep --robot planar --targets cli_planar_z.csv --out cli_never.csv)
+  # The URDFs of issue 9 that crashed marl_ik (exit 139); tests/fuzz writes them at configure time.
+  set(_big "${PROJECT_BINARY_DIR}/tests/fuzz/generated/urdf")
+  marl_ik_cli_test(cli_error_deep_urdf 2 "deep_nesting_50000.urdf' nests its XML elements more than 1024 deep"
+                   solve --robot "${_big}/deep_nesting_50000.urdf" --base base --tip tip --target 0.1 0.1 0.1)
+  marl_ik_cli_test(cli_error_long_urdf 2 "long_chain_10000.urdf' is more than 1024 links deep"
+                   solve --robot "${_big}/long_chain_10000.urdf" --base l0 --tip l9999 --target 0.1 0.1 0.1)
 endif()
 
 # The numbered examples run as smoke tests: example 1 exits 0 only if it reaches its target.

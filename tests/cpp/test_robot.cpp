@@ -15,7 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "marl_ik/errors.hpp"
+#include "marl_ik/models/kdl_chain.hpp"
 #include "marl_ik/robot.hpp"
+#include "models/xml_nesting.hpp"  // cpp/src: the nesting scan, checked against TinyXML below
+#include "tinyxml_depth.hpp"          // tests/fuzz
 
 namespace {
 
@@ -462,6 +466,288 @@ TEST(RobotValidation, JointWithZeroAxisIsRejectedByName) {
   const std::string message = error_message<std::invalid_argument>(
       [&] { Robot::from_urdf_string(xml, "base", "tip", "zero_axis.urdf"); });
   EXPECT_TRUE(contains(message, "joint 'slide' in 'zero_axis.urdf' has axis (0, 0, 0)"));
+}
+
+// --- hostile URDFs: refused before a recursive parser overflows the stack -----------
+
+/// The links and joints of spin_slide.urdf, without its <robot> element.
+std::string spin_slide_body() {
+  const std::size_t start = kSpinSlideUrdf.find('>', kSpinSlideUrdf.find("<robot")) + 1;
+  return kSpinSlideUrdf.substr(start, kSpinSlideUrdf.rfind("</robot>") - start);
+}
+
+/// spin_slide.urdf with its elements nested `depth` deep: the robot element, then
+/// depth - 1 nested `open` ... `close` levels (urdfdom ignores unknown elements).
+std::string nested_urdf(int depth, const std::string& open = "<pad>", const std::string& close = "</pad>") {
+  std::string xml = "<robot name=\"nested\">";
+  for (int i = 1; i < depth; ++i) xml += open;
+  for (int i = 1; i < depth; ++i) xml += close;
+  return xml + spin_slide_body() + "</robot>";
+}
+
+/// A serial chain of `links` links l0 .. l{links-1}, one continuous z joint between each pair.
+std::string chain_urdf(int links) {
+  std::string xml = "<robot name=\"chain\"><link name=\"l0\"/>";
+  for (int i = 1; i < links; ++i) {
+    const std::string link = "l" + std::to_string(i), parent = "l" + std::to_string(i - 1);
+    xml += "<link name=\"" + link + "\"/><joint name=\"j" + std::to_string(i) + "\" type=\"continuous\"><parent link=\"" +
+           parent + "\"/><child link=\"" + link + "\"/><origin xyz=\"0.001 0 0\"/><axis xyz=\"0 0 1\"/></joint>";
+  }
+  return xml + "</robot>";
+}
+
+/// A joint element between two links, with extra XML inside it.
+std::string joint_xml(const std::string& name, const std::string& type, const std::string& parent,
+                      const std::string& child, const std::string& inside = "") {
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+         "\"/><origin xyz=\"0.2 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>" +
+         inside + "</joint>";
+}
+
+/// A robot element with the named links and the given joints.
+std::string robot_xml(const std::vector<std::string>& links, const std::string& joints) {
+  std::string xml = "<robot name=\"r\">";
+  for (const auto& l : links) xml += "<link name=\"" + l + "\"/>";
+  return xml + joints + "</robot>";
+}
+
+TEST(RobotHostileUrdf, NestingOf50000LevelsIsRefusedBeforeTheXmlParser) {
+  // 50,000 levels overflowed TinyXML's recursion (exit 139) before this check.
+  const std::string message = error_message<std::invalid_argument>(
+      [] { Robot::from_urdf_string(nested_urdf(50000), "base", "tip", "deep.urdf"); });
+  EXPECT_TRUE(contains(message, "URDF 'deep.urdf' nests its XML elements more than 1024 deep")) << message;
+}
+
+TEST(RobotHostileUrdf, NestingUpToTheLimitLoadsAndOneMoreIsRefused) {
+  EXPECT_EQ(Robot::from_urdf_string(nested_urdf(Robot::kMaxUrdfNesting), "base", "tip").n_joints(), 2);
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
+                         Robot::from_urdf_string(nested_urdf(Robot::kMaxUrdfNesting + 1), "base", "tip");
+                       }),
+                       "more than 1024 deep"));
+}
+
+TEST(RobotHostileUrdf, EndTagsInCommentsAttributesAndCdataDoNotHideNesting) {
+  // TinyXML reads none of these "</pad>" as an end tag, so the levels still nest.
+  const std::string level = "<pad a='</pad></pad>'><!-- </pad></pad> --><![CDATA[</pad></pad>]]>";
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [&] { Robot::from_urdf_string(nested_urdf(1100, level, "</pad>"), "base", "tip"); }),
+                       "more than 1024 deep"));
+}
+
+TEST(RobotHostileUrdf, StartTagsInCommentsAndCdataAreNotNesting) {
+  std::string opens;
+  for (int i = 0; i < 5000; ++i) opens += "<pad>";
+  const std::string xml = nested_urdf(2, "<!--" + opens + "--><![CDATA[" + opens + "]]>", "");
+  EXPECT_EQ(Robot::from_urdf_string(xml, "base", "tip").n_joints(), 2);
+}
+
+TEST(RobotHostileUrdf, NestingScanEqualsTinyXmlDepthOnRandomDocuments) {
+  // Documents made of the pieces TinyXML reads in its own way: comments, CDATA,
+  // declarations (with and without an encoding), unknown nodes, quoted and unquoted
+  // attributes holding markup, repeated attributes, entities, byte order marks and
+  // UTF-8 sequences that swallow the '<' or quote after their lead byte. (A million
+  // such documents of up to 200 pieces agreed too; fuzz_urdf.cpp checks the same.)
+  const std::vector<std::string> pieces = {
+      "<a>", "<a>", "<b>", "<b>", "</a>", "</b>", "<a/>", "<b x='1'>", "<a x=\"</a>\">", "<a x='\xE0'>",
+      "<a x=v>", "<a x='&#x3c;'>", "<!-- </a> <a> -->", "<![CDATA[</a><a>]]>", "<!DOCTYPE r [<!ENTITY e '</a>'>]>",
+      "<?xml version='1.0'?>", "<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>", "<?xml encoding='</a>'?>",
+      "\xEF\xBB\xBF", "\xE0</a>", "\xC3\xA9", "\xF0<a>", "&#x41;", "&#65;", "&amp;", "&#x4g;", "&lt;", "text ",
+      " ", "\n", "<", ">", "/", "'", "\"", "=", "</", "/>", "<!", "<?", "]]>", "-->", "< a>", "<_x>", "</_x>",
+      "<a\xE0>", "</a\xE0>", "<b\n x = '2' >", "<a x='1' x='2'>", "<?XML encoding='&#85;TF-8'?>"};
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::size_t> pick(0, pieces.size() - 1);
+  std::uniform_int_distribution<int> length(1, 80);
+  int nested = 0;
+  for (int doc = 0; doc < 3000; ++doc) {
+    std::string xml = doc % 3 == 0 ? "<?xml version=\"1.0\"?>" : "";
+    for (int i = length(rng); i > 0; --i) xml += pieces[pick(rng)];
+    const int expected = marl_ik::testing::tinyxml_depth(xml);
+    ASSERT_EQ(marl_ik::detail::xml_nesting_depth(xml, Robot::kMaxUrdfNesting), expected) << "document " << doc << ": " << xml;
+    nested += expected >= 3;
+  }
+  EXPECT_GT(nested, 300);  // the documents do nest
+}
+
+TEST(RobotHostileUrdf, ChainDeeperThanTheLimitIsRefusedBeforeKdlParser) {
+  // A chain of 10,000 links overflowed kdl_parser's recursion (exit 139); the
+  // limit is checked on urdfdom's tree first. Exactly kMaxUrdfDepth links load.
+  const Robot longest = Robot::from_urdf_string(chain_urdf(Robot::kMaxUrdfDepth), "l0", "l1023");
+  EXPECT_EQ(longest.n_joints(), Robot::kMaxUrdfDepth - 1);
+  const std::string message = error_message<std::invalid_argument>(
+      [] { Robot::from_urdf_string(chain_urdf(Robot::kMaxUrdfDepth + 1), "l0", "l1024", "long.urdf"); });
+  EXPECT_TRUE(contains(message, "the link tree of 'long.urdf' is more than 1024 links deep (at link 'l1024'"))
+      << message;
+}
+
+TEST(RobotHostileUrdf, LinkWithTwoParentsOrALoopIsRefusedByName) {
+  const std::string diamond = robot_xml({"base", "a", "b", "c"}, joint_xml("j1", "revolute", "base", "a") +
+                                                                    joint_xml("j2", "revolute", "base", "b") +
+                                                                    joint_xml("j3", "revolute", "a", "c") +
+                                                                    joint_xml("j4", "revolute", "b", "c"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Robot::from_urdf_string(diamond, "base", "a"); }),
+                       "link 'c' of '<urdf string>' is reached twice from the root link"));
+  const std::string loop = robot_xml({"base", "a", "b"}, joint_xml("j1", "revolute", "base", "a") +
+                                                             joint_xml("j2", "revolute", "a", "b") +
+                                                             joint_xml("j3", "revolute", "b", "a"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Robot::from_urdf_string(loop, "base", "b"); }),
+                       "link 'a' of '<urdf string>' is reached twice"));
+}
+
+TEST(RobotHostileUrdf, NulByteIsRefusedWithItsOffset) {
+  std::string xml = kSpinSlideUrdf;
+  xml.insert(40, 1, '\0');
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { Robot::from_urdf_string(xml, "base", "tip", "nul.urdf"); }),
+      "URDF 'nul.urdf' has a NUL byte at offset 40"));
+}
+
+TEST(RobotHostileUrdf, TextLargerThanTheLimitIsRefusedUnparsed) {
+  const std::string xml = kSpinSlideUrdf + std::string(Robot::kMaxUrdfBytes, ' ');
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { Robot::from_urdf_string(xml, "base", "tip", "huge.urdf"); }),
+      "URDF 'huge.urdf' has " + std::to_string(xml.size()) + " bytes, more than the 16777216 allowed"));
+  // A file that never ends is read only one 64 KiB chunk past the limit.
+  if (std::filesystem::exists("/dev/zero")) {
+    EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::from_urdf("/dev/zero", "base", "tip"); }),
+                         "URDF '/dev/zero' has 16842752 bytes, more than the 16777216 allowed"));
+  }
+}
+
+TEST(RobotHostileUrdf, TruncatedUtf8AtTheEndIsAParseError) {
+  // TinyXML steps over the whole sequence, past the end of the text (valgrind saw it
+  // read outside the string before the text was padded).
+  const std::string xml = "<?xml version=\"1.0\"?><robot name=\"a\" b=\"\xE0";
+  EXPECT_TRUE(contains(error_message<std::runtime_error>([&] { Robot::from_urdf_string(xml, "a", "b", "utf8.urdf"); }),
+                       "failed to parse URDF 'utf8.urdf'"));
+}
+
+TEST(RobotHostileUrdf, DirectoryAsUrdfPathSaysItIsADirectory) {
+  const std::string dir = ::testing::TempDir();
+  const std::string message =
+      error_message<marl_ik::IsADirectoryError>([&] { Robot::from_urdf(dir, "base", "tip"); });
+  EXPECT_EQ(message, "URDF path '" + dir + "' is a directory, not a file");
+}
+
+// --- joints the solver cannot move one agent each -----------------------------------
+
+TEST(RobotJoints, FloatingAndPlanarJointsInTheChainAreRefusedByName) {
+  for (const std::string type : {"floating", "planar"}) {
+    const std::string xml = robot_xml({"base", "a", "b", "tip"}, joint_xml("j1", "revolute", "base", "a") +
+                                                                    joint_xml("odd", type, "a", "b") +
+                                                                    joint_xml("j2", "revolute", "b", "tip"));
+    EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                             [&] { Robot::from_urdf_string(xml, "base", "tip", "odd.urdf"); }),
+                         "joint 'odd' in 'odd.urdf' is a " + type + " joint"))
+        << type;
+    EXPECT_EQ(Robot::from_urdf_string(xml, "b", "tip").joint_names(), std::vector<std::string>{"j2"})
+        << "outside the chain a " << type << " joint is harmless";
+  }
+}
+
+/// base -j1-> a -j2-> b -mm-> c -fixed-> tip, all revolute about z; `mimic` goes inside mm.
+std::string mimic_urdf(const std::string& mimic) {
+  return robot_xml({"base", "a", "b", "c", "tip"},
+                   joint_xml("j1", "revolute", "base", "a") + joint_xml("j2", "revolute", "a", "b") +
+                       joint_xml("mm", "revolute", "b", "c", mimic) + joint_xml("fix", "fixed", "c", "tip"));
+}
+
+TEST(RobotJoints, MimicJointFollowsItsLeaderAndIsNotAnActuator) {
+  const Robot coupled =
+      Robot::from_urdf_string(mimic_urdf("<mimic joint=\"j2\" multiplier=\"2\" offset=\"0.1\"/>"), "base", "tip");
+  const Robot free = Robot::from_urdf_string(mimic_urdf(""), "base", "tip");
+  EXPECT_EQ(coupled.joint_names(), (std::vector<std::string>{"j1", "j2"}));
+  EXPECT_EQ(free.n_joints(), 3);
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd q = random_q(coupled, rng);
+    expect_near(coupled.fk(q), free.fk(Eigen::Vector3d(q[0], q[1], 2.0 * q[1] + 0.1)), 1e-12, "mm = 2 j2 + 0.1");
+    EXPECT_EQ(coupled.points(q).cols(), free.points(Eigen::Vector3d(q[0], q[1], 2.0 * q[1] + 0.1)).cols());
+  }
+}
+
+TEST(RobotJoints, MimicOfAMimicComposesBothCouplings) {
+  // mm mimics j3 = 3 j2 - 0.2 (j3 is a movable joint after the tip, outside the chain
+  // but mimicking j2 itself); mm = 2 (3 j2 - 0.2) + 0.1.
+  std::string xml = mimic_urdf("<mimic joint=\"j3\" multiplier=\"2\" offset=\"0.1\"/>");
+  xml.insert(xml.rfind("</robot>"), "<link name=\"far\"/>" + joint_xml("j3", "revolute", "tip", "far",
+                                                                     "<mimic joint=\"j2\" multiplier=\"3\" offset=\"-0.2\"/>"));
+  const Robot coupled = Robot::from_urdf_string(xml, "base", "tip");
+  const Robot free = Robot::from_urdf_string(mimic_urdf(""), "base", "tip");
+  const Eigen::Vector2d q(0.3, -0.4);
+  expect_near(coupled.fk(q), free.fk(Eigen::Vector3d(0.3, -0.4, 2.0 * (3.0 * -0.4 - 0.2) + 0.1)), 1e-12, "composed");
+}
+
+TEST(RobotJoints, MimicLeaderOutsideTheChainOrInALoopIsRefusedByName) {
+  const std::string outside = mimic_urdf("<mimic joint=\"j1\"/>");
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { Robot::from_urdf_string(outside, "a", "tip", "m.urdf"); }),
+      "joint 'mm' in 'm.urdf' mimics joint 'j1', which is not a movable joint of the chain"));
+  std::string loop = mimic_urdf("<mimic joint=\"j3\"/>");
+  loop.insert(loop.rfind("</robot>"), "<link name=\"far\"/>" + joint_xml("j3", "revolute", "tip", "far",
+                                                                       "<mimic joint=\"mm\"/>"));
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { Robot::from_urdf_string(loop, "base", "tip", "m.urdf"); }),
+      "the <mimic> joints of 'm.urdf' form a loop through joint 'mm'"));
+}
+
+TEST(RobotJoints, ReachBoundCoversAMimicSlideScaledByItsLeader) {
+  // The slide follows the spin: slide = 0.1 spin + 0.3, so it reaches 0.3 + 0.1 pi.
+  std::string xml = kSpinSlideUrdf;
+  xml.insert(xml.rfind("</joint>"), "<mimic joint=\"spin\" multiplier=\"0.1\" offset=\"0.3\"/>");
+  const Robot coupled = Robot::from_urdf_string(xml, "base", "tip");
+  ASSERT_EQ(coupled.n_joints(), 1);
+  EXPECT_NEAR(coupled.reach(), 0.2 + 0.3 + 0.1 * M_PI, 1e-12);
+  expect_near(coupled.fk(Eigen::VectorXd::Constant(1, M_PI)), Eigen::Vector3d(-(0.5 + 0.1 * M_PI), 0.0, 0.1), 1e-12,
+              "spin pi");
+}
+
+TEST(KdlChainModelValidation, CouplingIsCheckedEntryByEntry) {
+  const Robot arm = Robot::planar(3);
+  const KDL::Chain& chain = *marl_ik::kdl_chain(arm);
+  using marl_ik::JointCoupling;
+  using marl_ik::KdlChainModel;
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { KdlChainModel(chain, "", {{0, 1, 0}}); }),
+                       "coupling must have one entry per chain joint (3), got 1"));
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { KdlChainModel(chain, "", {{0, 1, 0}, {3, 1, 0}, {0, 1, 0}}); }),
+      "coupling[1].actuator must be in [0, 3), got 3"));
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { KdlChainModel(chain, "", {{0, 1, 0}, {2, 1, 0}, {0, 1, 0}}); }),
+      "coupling: actuator 1 drives no joint"));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [&] { KdlChainModel(chain, "", {{0, 1, 0}, {0, NAN, 0}, {0, 1, 0}}); }),
+                       "coupling[1].multiplier must be finite"));
+  EXPECT_EQ(KdlChainModel(chain, "", {{0, 1, 0}, {0, -1, 0.5}, {1, 1, 0}}).n_joints(), 2);
+}
+
+// --- geometry a double cannot represent ---------------------------------------------
+
+TEST(RobotGeometry, JointOriginOf1e300IsRefusedByName) {
+  std::string xml = kSpinSlideUrdf;
+  xml.replace(xml.find("<origin xyz=\"0.2 0 0\""), 21, "<origin xyz=\"1e300 0 0\"");
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { Robot::from_urdf_string(xml, "base", "tip", "far.urdf"); }),
+      "joint 'slide' in 'far.urdf' has origin xyz (1.0000000000000001e+300, 0, 0)"));
+}
+
+TEST(RobotGeometry, ReachBeyondTheBoundIsRefusedWhenTheRobotIsBuilt) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] { Robot::planar(6, 1e300); }),
+                       "length must be at most 1000000 m (Robot::kMaxReach), got 1.0000000000000001e+300"));
+  std::string xml = kSpinSlideUrdf;  // a prismatic stroke of 1e7 m
+  xml.replace(xml.find("upper=\"0.5\""), 11, "upper=\"1e7\"");
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Robot::from_urdf_string(xml, "base", "tip"); }),
+                       "the reach bound of 'spin_slide' is 10000000.199999999 m, more than Robot::kMaxReach"));
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"joint1", "joint2"};
+  arm.lower = arm.upper = Eigen::Vector2d::Zero();
+  arm.reach = 2e6;
+  const auto model = Robot::planar(2).model_ptr();
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Robot::from_model(model, arm); }),
+                       "reach must be finite and in [0, 1000000] m"));
+  arm.reach.reset();
+  arm.origin = Eigen::Vector3d(0.0, 3e6, 0.0);
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Robot::from_model(model, arm); }),
+                       "origin must be within 1000000 m"));
 }
 
 }  // namespace

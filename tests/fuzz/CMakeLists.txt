@@ -5,7 +5,8 @@
 #  MARL_IK_BUILD_TESTS    fuzz_replay_urdf, fuzz_replay_cli: the entry point
 #                         linked with replay_main.cpp into a plain program (any
 #                         compiler, no libFuzzer). One ctest each replays every
-#                         file of corpus/<entry>/ and regressions/<entry>/.
+#                         file of corpus/<entry>/, regressions/<entry>/ and the
+#                         generated big URDFs in <build>/tests/fuzz/generated/urdf/.
 #  MARL_IK_BUILD_FUZZERS  fuzz_urdf, fuzz_cli: libFuzzer programs; clang only.
 #                         .ci/fuzz.sh configures build/fuzz with clang++ and
 #                         -fsanitize=fuzzer-no-link,address,undefined in
@@ -25,6 +26,22 @@ function(_marl_ik_fuzz_link target)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests/fuzz")
 endfunction()
 
+# fuzz_urdf.cpp checks the core's URDF nesting scan (cpp/src/models/xml_nesting.hpp)
+# against TinyXML itself (libtinyxml-dev comes with liburdfdom-dev).
+find_library(MARL_IK_TINYXML tinyxml REQUIRED)
+function(_marl_ik_fuzz_link_urdf target)
+  target_link_libraries(${target} PRIVATE ${MARL_IK_TINYXML})
+  target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}/cpp/src")
+endfunction()
+
+# The big seeds of issue 9 are written at configure time (big_urdfs.cmake), not committed.
+include("${MARL_IK_FUZZ_DIR}/big_urdfs.cmake")
+set(MARL_IK_FUZZ_GENERATED_DIR "${PROJECT_BINARY_DIR}/tests/fuzz/generated")
+file(MAKE_DIRECTORY "${MARL_IK_FUZZ_GENERATED_DIR}/urdf")
+marl_ik_write_big_urdfs("${MARL_IK_FUZZ_GENERATED_DIR}/urdf")
+set(_marl_ik_fuzz_urdf_generated "${MARL_IK_FUZZ_GENERATED_DIR}/urdf")
+set(_marl_ik_fuzz_cli_generated "")
+
 if(MARL_IK_BUILD_TESTS)
   foreach(_entry IN ITEMS urdf cli)
     set(_target fuzz_replay_${_entry})
@@ -32,10 +49,11 @@ if(MARL_IK_BUILD_TESTS)
     _marl_ik_fuzz_link(${_target})
     add_test(NAME ${_target}
              COMMAND ${_target} "${MARL_IK_FUZZ_DIR}/corpus/${_entry}"
-                     "${MARL_IK_FUZZ_DIR}/regressions/${_entry}")
+                     "${MARL_IK_FUZZ_DIR}/regressions/${_entry}" ${_marl_ik_fuzz_${_entry}_generated})
     # A hang is a finding: the whole replay takes well under a second.
     set_tests_properties(${_target} PROPERTIES TIMEOUT 120)
   endforeach()
+  _marl_ik_fuzz_link_urdf(fuzz_replay_urdf)
   # Leaks inside urdfdom on looped URDFs (lsan.supp says why); no effect without ASan.
   set_tests_properties(fuzz_replay_urdf PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${MARL_IK_FUZZ_DIR}/lsan.supp:print_suppressions=1")
@@ -52,4 +70,5 @@ if(MARL_IK_BUILD_FUZZERS)
     target_compile_options(fuzz_${_entry} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${_entry} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  _marl_ik_fuzz_link_urdf(fuzz_urdf)
 endif()

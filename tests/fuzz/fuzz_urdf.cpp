@@ -10,6 +10,11 @@
 /// (FileNotFoundError derives from it); they are caught here. Anything else
 /// escaping, a crash, a hang or a sanitizer report is a finding.
 ///
+/// Each input also checks the core's nesting scan (models/xml_nesting.hpp), which
+/// refuses URDFs nested deeper than Robot::kMaxUrdfNesting before TinyXML's
+/// recursive parse sees them: where the scan lets a text through, TinyXML must
+/// nest it exactly as deep as the scan says (tinyxml_depth.hpp); else it aborts.
+///
 /// Built two ways (tests/fuzz/CMakeLists.txt): with libFuzzer (clang,
 /// .ci/fuzz.sh), and with replay_main.cpp as a plain program that replays the
 /// corpus and regression files in the normal ctest suite.
@@ -18,12 +23,16 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "marl_ik/robot.hpp"
+#include "models/xml_nesting.hpp"
+#include "tinyxml_depth.hpp"
 
 namespace {
 
@@ -67,10 +76,23 @@ void try_chain(const std::string& xml, const std::string& base, const std::strin
   }
 }
 
+/// Aborts if TinyXML nests `xml` differently from the scan (only where the scan
+/// found it shallow enough to parse without overflowing the stack).
+void check_nesting_scan(const std::string& xml) {
+  const int scanned = marl_ik::detail::xml_nesting_depth(xml, marl_ik::Robot::kMaxUrdfNesting);
+  if (scanned > marl_ik::Robot::kMaxUrdfNesting) return;
+  const int parsed = marl_ik::testing::tinyxml_depth(xml);
+  if (parsed != scanned) {
+    std::fprintf(stderr, "nesting scan says %d, TinyXML nests %d deep\n", scanned, parsed);
+    std::abort();
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string xml(reinterpret_cast<const char*>(data), size);
+  check_nesting_scan(xml);
   std::vector<std::pair<std::string, std::string>> chains;
   const std::vector<std::string> links = declared_links(xml, 64);
   if (!links.empty()) {

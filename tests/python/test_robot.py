@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -484,3 +486,129 @@ def test_joint_with_zero_axis_is_refused_by_name() -> None:
     assert "0 0 0" in xml
     with pytest.raises(ValueError, match=r"joint 'left_e1' in 'x.urdf' has axis \(0, 0, 0\)"):
         mik.Robot.from_urdf_string(xml, base_link="base", tip_link="left_gripper", source="x.urdf")
+
+
+# --- hostile URDFs and joints the solver cannot move (issue 9) ---------------------------
+
+
+def _joint(name: str, kind: str, parent: str, child: str, inside: str = "") -> str:
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+            f"{inside}</joint>")
+
+
+def _robot(links: list[str], joints: str) -> str:
+    return '<robot name="r">' + "".join(f'<link name="{link}"/>' for link in links) + joints + "</robot>"
+
+
+def _chain(links: int) -> str:
+    """A serial chain of `links` links l0 .. l{links-1}."""
+    return _robot([f"l{i}" for i in range(links)],
+                  "".join(_joint(f"j{i}", "continuous", f"l{i - 1}", f"l{i}") for i in range(1, links)))
+
+
+def _deep(depth: int) -> str:
+    """spin_slide.urdf with its elements nested `depth` deep (urdfdom ignores <pad>)."""
+    body = SPIN_SLIDE_URDF[SPIN_SLIDE_URDF.index(">", SPIN_SLIDE_URDF.index("<robot")) + 1:SPIN_SLIDE_URDF.rindex("</robot>")]
+    return '<robot name="deep">' + "<pad>" * (depth - 1) + "</pad>" * (depth - 1) + body + "</robot>"
+
+
+def test_from_urdf_accepts_a_pathlib_path_and_any_os_pathlike(tmp_path: Path) -> None:
+    path = tmp_path / "spin_slide.urdf"
+    path.write_text(SPIN_SLIDE_URDF)
+
+    class Where:  # an os.PathLike that is not a pathlib.Path
+        def __fspath__(self) -> str:
+            return str(path)
+
+    for given in (path, Where(), str(path)):
+        robot = mik.Robot.from_urdf(given, base_link="base", tip_link="tip")
+        assert robot.joint_names == ["spin", "slide"]
+        assert robot.name == "spin_slide"
+
+
+def test_from_urdf_of_a_directory_says_it_is_a_directory(tmp_path: Path) -> None:
+    with pytest.raises(IsADirectoryError, match=f"URDF path '{re.escape(str(tmp_path))}' is a directory, not a file"):
+        mik.Robot.from_urdf(tmp_path, base_link="base", tip_link="tip")
+
+
+def test_urdf_nested_50000_deep_is_refused_before_the_xml_parser(tmp_path: Path) -> None:
+    # This file crashed the interpreter (exit 139) in TinyXML's recursion.
+    path = tmp_path / "deep.urdf"
+    path.write_text(_deep(50_000))
+    with pytest.raises(ValueError, match=r"deep.urdf' nests its XML elements more than 1024 deep"):
+        mik.Robot.from_urdf(path, base_link="base", tip_link="tip")
+    assert mik.Robot.from_urdf_string(_deep(1024), base_link="base", tip_link="tip").n_joints == 2
+
+
+def test_chain_deeper_than_1024_links_is_refused_before_kdl_parser() -> None:
+    # A chain of 10,000 links crashed the interpreter (exit 139) in kdl_parser's recursion.
+    with pytest.raises(ValueError, match=r"'long.urdf' is more than 1024 links deep \(at link 'l1024'"):
+        mik.Robot.from_urdf_string(_chain(1025), base_link="l0", tip_link="l1024", source="long.urdf")
+    assert mik.Robot.from_urdf_string(_chain(1024), base_link="l0", tip_link="l1023").n_joints == 1023
+
+
+def test_marl_ik_solve_on_a_deep_urdf_exits_two_with_the_message(tmp_path: Path) -> None:
+    exe = shutil.which("marl_ik")
+    if exe is None:
+        pytest.skip("the marl_ik executable is not on PATH")
+    path = tmp_path / "deep.urdf"
+    path.write_text(_deep(50_000))
+    out = subprocess.run([exe, "solve", "--robot", str(path), "--base", "base", "--tip", "tip", "--target", "0.1", "0.1",
+                          "0.1"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2, out.stderr
+    assert "nests its XML elements more than 1024 deep" in out.stderr
+
+
+def test_loop_below_the_root_link_is_refused_by_name() -> None:
+    # kdl_parser recursed forever on it (exit 139).
+    xml = _robot(["base", "a", "b"], _joint("j1", "revolute", "base", "a") + _joint("j2", "revolute", "a", "b")
+                 + _joint("j3", "revolute", "b", "a"))
+    with pytest.raises(ValueError, match=r"link 'a' of 'loop.urdf' is reached twice from the root link"):
+        mik.Robot.from_urdf_string(xml, base_link="base", tip_link="b", source="loop.urdf")
+
+
+@pytest.mark.parametrize("kind", ["floating", "planar"])
+def test_floating_and_planar_joints_in_the_chain_are_refused_by_name(kind: str) -> None:
+    xml = _robot(["base", "a", "b", "tip"], _joint("j1", "revolute", "base", "a") + _joint("odd", kind, "a", "b")
+                 + _joint("j2", "revolute", "b", "tip"))
+    with pytest.raises(ValueError, match=f"joint 'odd' in 'odd.urdf' is a {kind} joint"):
+        mik.Robot.from_urdf_string(xml, base_link="base", tip_link="tip", source="odd.urdf")
+    assert mik.Robot.from_urdf_string(xml, base_link="b", tip_link="tip").joint_names == ["j2"]
+
+
+def _mimic_urdf(mimic: str) -> str:
+    return _robot(["base", "a", "b", "c"], _joint("j1", "revolute", "base", "a") + _joint("j2", "revolute", "a", "b")
+                  + _joint("mm", "revolute", "b", "c", mimic))
+
+
+def test_mimic_joint_follows_its_leader_and_is_not_an_actuator() -> None:
+    coupled = mik.Robot.from_urdf_string(_mimic_urdf('<mimic joint="j2" multiplier="2" offset="0.1"/>'),
+                                         base_link="base", tip_link="c")
+    free = mik.Robot.from_urdf_string(_mimic_urdf(""), base_link="base", tip_link="c")
+    assert coupled.joint_names == ["j1", "j2"]
+    for q in ([0.3, -0.4], [-1.0, 1.0], [0.0, 0.0]):
+        np.testing.assert_allclose(coupled.fk(q), free.fk([q[0], q[1], 2 * q[1] + 0.1]), rtol=0, atol=1e-12)
+    result = mik.Solver(coupled, mik.SolverConfig.paper_baxter().replace(episodes=20)).solve(
+        free.fk([0.2, 0.3, 0.7]), seed=0)
+    assert result.q.shape == (2,)  # the follower is not solved for: it is 2 q[1] + 0.1
+    np.testing.assert_allclose(coupled.fk(result.q), result.position, rtol=0, atol=1e-12)
+
+
+def test_mimic_leader_outside_the_chain_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match=r"joint 'mm' in 'm.urdf' mimics joint 'j1', which is not a movable joint"):
+        mik.Robot.from_urdf_string(_mimic_urdf('<mimic joint="j1"/>'), base_link="a", tip_link="c", source="m.urdf")
+
+
+def test_joint_origin_of_1e300_is_refused_by_name() -> None:
+    xml = SPIN_SLIDE_URDF.replace('<origin xyz="0.2 0 0"', '<origin xyz="1e300 0 0"')
+    with pytest.raises(ValueError, match=r"joint 'slide' in 'far.urdf' has origin xyz \(1.0000000000000001e\+300, 0, 0\)"):
+        mik.Robot.from_urdf_string(xml, base_link="base", tip_link="tip", source="far.urdf")
+
+
+def test_reach_beyond_a_million_metres_is_refused_when_the_robot_is_built() -> None:
+    with pytest.raises(ValueError, match=r"length must be at most 1000000 m \(Robot::kMaxReach\)"):
+        mik.Robot.planar(n_joints=6, length=1e300)
+    xml = SPIN_SLIDE_URDF.replace('upper="0.5"', 'upper="1e7"')
+    with pytest.raises(ValueError, match=r"the reach bound of 'spin_slide' is 10000000\.\d+ m, more than"):
+        mik.Robot.from_urdf_string(xml, base_link="base", tip_link="tip")

@@ -20,4 +20,16 @@ class FileNotFoundError : public std::runtime_error {
   std::string path_;
 };
 
+/// A path named by the caller as a file is a folder. Python sees IsADirectoryError.
+class IsADirectoryError : public std::runtime_error {
+ public:
+  /// kind: what the file should be; the message is "<kind> '<path>' is a directory, not a file".
+  explicit IsADirectoryError(const std::string& path, const std::string& kind = "file")
+      : std::runtime_error(kind + " '" + path + "' is a directory, not a file"), path_(path) {}
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 }  // namespace marl_ik

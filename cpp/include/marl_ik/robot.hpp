@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,15 +43,38 @@ class Robot {
   static constexpr int kMaxPlanarJoints = 1024;
   /// FK samples behind an estimated origin and reach (from_model without them).
   static constexpr int kEstimateSamples = 1024;
+  /// [m] The largest reach, and distance of origin() from the base, an arm may have:
+  /// beyond it distances between tip positions lose their precision (and 1e300 m
+  /// links overflow to inf). Arms farther out are refused when they are built.
+  static constexpr double kMaxReach = 1e6;
+  /// The deepest element nesting a URDF may have (real ones nest less than 10 deep).
+  /// urdfdom's XML parser (TinyXML) recurses once per level, about 220 bytes of stack
+  /// each: 50,000 levels overflow an 8 MB stack. Deeper files are refused unparsed.
+  static constexpr int kMaxUrdfNesting = 1024;
+  /// The most links on one path from a URDF's root link to a leaf. kdl_parser
+  /// recurses once per link (about 1.1 KB of stack each): a chain of 10,000 links
+  /// overflows an 8 MB stack. Deeper trees are refused before kdl_parser sees them.
+  static constexpr int kMaxUrdfDepth = 1024;
+  /// The largest URDF text [bytes] from_urdf reads (16 MiB; real ones are well under
+  /// 1 MB, meshes being separate files): /dev/zero or a runaway file ends there.
+  static constexpr std::size_t kMaxUrdfBytes = std::size_t{16} << 20;
 
   // --- KDL chains (models/kdl_chain.cpp) ---
 
-  /// Load the chain base_link -> tip_link from a URDF file.
+  /// Load the chain base_link -> tip_link from a URDF file (a regular file, a pipe, ...).
   /// Limits come from the URDF; continuous joints get [-pi, pi] [rad] unless
   /// their <limit> gives a range. Fixed joints are folded into a compact chain.
-  /// Throws FileNotFoundError (errors.hpp) for a missing file, std::runtime_error
-  /// naming the path and quoting the parser for a malformed one,
-  /// and std::invalid_argument for unknown links or a chain with no joint.
+  /// A <mimic> joint is not an actuator: it follows its leader (multiplier * leader +
+  /// offset, not clipped to its own limits), so n_joints() counts the other joints;
+  /// its leader must be a movable joint of the same chain. Floating and planar joints
+  /// in the chain are refused (one agent per joint cannot move them).
+  /// Throws FileNotFoundError / IsADirectoryError (errors.hpp) for a missing path or a
+  /// folder, std::runtime_error naming the path and quoting the parser for a malformed
+  /// file, and std::invalid_argument for unknown links, a chain with no joint, a joint
+  /// that cannot be modelled (named), non-finite or farther than kMaxReach joint
+  /// origins, NUL bytes, more than kMaxUrdfBytes, and nesting or tree depth beyond
+  /// kMaxUrdfNesting / kMaxUrdfDepth (limits checked without recursion, before the
+  /// recursive parsers run, so any stack of 2 MB or more suffices; docs/reliability.md).
   static Robot from_urdf(const std::string& path, const std::string& base_link,
                          const std::string& tip_link);
   /// Same as from_urdf, from URDF text; `source` names it in error messages.
@@ -58,7 +82,7 @@ class Robot {
                                 const std::string& tip_link,
                                 const std::string& source = "<urdf string>");
   /// A planar arm in the x-y plane (dims() == 2): n_joints revolute z-axis joints, equal
-  /// links of total `length` [m], base at the origin, joints in [-pi, pi], rest all zeros.
+  /// links of total `length` [m] in (0, kMaxReach], base at the origin, joints in [-pi, pi], rest all zeros.
   static Robot planar(int n_joints = 6, double length = 1.0);
   /// The shipped Baxter left arm (base -> left_gripper), rest = the neutral pose
   /// (0, -0.55, 0, 0.75, 0, 1.26, 0) [rad], left_w2 locked (it does not move the tip).
@@ -74,7 +98,8 @@ class Robot {
   /// field of `arm` that does not fit the model (sizes, limits, rest, dims,
   /// origin, reach). Without arm.origin / arm.reach they come from the model's
   /// proven bound, else they are estimated from kEstimateSamples FK samples
-  /// (reach_estimated() is then true; see docs/arms.md).
+  /// (reach_estimated() is then true; see docs/arms.md). The reach and |origin|
+  /// must be finite and at most kMaxReach, whichever way they were found.
   static Robot from_model(std::shared_ptr<const ForwardModel> model, ArmDescription arm);
 
   // --- copies ---

@@ -8,11 +8,20 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "marl_ik/forward_model.hpp"
 #include "marl_ik/robot.hpp"
 
 namespace marl_ik {
+
+/// How one joint of a KdlChainModel's chain follows the actuator values q (URDF
+/// <mimic>): its value is multiplier * q[actuator] + offset.
+struct JointCoupling {
+  int actuator = 0;         ///< index into q, in [0, n_joints)
+  double multiplier = 1.0;  ///< finite
+  double offset = 0.0;      ///< [rad or m], finite
+};
 
 /// A KDL chain with one segment per movable joint (fixed URDF joints folded into
 /// their neighbours, so FK does no work for fixed frames). Immutable: every
@@ -22,9 +31,13 @@ class KdlChainModel : public ForwardModel {
  public:
   /// chain: the compact chain; content: text that identifies it (the URDF and the
   /// link names, or the planar arm's parameters), hashed by Robot::fingerprint.
-  KdlChainModel(KDL::Chain chain, std::string content);
+  /// coupling: empty when every chain joint is an actuator, else one entry per chain
+  /// joint (mimic joints follow an actuator); every actuator index in [0, n) must be
+  /// used. Throws std::invalid_argument naming `coupling[k]`.
+  KdlChainModel(KDL::Chain chain, std::string content, std::vector<JointCoupling> coupling = {});
 
-  int n_joints() const override { return static_cast<int>(chain_.getNrOfJoints()); }
+  /// Actuators: the chain's joints, or the distinct actuators of the coupling.
+  int n_joints() const override { return n_actuators_; }
   std::unique_ptr<ForwardModelWorkspace> workspace() const override;
   std::string kind() const override { return "kdl_chain"; }
   /// Origin: the first joint's origin; reach: the sum of the distances between
@@ -34,15 +47,20 @@ class KdlChainModel : public ForwardModel {
                                         const Eigen::VectorXd& upper) const override;
   std::string content() const override { return content_; }
 
-  /// The compact chain.
+  /// The compact chain. With mimic joints it has more joints than n_joints(); see coupling().
   const KDL::Chain& chain() const { return chain_; }
+  /// Empty, or per chain joint the actuator it follows.
+  const std::vector<JointCoupling>& coupling() const { return coupling_; }
 
  private:
   KDL::Chain chain_;
   std::string content_;
+  std::vector<JointCoupling> coupling_;
+  int n_actuators_ = 0;
 };
 
 /// The KDL chain of a robot built on a KdlChainModel, or nullptr for any other model.
+/// Its joints are the robot's joints unless the model has a coupling (mimic joints).
 const KDL::Chain* kdl_chain(const Robot& robot);
 
 }  // namespace marl_ik
