@@ -117,16 +117,25 @@ std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_by
 
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
-  if (robot_.is_planar()) {
-    if (target.size() == 2) return {target[0], target[1], 0.0};
+  Eigen::Vector3d out;
+  if (robot_.is_planar() && target.size() == 2) {
+    out = {target[0], target[1], 0.0};
+  } else if (robot_.is_planar()) {
     if (target.size() != 3) detail::fail(name, " must have size 2 or 3 for a planar arm, got ", target.size());
     if (std::abs(target[2]) > 1e-9) {
       detail::fail(name, "[2] must be 0 for a planar arm (it moves in the x-y plane), got ", target[2]);
     }
+    out = target.head<3>();
   } else {
     detail::require_size(name, target.size(), 3);
+    out = target.head<3>();
   }
-  return target.head<3>();
+  // Any finite target is solved (one beyond the reach is out_of_reach), but its
+  // distance from the origin must be a finite number too.
+  if (!std::isfinite((out - robot_.origin()).stableNorm())) {
+    detail::fail(name, " is too far from the origin of '", robot_.name(), "' for its distance to be a finite number");
+  }
+  return out;
 }
 
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
@@ -194,6 +203,26 @@ bool ends_the_solve(Status s) {
 SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                         const std::atomic<bool>* stop) const {
   const Clock::time_point start = Clock::now();
+  // A target farther than a proven reach bound plus the goal radius: no pose gets
+  // within the radius, so no learning either. The rest pose is the closest one seen.
+  // stableNorm keeps a 1e300 m distance finite.
+  const double distance = (target - robot_.origin()).stableNorm();
+  if (!robot_.reach_estimated() && distance > robot_.reach() + config_.target_radius + 1e-9) {
+    SolveResult out;
+    out.status = Status::OutOfReach;
+    out.q = robot_.rest();
+    const long long fk_before = ws.fk.evaluations();
+    out.position = ws.fk.position(out.q);
+    out.fk_evaluations = ws.fk.evaluations() - fk_before;
+    out.target = target;
+    out.error = (out.position - target).stableNorm();
+    out.target_distance = distance;
+    out.reach = robot_.reach();
+    out.episodes = 0;
+    out.attempts = 0;
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+  }
   SolveResult res;
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
     SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start);

@@ -5,10 +5,12 @@
 
 #include "test_helpers.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,6 +18,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
+#include "marl_ik/forward_model.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
@@ -474,27 +477,36 @@ TEST(SolverValidation, SolveManyRejectsNegativeThreadCount) {
 
 // --- stopping: caller's flag, time budget, unreachable targets --------------------------
 
-TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
-  SolverConfig config = SolverConfig::paper_planar();
+namespace {
+
+/// A config whose solves run until they are stopped: a huge budget, and a goal radius
+/// (1e-12 m) that no pose hits, for a reachable target (an unreachable one is refused
+/// before learning starts).
+SolverConfig endless(SolverConfig config) {
   config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  config.target_radius = 1e-12;
+  return config;
+}
+
+}  // namespace
+
+TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{true};
-  const SolveResult res = solver.solve(Eigen::Vector2d(3.0, 0.0), 0, &stop);
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.5, 0.3), 0, &stop);
   EXPECT_EQ(res.status, Status::Interrupted);
   EXPECT_LE(res.actions, 128);  // checked every 128 steps
   EXPECT_TRUE(std::isfinite(res.error));
 }
 
 TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
-  SolverConfig config = SolverConfig::paper_planar();
-  config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     stop = true;
   });
-  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 3.0);  // all out of reach
+  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 0.4);
   const std::vector<SolveResult> results = solver.solve_many(targets, 0, 2, &stop);
   stopper.join();
   ASSERT_EQ(results.size(), 6u);
@@ -502,11 +514,10 @@ TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
 }
 
 TEST(Solver, MaxSecondsEndsTheSolveWithTimeLimit) {
-  SolverConfig config = SolverConfig::paper_baxter();
-  config.episodes = 1000000;
+  SolverConfig config = endless(SolverConfig::paper_baxter());
   config.max_seconds = 0.02;
   const Solver solver(Robot::baxter_left_arm(), config);
-  const SolveResult res = solver.solve(Eigen::Vector3d(3.0, 0.0, 0.0), 0);
+  const SolveResult res = solver.solve(Eigen::Vector3d(0.6, 0.5, 0.2), 0);
   EXPECT_EQ(res.status, Status::TimeLimit);
   EXPECT_GE(res.seconds, 0.02);
   EXPECT_LT(res.episodes, 1000000);
@@ -603,4 +614,88 @@ TEST(Solver, AttemptsKeepTheClosestPoseAndStayDeterministic) {
   const SolveResult first = Solver(baxter, first_only).solve(target, 9);
   EXPECT_LE(a.error, first.error);
   EXPECT_NEAR((baxter.fk(a.q) - target).norm(), a.error, 1e-12);
+}
+
+// --- targets beyond a proven reach: refused before learning -----------------------------
+
+namespace {
+
+/// A planar two-link arm (links 0.6 and 0.4 m) written out by hand: a forward model
+/// without a reach bound, so its robot's reach is estimated from FK samples.
+class TwoLinkModel : public marl_ik::ForwardModel {
+ public:
+  class Workspace : public marl_ik::ForwardModelWorkspace {
+   public:
+    Eigen::Vector3d tip(const Eigen::VectorXd& q) override {
+      return {0.6 * std::cos(q[0]) + 0.4 * std::cos(q[0] + q[1]), 0.6 * std::sin(q[0]) + 0.4 * std::sin(q[0] + q[1]),
+              0.0};
+    }
+    Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int) override {
+      Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, 3);
+      out.col(1) << 0.6 * std::cos(q[0]), 0.6 * std::sin(q[0]), 0.0;
+      out.col(2) = tip(q);
+      return out;
+    }
+  };
+  int n_joints() const override { return 2; }
+  std::unique_ptr<marl_ik::ForwardModelWorkspace> workspace() const override { return std::make_unique<Workspace>(); }
+  std::string kind() const override { return "two_link"; }
+};
+
+Robot two_link_robot() {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"shoulder", "elbow"};
+  arm.lower = Eigen::Vector2d::Constant(-M_PI);
+  arm.upper = Eigen::Vector2d::Constant(M_PI);
+  arm.dims = 2;
+  return Robot::from_model(std::make_shared<TwoLinkModel>(), arm);
+}
+
+}  // namespace
+
+TEST(Solver, TargetAt1e300IsOutOfReachBeforeLearningWithFiniteFields) {
+  // It used to learn until the TD error overflowed: diverged, error = inf.
+  const Solver& solver = planar_solver();
+  const SolveResult res = solver.solve(Eigen::Vector2d(1e300, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 0);
+  EXPECT_EQ(res.actions, 0);
+  EXPECT_TRUE(res.history.empty());
+  EXPECT_EQ(res.q, solver.robot().rest());
+  EXPECT_NEAR((res.position - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 0.0, 1e-12);  // the rest pose's tip
+  EXPECT_EQ(res.fk_evaluations, 1);
+  EXPECT_DOUBLE_EQ(res.target_distance, 1e300);
+  EXPECT_DOUBLE_EQ(res.error, 1e300);
+  EXPECT_DOUBLE_EQ(res.reach, 1.0);
+  EXPECT_FALSE(res.reached);
+}
+
+TEST(Solver, TargetWithinTheGoalRadiusBeyondTheReachIsStillLearned) {
+  // 4 mm beyond the reach of 1 m, inside the 8 mm radius: a pose may reach it.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 5;
+  const SolveResult res = Solver(Robot::planar(), config).solve(Eigen::Vector2d(0.0, 1.004), 0);
+  EXPECT_GT(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 1);
+}
+
+TEST(Solver, EstimatedReachDecidesOutOfReachOnlyAfterLearning) {
+  const Robot arm = two_link_robot();
+  ASSERT_TRUE(arm.reach_estimated());
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 3;
+  const SolveResult res = Solver(arm, config).solve(Eigen::Vector2d(5.0, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 3);
+}
+
+TEST(SolverValidation, TargetWhoseDistanceOverflowsIsRefusedByName) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().solve(Eigen::Vector3d(1.7e308, 1.7e308, 1.7e308)); }),
+                       "target is too far from the origin of 'baxter_left_arm' for its distance to be a finite number"));
+  Eigen::MatrixXd targets = Eigen::MatrixXd::Zero(2, 2);
+  targets.row(1) << -1.7e308, 1.7e308;
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 1); }), "targets[1] is too far"));
 }

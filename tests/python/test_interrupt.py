@@ -12,7 +12,8 @@ import pytest
 
 import marl_ik_cpp as mik
 
-# A solve that would run for many seconds: an unreachable target and a huge budget.
+# A solve that would run for many seconds: a huge budget and a goal radius (1e-12 m) that
+# no pose hits, for a reachable target (an unreachable one is refused before learning).
 _CHILD = textwrap.dedent(
     """
     import signal, sys, threading, time
@@ -20,13 +21,13 @@ _CHILD = textwrap.dedent(
     import marl_ik_cpp as mik
     signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started in the background
     solver = mik.Solver(mik.Robot.baxter_left_arm(),
-                        mik.SolverConfig.paper_baxter().replace(episodes=1_000_000))
+                        mik.SolverConfig.paper_baxter().replace(episodes=1_000_000, target_radius=1e-12))
     print("solving", flush=True)
     try:
         if sys.argv[1] == "many":
-            solver.solve_many(np.tile([3.0, 0.0, 0.0], (8, 1)), seed=0, threads=2)
+            solver.solve_many(np.tile([0.6, 0.5, 0.2], (8, 1)), seed=0, threads=2)
         else:
-            solver.solve([3.0, 0.0, 0.0], seed=0)
+            solver.solve([0.6, 0.5, 0.2], seed=0)
     except KeyboardInterrupt:
         print(f"interrupted {time.perf_counter():.6f} threads {threading.active_count()}", flush=True)
         sys.exit(0)
@@ -54,8 +55,8 @@ def test_ctrl_c_stops_a_long_solve_within_half_a_second(call: str) -> None:
 
 
 def test_max_seconds_ends_the_solve_with_time_limit_status() -> None:
-    config = mik.SolverConfig.paper_baxter().replace(episodes=1_000_000, max_seconds=0.05)
-    result = mik.Solver(mik.Robot.baxter_left_arm(), config).solve([3.0, 0.0, 0.0], seed=0)
+    config = mik.SolverConfig.paper_baxter().replace(episodes=1_000_000, target_radius=1e-12, max_seconds=0.05)
+    result = mik.Solver(mik.Robot.baxter_left_arm(), config).solve([0.6, 0.5, 0.2], seed=0)
     assert result.status == mik.Status.time_limit
     assert result.episodes < 1_000_000
     assert result.seconds >= 0.05

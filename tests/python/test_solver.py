@@ -498,3 +498,16 @@ def test_attempts_reach_baxter_targets_the_first_learner_misses(baxter_robot: mi
             assert b.attempts > 1 and b.error <= a.error
     assert sum(r.reached for r in thrice) >= sum(r.reached for r in once)
     assert set(thrice[0].history.dtype.names) >= {"attempt"}
+
+
+# --- far targets (issue 9) --------------------------------------
+
+
+def test_target_at_1e300_is_out_of_reach_before_learning_with_finite_fields(planar_solver: mik.Solver) -> None:
+    # It used to learn until the TD error overflowed: diverged with error = inf.
+    result = planar_solver.solve([1e300, 0.0], seed=0)
+    assert result.status == mik.Status.out_of_reach
+    assert (result.episodes, result.attempts, result.actions, len(result.history)) == (0, 0, 0, 0)
+    assert result.error == result.target_distance == 1e300
+    assert result.reach == pytest.approx(1.0)
+    np.testing.assert_array_equal(result.q, planar_solver.robot.rest)

@@ -24,7 +24,9 @@ enum class Status {
   Reached,     ///< the goal was reached, but no greedy episode reached it within the budget
   NotReached,  ///< the budget ran out before the tip entered the target radius
   Diverged,    ///< the weights blew up (TD error non-finite or above divergence_limit)
-  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it
+  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it.
+               ///< With a proven reach (not Robot::reach_estimated()) and a target beyond reach +
+               ///< target_radius this is decided before learning: 0 episodes and attempts, q = rest.
   TimeLimit,   ///< config.max_seconds ran out before convergence
   Interrupted, ///< the caller's stop flag was set
 };
@@ -55,7 +57,7 @@ struct SolveResult {
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
-  int attempts = 1;            ///< attempts made (config.attempts is the most)
+  int attempts = 1;            ///< attempts made (config.attempts is the most; 0 if refused as OutOfReach)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
