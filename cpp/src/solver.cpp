@@ -8,6 +8,8 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 
 #include "marl_ik/agent.hpp"
@@ -68,8 +70,8 @@ struct Solver::Workspace {
 
 /// Workspaces not in use, kept for the next solve so that a solve does not
 /// allocate (and the kernel zero) megabytes of weights each time. A solve
-/// borrows one for its duration; there are at most as many as solves that
-/// ran at the same time.
+/// borrows one for its duration; at most max_idle_learners() are kept, so that
+/// many solves at once (500 threads) leave at most that many behind.
 struct Solver::WorkspacePool {
   std::mutex mutex;
   std::vector<std::unique_ptr<Workspace>> idle;
@@ -89,8 +91,13 @@ class Solver::Lease {
     if (!ws_) ws_ = std::make_unique<Workspace>(solver);
   }
   ~Lease() {
-    std::lock_guard<std::mutex> lock(pool_.mutex);
-    pool_.idle.push_back(std::move(ws_));
+    std::unique_lock<std::mutex> lock(pool_.mutex);
+    if (pool_.idle.size() < max_idle_learners()) {
+      pool_.idle.push_back(std::move(ws_));
+      return;
+    }
+    lock.unlock();
+    ws_.reset();  // beyond what the next solves can use: freed, outside the lock
   }
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
@@ -114,6 +121,22 @@ Solver::Solver(Robot robot, SolverConfig config)
 }
 
 std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }
+
+int Solver::cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::size_t Solver::max_idle_learners() { return static_cast<std::size_t>(cores()); }
+
+std::size_t Solver::idle_learners() const {
+  std::lock_guard<std::mutex> lock(pool_->mutex);
+  return pool_->idle.size();
+}
+
+int Solver::workers(int threads, int n_targets) const {
+  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
+  if (!robot_.concurrent()) return 1;
+  const int asked = threads > 0 ? std::min(threads, cores()) : cores();
+  return std::max(1, std::min(asked, n_targets));
+}
 
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
@@ -147,15 +170,13 @@ SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
                                             int threads, const std::atomic<bool>* stop) const {
-  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
   const int n = static_cast<int>(targets.rows());
+  const int n_workers = workers(threads, n);
   std::vector<Eigen::Vector3d> checked(n);
   for (int i = 0; i < n; ++i) {
     checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
   }
   std::vector<SolveResult> results(n);
-  int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  workers = std::min(workers, std::max(n, 1));
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
@@ -169,12 +190,28 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
       if (!failed.exchange(true)) error = std::current_exception();
     }
   };
-  if (workers <= 1) {
+  if (n_workers <= 1) {
     work();
   } else {
+    // A thread that cannot start (no memory for its stack, a process limit) stops the
+    // call: the started workers end after their current target and are joined.
     std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    pool.reserve(n_workers);
+    std::string start_error;
+    for (int w = 0; w < n_workers && start_error.empty(); ++w) {
+      try {
+        pool.emplace_back(work);
+      } catch (const std::system_error& e) {
+        failed = true;
+        start_error = e.what();
+      }
+    }
     for (auto& t : pool) t.join();
+    if (!start_error.empty()) {
+      throw std::runtime_error("solve_many could not start worker thread " + std::to_string(pool.size() + 1) +
+                               " of " + std::to_string(n_workers) + " (threads = " + std::to_string(threads) +
+                               "): " + start_error + "; use fewer threads or free memory");
+    }
   }
   if (error) std::rethrow_exception(error);
   return results;

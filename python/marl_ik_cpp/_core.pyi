@@ -515,9 +515,17 @@ class Solver:
 
         The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt."""
     def solve_many(self, targets: numpy.typing.ArrayLike, *, seed: _Int = 0, threads: _Int = 0) -> list[SolveResult]:
-        """Solve each row of targets, shape (N, 3) or (N, 2), with seed + i on threads threads (0: all cores).
+        """Solve each row of targets, shape (N, 3) or (N, 2), with seed + i on workers(threads, N) threads.
 
-        Equal to solving them one by one. Ctrl-C stops every thread and raises KeyboardInterrupt."""
+        threads = 0 uses all cores; more than the cores are capped. Equal to solving them one by one.
+        Ctrl-C stops every thread and raises KeyboardInterrupt; RuntimeError if a thread cannot start."""
+    def workers(self, threads: _Int, n_targets: _Int) -> int:
+        """Threads solve_many uses: threads (0: all cores) capped at the cores and at n_targets (>= 1)."""
+    cores: ClassVar[int]
+    """The cores as C++ sees them (std::thread::hardware_concurrency, at least 1)."""
+    @property
+    def idle_learners(self) -> int:
+        """Learners kept for the next solves (at most cores)."""
     @property
     def robot(self) -> Robot:
         """The robot the solver was built for."""

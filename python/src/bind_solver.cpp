@@ -107,8 +107,16 @@ void bind_solver(py::module_& m) {
                  [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
            },
            py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
-           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool "
-           "(threads = 0: all cores). Equal to solving them one by one.")
+           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads "
+           "(threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. "
+           "RuntimeError if a thread cannot be started.")
+      .def("workers", &Solver::workers, py::arg("threads"), py::arg("n_targets"),
+           "Threads solve_many uses: threads (0: all cores) capped at the cores and at n_targets (>= 1); 1 "
+           "for a model that is not concurrent.")
+      .def_property_readonly_static("cores", [](const py::object&) { return Solver::cores(); },
+                                    "The cores as C++ sees them (std::thread::hardware_concurrency, at least 1).")
+      .def_property_readonly("idle_learners", &Solver::idle_learners,
+                             "Learners kept for the next solves (at most cores).")
       .def_property_readonly("robot", &Solver::robot)
       .def_property_readonly("config", [](const Solver& s) { return s.config(); },
                              "A copy of the solver's config (the solver itself is immutable).")

@@ -5,11 +5,18 @@
 
 #include "test_helpers.hpp"
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -698,4 +705,85 @@ TEST(SolverValidation, TargetWhoseDistanceOverflowsIsRefusedByName) {
   targets.row(1) << -1.7e308, 1.7e308;
   EXPECT_TRUE(contains(
       error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 1); }), "targets[1] is too far"));
+}
+
+// --- big and parallel runs: workers, pooled learners, threads that cannot start ---------
+
+TEST(Solver, WorkersAreCappedAtTheCoresAndTheTargets) {
+  const Solver& solver = planar_solver();
+  const int cores = Solver::cores();
+  ASSERT_GE(cores, 1);
+  EXPECT_EQ(solver.workers(1000, 500), std::min(cores, 500));
+  EXPECT_EQ(solver.workers(0, 1000), cores);
+  EXPECT_EQ(solver.workers(1, 1000), 1);
+  EXPECT_EQ(solver.workers(0, 1), 1);
+  EXPECT_EQ(solver.workers(8, 0), 1);
+  EXPECT_EQ(Solver::max_idle_learners(), static_cast<std::size_t>(cores));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.workers(-1, 5); }),
+                       "threads must be >= 0, got -1"));
+}
+
+TEST(Solver, SolveManyOn500ThreadsKeepsAtMostCoresIdleLearners) {
+  // 500 threads used to leave 500 learners (7 MB each on the Baxter) in the pool.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(500, 1);
+  EXPECT_EQ(solver.solve_many(targets, 0, 500).size(), 500u);
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+TEST(Solver, ManyThreadsSolvingAtOnceLeaveAtMostCoresIdleLearners) {
+  SolverConfig config = endless(SolverConfig::paper_planar());
+  config.max_seconds = 0.02;  // each solve holds its learner this long, so that they overlap
+  const Solver solver(Robot::planar(), config);
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 16; ++t) callers.emplace_back([&] { solver.solve(Eigen::Vector2d(0.5, 0.3), 0); });
+  for (auto& c : callers) c.join();
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MARL_IK_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define MARL_IK_SANITIZED 1
+#endif
+#endif
+
+TEST(SolverStart, WorkerThatCannotStartRaisesNamingTheCountsAfterJoiningTheOthers) {
+  // It used to abort the process (std::terminate, exit 134) with the started thread
+  // still joinable. In a child process, the address space is limited so that the
+  // first worker's stack fits and the second's does not.
+#ifdef MARL_IK_SANITIZED
+  GTEST_SKIP() << "sanitizers reserve their own address space and thread stacks";
+#endif
+  if (Solver::cores() < 2) GTEST_SKIP() << "one core: solve_many starts no thread";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 20;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(64, 1);
+  const auto limited_solve_many = [&] {
+    pthread_attr_t attr;
+    std::size_t stack = 0;
+    pthread_getattr_default_np(&attr);
+    pthread_attr_getstacksize(&attr, &stack);
+    long pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t used = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+    const rlimit limit{used + stack + stack / 2, used + stack + stack / 2};
+    setrlimit(RLIMIT_AS, &limit);
+    try {
+      solver.solve_many(targets, 0, 64);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      std::_Exit(0);
+    }
+    std::_Exit(1);
+  };
+  EXPECT_EXIT(limited_solve_many(), ::testing::ExitedWithCode(0),
+              "solve_many could not start worker thread 2 of 2 \\(threads = 64\\): .*; use fewer threads");
 }

@@ -5,6 +5,9 @@ every input check. Mirrors tests/cpp/test_solver.cpp."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import textwrap
 import threading
 import time
 
@@ -500,7 +503,7 @@ def test_attempts_reach_baxter_targets_the_first_learner_misses(baxter_robot: mi
     assert set(thrice[0].history.dtype.names) >= {"attempt"}
 
 
-# --- far targets (issue 9) --------------------------------------
+# --- far targets, big and parallel runs (issue 9) --------------------------------------
 
 
 def test_target_at_1e300_is_out_of_reach_before_learning_with_finite_fields(planar_solver: mik.Solver) -> None:
@@ -511,3 +514,54 @@ def test_target_at_1e300_is_out_of_reach_before_learning_with_finite_fields(plan
     assert result.error == result.target_distance == 1e300
     assert result.reach == pytest.approx(1.0)
     np.testing.assert_array_equal(result.q, planar_solver.robot.rest)
+
+
+def test_solve_many_threads_are_capped_at_the_cores_and_the_targets(planar_solver: mik.Solver) -> None:
+    cores = mik.Solver.cores
+    assert cores >= 1
+    assert planar_solver.workers(1000, 500) == min(cores, 500)
+    assert planar_solver.workers(0, 1000) == cores
+    assert planar_solver.workers(3, 1) == 1
+    assert planar_solver.workers(4, 0) == 1
+    with pytest.raises(ValueError, match="threads must be >= 0, got -2"):
+        planar_solver.workers(-2, 5)
+
+
+def test_solve_many_on_500_threads_keeps_at_most_cores_idle_learners(planar_robot: mik.Robot) -> None:
+    # 500 threads on 500 Baxter targets used to keep 500 learners (3.6 GB) after the call.
+    solver = mik.Solver(planar_robot, mik.SolverConfig.paper_planar().replace(episodes=1))
+    targets = np.tile(planar_robot.fk([0.3, -0.4, 0.5, 0.2, -0.3, 0.4])[:2], (500, 1))
+    assert len(solver.solve_many(targets, seed=0, threads=500)) == 500
+    assert 1 <= solver.idle_learners <= mik.Solver.cores
+
+
+_NO_THREAD = textwrap.dedent(
+    """
+    import os, resource, sys, threading
+    import numpy as np
+    import marl_ik_cpp as mik
+    arm = mik.Robot.planar()
+    solver = mik.Solver(arm, mik.SolverConfig.paper_planar().replace(episodes=20))
+    targets = np.tile(arm.fk([0.3, -0.4, 0.5, 0.2, -0.3, 0.4])[:2], (64, 1))
+    stack = threading.stack_size() or resource.getrlimit(resource.RLIMIT_STACK)[0]
+    used = int(open("/proc/self/statm").read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    # Room for two thread stacks (the binding's waiting thread and one worker), not three.
+    limit = used + 2 * stack + stack // 2
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    try:
+        solver.solve_many(targets, seed=0, threads=1000)
+    except RuntimeError as e:
+        print(e, flush=True)
+        sys.exit(0)
+    sys.exit(1)
+    """
+)
+
+
+@pytest.mark.skipif(mik.Solver.cores < 2 or not sys.platform.startswith("linux"),
+                    reason="needs two worker threads and /proc")
+def test_a_worker_thread_that_cannot_start_raises_runtime_error_naming_the_counts() -> None:
+    # Under a memory limit, threads=1000 used to abort the process (exit 134).
+    out = subprocess.run([sys.executable, "-c", _NO_THREAD], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "solve_many could not start worker thread 2 of 2 (threads = 1000)" in out.stdout

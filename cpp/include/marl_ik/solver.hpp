@@ -68,7 +68,8 @@ struct SolveResult {
 /// and safe to share between threads: each solve owns its learner state and
 /// its own RNG seeded by `seed`, so a seed always gives the same result. The
 /// learner state's memory is kept in a pool between solves (reset to zero before
-/// each one), at most one per solve running at the same time.
+/// each one): at most max_idle_learners() of them; the learners of solves beyond
+/// that (many threads calling solve at once) are freed when those solves end.
 class Solver {
  public:
   /// Validates the config against the robot (throws std::invalid_argument) and
@@ -81,11 +82,24 @@ class Solver {
   SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
                     const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
-  /// on `threads` threads (0: all cores). Equal to solving them one by one.
+  /// on workers(threads, N) threads. Equal to solving them one by one.
   /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
+  /// Throws std::runtime_error naming the thread counts if a worker thread cannot be
+  /// started (the started ones finish their current target and are joined first).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
+  /// The worker threads solve_many uses for n_targets targets when asked for `threads`:
+  /// `threads` (0: cores()) capped at cores(), since solves are CPU-bound and each worker
+  /// holds a learner (learner_bytes()), then at n_targets (at least 1); 1 if the robot's
+  /// model is not concurrent. Throws std::invalid_argument for threads < 0.
+  int workers(int threads, int n_targets) const;
+  /// std::thread::hardware_concurrency(), at least 1.
+  static int cores();
+  /// The most idle learners the pool keeps between solves: cores().
+  static std::size_t max_idle_learners();
+  /// Learners in the pool now, for the next solves (at most max_idle_learners()).
+  std::size_t idle_learners() const;
 
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
