@@ -547,13 +547,17 @@ TEST(RobotHostileUrdf, NestingScanEqualsTinyXmlDepthOnRandomDocuments) {
   // attributes holding markup, repeated attributes, entities, byte order marks and
   // UTF-8 sequences that swallow the '<' or quote after their lead byte. (A million
   // such documents of up to 200 pieces agreed too; fuzz_urdf.cpp checks the same.)
-  const std::vector<std::string> pieces = {
+  std::vector<std::string> pieces = {
       "<a>", "<a>", "<b>", "<b>", "</a>", "</b>", "<a/>", "<b x='1'>", "<a x=\"</a>\">", "<a x='\xE0'>",
       "<a x=v>", "<a x='&#x3c;'>", "<!-- </a> <a> -->", "<![CDATA[</a><a>]]>", "<!DOCTYPE r [<!ENTITY e '</a>'>]>",
       "<?xml version='1.0'?>", "<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>", "<?xml encoding='</a>'?>",
       "\xEF\xBB\xBF", "\xE0</a>", "\xC3\xA9", "\xF0<a>", "&#x41;", "&#65;", "&amp;", "&#x4g;", "&lt;", "text ",
       " ", "\n", "<", ">", "/", "'", "\"", "=", "</", "/>", "<!", "<?", "]]>", "-->", "< a>", "<_x>", "</_x>",
       "<a\xE0>", "</a\xE0>", "<b\n x = '2' >", "<a x='1' x='2'>", "<?XML encoding='&#85;TF-8'?>"};
+  std::string many = "<a";  // 20 attributes, past the short list of the scan's repeat check
+  for (int k = 0; k < 20; ++k) many += " k" + std::to_string(k) + "='v'";
+  pieces.push_back(many + ">");
+  pieces.push_back(many + " k3='again'>");
   std::mt19937_64 rng(11);
   std::uniform_int_distribution<std::size_t> pick(0, pieces.size() - 1);
   std::uniform_int_distribution<int> length(1, 80);

@@ -208,6 +208,15 @@ void check_link_tree(const urdf::ModelInterface& model, const std::string& sourc
   }
 }
 
+/// Breaks the links' references to their children when it goes out of scope: a loop
+/// below the root link is a cycle of shared_ptrs that urdfdom's model never frees.
+struct LinkCycleBreaker {
+  const urdf::ModelInterface& model;
+  ~LinkCycleBreaker() {
+    for (const auto& [name, link] : model.links_) link->child_links.clear();
+  }
+};
+
 bool finite(const urdf::Vector3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 /// Refuses joints of the chain the solver cannot model (floating, planar: KDL would
@@ -369,6 +378,7 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
                               const std::string& tip_link, const std::string& source) {
   check_urdf_text(xml, source);
   const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml + std::string(kParserPadding, '\0'), source);
+  const LinkCycleBreaker free_loops{*model};
   for (const auto& [arg, link] : {std::pair{"base_link", base_link}, std::pair{"tip_link", tip_link}}) {
     if (!model->getLink(link)) {
       fail(arg, " '", link, "' is not a link of '", source, "'; links: ", link_list(*model));

@@ -7,6 +7,7 @@
 #include "xml_nesting.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstring>
 #include <string>
@@ -20,6 +21,29 @@ namespace marl_ik::detail {
 namespace {
 
 enum class Encoding { Unknown, Utf8, Legacy };
+
+/// The attribute names of one start tag, to find a repeated one: a short list
+/// (no allocation for the few attributes of a real tag), a hash set beyond it.
+class AttributeNames {
+ public:
+  /// False if `name` is there already.
+  bool insert(std::string_view name) {
+    if (many_.empty()) {
+      if (std::find(few_.begin(), few_.begin() + n_few_, name) != few_.begin() + n_few_) return false;
+      if (n_few_ < few_.size()) {
+        few_[n_few_++] = name;
+        return true;
+      }
+      many_.insert(few_.begin(), few_.end());
+    }
+    return many_.insert(name).second;
+  }
+
+ private:
+  std::array<std::string_view, 16> few_;
+  std::size_t n_few_ = 0;
+  std::unordered_set<std::string_view> many_;
+};
 
 class TinyXmlReplay {
  public:
@@ -236,7 +260,7 @@ class TinyXmlReplay {
     p = read_name(p);
     if (!p || !*p) return nullptr;
     const std::pair<const char*, std::size_t> end_name{name, static_cast<std::size_t>(p - name)};
-    std::unordered_set<std::string_view> attributes;
+    AttributeNames attributes;
     while (p && *p) {
       p = skip_white(p);
       if (!p) return nullptr;
@@ -247,7 +271,7 @@ class TinyXmlReplay {
       }
       std::string_view attribute_name;
       p = attribute(p, nullptr, &attribute_name);
-      if (p && !attributes.insert(attribute_name).second) return nullptr;  // TinyXML fails on a repeated name
+      if (p && !attributes.insert(attribute_name)) return nullptr;  // TinyXML fails on a repeated name
     }
     return nullptr;
   }
