@@ -50,7 +50,7 @@ if(MARL_IK_BUILD_TESTS)
     add_test(NAME ${_target}
              COMMAND ${_target} "${MARL_IK_FUZZ_DIR}/corpus/${_entry}"
                      "${MARL_IK_FUZZ_DIR}/regressions/${_entry}" ${_marl_ik_fuzz_${_entry}_generated})
-    # A hang is a finding: the whole replay takes well under a second.
+    # A hang is a finding: the whole replay takes about a second (most of it the 10,000-link chain).
     set_tests_properties(${_target} PROPERTIES TIMEOUT 120)
   endforeach()
   _marl_ik_fuzz_link_urdf(fuzz_replay_urdf)
