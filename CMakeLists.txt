@@ -50,6 +50,7 @@ add_library(marl_ik_core STATIC
   cpp/src/models/kdl_chain.cpp
   cpp/src/models/continuum.cpp
   cpp/src/models/function.cpp
+  cpp/src/models/xml_nesting.cpp
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
   cpp/src/learner.cpp

@@ -8,6 +8,8 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 
 #include "marl_ik/agent.hpp"
@@ -96,8 +98,8 @@ struct Solver::Sequence {
 
 /// Workspaces not in use, kept for the next solve so that a solve does not
 /// allocate (and the kernel zero) megabytes of weights each time. A solve
-/// borrows one for its duration; there are at most as many as solves that
-/// ran at the same time.
+/// borrows one for its duration; at most max_idle_learners() are kept, so that
+/// many solves at once (500 threads) leave at most that many behind.
 struct Solver::WorkspacePool {
   std::mutex mutex;
   std::vector<std::unique_ptr<Workspace>> idle;
@@ -117,8 +119,13 @@ class Solver::Lease {
     if (!ws_) ws_ = std::make_unique<Workspace>(solver);
   }
   ~Lease() {
-    std::lock_guard<std::mutex> lock(pool_.mutex);
-    pool_.idle.push_back(std::move(ws_));
+    std::unique_lock<std::mutex> lock(pool_.mutex);
+    if (pool_.idle.size() < max_idle_learners()) {
+      pool_.idle.push_back(std::move(ws_));
+      return;
+    }
+    lock.unlock();
+    ws_.reset();  // beyond what the next solves can use: freed, outside the lock
   }
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
@@ -160,18 +167,43 @@ Solver::~Solver() = default;
 
 std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }
 
+int Solver::cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::size_t Solver::max_idle_learners() { return static_cast<std::size_t>(cores()); }
+
+std::size_t Solver::idle_learners() const {
+  std::lock_guard<std::mutex> lock(pool_->mutex);
+  return pool_->idle.size();
+}
+
+int Solver::workers(int threads, int n_targets) const {
+  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
+  if (!robot_.concurrent()) return 1;
+  const int asked = threads > 0 ? std::min(threads, cores()) : cores();
+  return std::max(1, std::min(asked, n_targets));
+}
+
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
-  if (robot_.is_planar()) {
-    if (target.size() == 2) return {target[0], target[1], 0.0};
+  Eigen::Vector3d out;
+  if (robot_.is_planar() && target.size() == 2) {
+    out = {target[0], target[1], 0.0};
+  } else if (robot_.is_planar()) {
     if (target.size() != 3) detail::fail(name, " must have size 2 or 3 for a planar arm, got ", target.size());
     if (std::abs(target[2]) > 1e-9) {
       detail::fail(name, "[2] must be 0 for a planar arm (it moves in the x-y plane), got ", target[2]);
     }
+    out = target.head<3>();
   } else {
     detail::require_size(name, target.size(), 3);
+    out = target.head<3>();
   }
-  return target.head<3>();
+  // Any finite target is solved (one beyond the reach is out_of_reach), but its
+  // distance from the origin must be a finite number too.
+  if (!std::isfinite((out - robot_.origin()).stableNorm())) {
+    detail::fail(name, " is too far from the origin of '", robot_.name(), "' for its distance to be a finite number");
+  }
+  return out;
 }
 
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
@@ -183,16 +215,13 @@ SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
                                             int threads, const std::atomic<bool>* stop) const {
-  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
   const int n = static_cast<int>(targets.rows());
+  const int n_workers = workers(threads, n);
   std::vector<Eigen::Vector3d> checked(n);
   for (int i = 0; i < n; ++i) {
     checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
   }
   std::vector<SolveResult> results(n);
-  int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  workers = std::min(workers, std::max(n, 1));
-  if (!robot_.concurrent()) workers = 1;  // one interpreter, one real arm: one pose at a time
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
@@ -206,12 +235,28 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
       if (!failed.exchange(true)) error = std::current_exception();
     }
   };
-  if (workers <= 1) {
+  if (n_workers <= 1) {
     work();
   } else {
+    // A thread that cannot start (no memory for its stack, a process limit) stops the
+    // call: the started workers end after their current target and are joined.
     std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    pool.reserve(n_workers);
+    std::string start_error;
+    for (int w = 0; w < n_workers && start_error.empty(); ++w) {
+      try {
+        pool.emplace_back(work);
+      } catch (const std::system_error& e) {
+        failed = true;
+        start_error = e.what();
+      }
+    }
     for (auto& t : pool) t.join();
+    if (!start_error.empty()) {
+      throw std::runtime_error("solve_many could not start worker thread " + std::to_string(pool.size() + 1) +
+                               " of " + std::to_string(n_workers) + " (threads = " + std::to_string(threads) +
+                               "): " + start_error + "; use fewer threads or free memory");
+    }
   }
   if (error) std::rethrow_exception(error);
   return results;
@@ -240,6 +285,31 @@ bool ends_the_solve(Status s) {
 SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                         const std::atomic<bool>* stop, const Begin& begin) const {
   const Clock::time_point start = Clock::now();
+  // A target farther than a proven reach bound plus the goal radius: no pose gets
+  // within the radius, so no learning either. The rest pose is the closest one seen.
+  // stableNorm keeps a 1e300 m distance finite.
+  const double distance = (target - robot_.origin()).stableNorm();
+  if (!robot_.reach_estimated() && distance > robot_.reach() + config_.target_radius + 1e-9) {
+    SolveResult out;
+    out.status = Status::OutOfReach;
+    if (begin.arm) {  // a sequence: the arm stays where it is, its tip known
+      out.q = begin.arm->q;
+      out.position = begin.arm->p;
+    } else {
+      out.q = robot_.rest();
+      const long long fk_before = ws.fk.evaluations();
+      out.position = ws.fk.position(out.q);
+      out.fk_evaluations = ws.fk.evaluations() - fk_before;
+    }
+    out.target = target;
+    out.error = (out.position - target).stableNorm();
+    out.target_distance = distance;
+    out.reach = robot_.reach();
+    out.episodes = 0;
+    out.attempts = 0;
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+  }
   SolveResult res;
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
     SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start, begin);

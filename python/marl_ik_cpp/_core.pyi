@@ -6,6 +6,7 @@ from __future__ import annotations
 import collections.abc
 import numpy
 import numpy.typing
+import os
 import typing
 __all__: list[str] = ['OffsetMode', 'RangeMode', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'parse_targets', 'read_targets', 'status_name']
 class Status:
@@ -251,9 +252,9 @@ class Robot:
         hardware. names default to q0, q1, ...; rest to 0 where the limits allow, else mid-range.
         """
     @staticmethod
-    def from_urdf(path: str, *, base_link: str, tip_link: str) -> Robot:
+    def from_urdf(path: os.PathLike | str | bytes, *, base_link: str, tip_link: str) -> Robot:
         """
-        Chain base_link -> tip_link of a URDF file; limits from the file.
+        Chain base_link -> tip_link of a URDF file (str or os.PathLike); limits from the file. A <mimic> joint follows its leader and is not one of the robot's joints.
         """
     @staticmethod
     def from_urdf_string(xml: str, *, base_link: str, tip_link: str, source: str = '<urdf string>') -> Robot:
@@ -900,6 +901,7 @@ class Solver:
     """
     Multi-agent Sarsa(lambda) IK solver for one robot and config.
     """
+    cores: typing.ClassVar[int] = 2
     def __copy__(self) -> Solver:
         ...
     def __deepcopy__(self, memo: dict) -> Solver:
@@ -923,16 +925,25 @@ class Solver:
         """
     def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
         """
-        Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool (threads = 0: all cores). Equal to solving them one by one.
+        Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads (threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. RuntimeError if a thread cannot be started.
         """
     def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
         """
         Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt from one target to the next (the pose, a memory of solved targets with their poses and Jacobian estimates, the learners). Target i uses seed + i. The experience persists across calls.
         """
+    def workers(self, threads: typing.SupportsInt | typing.SupportsIndex, n_targets: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Threads solve_many uses: threads (0: all cores) capped at the cores and at n_targets (>= 1); 1 for a model that is not concurrent.
+        """
     @property
     def config(self) -> SolverConfig:
         """
         A copy of the solver's config (the solver itself is immutable).
+        """
+    @property
+    def idle_learners(self) -> int:
+        """
+        Learners kept for the next solves (at most cores).
         """
     @property
     def learner_bytes(self) -> int:

@@ -5,10 +5,19 @@
 
 #include "test_helpers.hpp"
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,6 +25,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
+#include "marl_ik/forward_model.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
@@ -474,27 +484,37 @@ TEST(SolverValidation, SolveManyRejectsNegativeThreadCount) {
 
 // --- stopping: caller's flag, time budget, unreachable targets --------------------------
 
-TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
-  SolverConfig config = SolverConfig::paper_planar();
+namespace {
+
+/// A config whose solves run until they are stopped: a huge budget, and a goal radius
+/// (1e-12 m) that no pose hits, for a reachable target (an unreachable one is refused
+/// before learning starts).
+SolverConfig endless(SolverConfig config) {
   config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  config.target_radius = 1e-12;  // reachable, but not by the paper's learner
+  config.refine_below = 0.0;     // (the precise pipeline's finish gets there)
+  return config;
+}
+
+}  // namespace
+
+TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{true};
-  const SolveResult res = solver.solve(Eigen::Vector2d(3.0, 0.0), 0, &stop);
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.5, 0.3), 0, &stop);
   EXPECT_EQ(res.status, Status::Interrupted);
   EXPECT_LE(res.actions, 128);  // checked every 128 steps
   EXPECT_TRUE(std::isfinite(res.error));
 }
 
 TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
-  SolverConfig config = SolverConfig::paper_planar();
-  config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     stop = true;
   });
-  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 3.0);  // all out of reach
+  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 0.4);
   const std::vector<SolveResult> results = solver.solve_many(targets, 0, 2, &stop);
   stopper.join();
   ASSERT_EQ(results.size(), 6u);
@@ -502,11 +522,10 @@ TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
 }
 
 TEST(Solver, MaxSecondsEndsTheSolveWithTimeLimit) {
-  SolverConfig config = SolverConfig::paper_baxter();
-  config.episodes = 1000000;
+  SolverConfig config = endless(SolverConfig::paper_baxter());
   config.max_seconds = 0.02;
   const Solver solver(Robot::baxter_left_arm(), config);
-  const SolveResult res = solver.solve(Eigen::Vector3d(3.0, 0.0, 0.0), 0);
+  const SolveResult res = solver.solve(Eigen::Vector3d(0.6, 0.5, 0.2), 0);
   EXPECT_EQ(res.status, Status::TimeLimit);
   EXPECT_GE(res.seconds, 0.02);
   EXPECT_LT(res.episodes, 1000000);
@@ -753,4 +772,169 @@ TEST(SolverSequence, NamesTheBadRow) {
   targets(1, 2) = 0.5;
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.solve_sequence(targets, 0); }),
                        "targets[1][2] must be 0 for a planar arm"));
+}
+
+// --- targets beyond a proven reach: refused before learning -----------------------------
+
+namespace {
+
+/// A planar two-link arm (links 0.6 and 0.4 m) written out by hand: a forward model
+/// without a reach bound, so its robot's reach is estimated from FK samples.
+class TwoLinkModel : public marl_ik::ForwardModel {
+ public:
+  class Workspace : public marl_ik::ForwardModelWorkspace {
+   public:
+    Eigen::Vector3d tip(const Eigen::VectorXd& q) override {
+      return {0.6 * std::cos(q[0]) + 0.4 * std::cos(q[0] + q[1]), 0.6 * std::sin(q[0]) + 0.4 * std::sin(q[0] + q[1]),
+              0.0};
+    }
+    Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int) override {
+      Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, 3);
+      out.col(1) << 0.6 * std::cos(q[0]), 0.6 * std::sin(q[0]), 0.0;
+      out.col(2) = tip(q);
+      return out;
+    }
+  };
+  int n_joints() const override { return 2; }
+  std::unique_ptr<marl_ik::ForwardModelWorkspace> workspace() const override { return std::make_unique<Workspace>(); }
+  std::string kind() const override { return "two_link"; }
+};
+
+Robot two_link_robot() {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"shoulder", "elbow"};
+  arm.lower = Eigen::Vector2d::Constant(-M_PI);
+  arm.upper = Eigen::Vector2d::Constant(M_PI);
+  arm.dims = 2;
+  return Robot::from_model(std::make_shared<TwoLinkModel>(), arm);
+}
+
+}  // namespace
+
+TEST(Solver, TargetAt1e300IsOutOfReachBeforeLearningWithFiniteFields) {
+  // It used to learn until the TD error overflowed: diverged, error = inf.
+  const Solver& solver = planar_solver();
+  const SolveResult res = solver.solve(Eigen::Vector2d(1e300, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 0);
+  EXPECT_EQ(res.actions, 0);
+  EXPECT_TRUE(res.history.empty());
+  EXPECT_EQ(res.q, solver.robot().rest());
+  EXPECT_NEAR((res.position - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 0.0, 1e-12);  // the rest pose's tip
+  EXPECT_EQ(res.fk_evaluations, 1);
+  EXPECT_DOUBLE_EQ(res.target_distance, 1e300);
+  EXPECT_DOUBLE_EQ(res.error, 1e300);
+  EXPECT_DOUBLE_EQ(res.reach, 1.0);
+  EXPECT_FALSE(res.reached);
+}
+
+TEST(Solver, TargetWithinTheGoalRadiusBeyondTheReachIsStillLearned) {
+  // 4 mm beyond the reach of 1 m, inside the 8 mm radius: a pose may reach it.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 5;
+  const SolveResult res = Solver(Robot::planar(), config).solve(Eigen::Vector2d(0.0, 1.004), 0);
+  EXPECT_GT(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 1);
+}
+
+TEST(Solver, EstimatedReachDecidesOutOfReachOnlyAfterLearning) {
+  const Robot arm = two_link_robot();
+  ASSERT_TRUE(arm.reach_estimated());
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 3;
+  const SolveResult res = Solver(arm, config).solve(Eigen::Vector2d(5.0, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 3);
+}
+
+TEST(SolverValidation, TargetWhoseDistanceOverflowsIsRefusedByName) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().solve(Eigen::Vector3d(1.7e308, 1.7e308, 1.7e308)); }),
+                       "target is too far from the origin of 'baxter_left_arm' for its distance to be a finite number"));
+  Eigen::MatrixXd targets = Eigen::MatrixXd::Zero(2, 2);
+  targets.row(1) << -1.7e308, 1.7e308;
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 1); }), "targets[1] is too far"));
+}
+
+// --- big and parallel runs: workers, pooled learners, threads that cannot start ---------
+
+TEST(Solver, WorkersAreCappedAtTheCoresAndTheTargets) {
+  const Solver& solver = planar_solver();
+  const int cores = Solver::cores();
+  ASSERT_GE(cores, 1);
+  EXPECT_EQ(solver.workers(1000, 500), std::min(cores, 500));
+  EXPECT_EQ(solver.workers(0, 1000), cores);
+  EXPECT_EQ(solver.workers(1, 1000), 1);
+  EXPECT_EQ(solver.workers(0, 1), 1);
+  EXPECT_EQ(solver.workers(8, 0), 1);
+  EXPECT_EQ(Solver::max_idle_learners(), static_cast<std::size_t>(cores));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.workers(-1, 5); }),
+                       "threads must be >= 0, got -1"));
+}
+
+TEST(Solver, SolveManyOn500ThreadsKeepsAtMostCoresIdleLearners) {
+  // 500 threads used to leave 500 learners (7 MB each on the Baxter) in the pool.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(500, 1);
+  EXPECT_EQ(solver.solve_many(targets, 0, 500).size(), 500u);
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+TEST(Solver, ManyThreadsSolvingAtOnceLeaveAtMostCoresIdleLearners) {
+  SolverConfig config = endless(SolverConfig::paper_planar());
+  config.max_seconds = 0.02;  // each solve holds its learner this long, so that they overlap
+  const Solver solver(Robot::planar(), config);
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 16; ++t) callers.emplace_back([&] { solver.solve(Eigen::Vector2d(0.5, 0.3), 0); });
+  for (auto& c : callers) c.join();
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MARL_IK_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define MARL_IK_SANITIZED 1
+#endif
+#endif
+
+TEST(SolverStart, WorkerThatCannotStartRaisesNamingTheCountsAfterJoiningTheOthers) {
+  // It used to abort the process (std::terminate, exit 134) with the started thread
+  // still joinable. In a child process, the address space is limited so that the
+  // first worker's stack fits and the second's does not.
+#ifdef MARL_IK_SANITIZED
+  GTEST_SKIP() << "sanitizers reserve their own address space and thread stacks";
+#endif
+  if (Solver::cores() < 2) GTEST_SKIP() << "one core: solve_many starts no thread";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 20;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(64, 1);
+  const auto limited_solve_many = [&] {
+    pthread_attr_t attr;
+    std::size_t stack = 0;
+    pthread_getattr_default_np(&attr);
+    pthread_attr_getstacksize(&attr, &stack);
+    long pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t used = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+    const rlimit limit{used + stack + stack / 2, used + stack + stack / 2};
+    setrlimit(RLIMIT_AS, &limit);
+    try {
+      solver.solve_many(targets, 0, 64);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      std::_Exit(0);
+    }
+    std::_Exit(1);
+  };
+  EXPECT_EXIT(limited_solve_many(), ::testing::ExitedWithCode(0),
+              "solve_many could not start worker thread 2 of 2 \\(threads = 64\\): .*; use fewer threads");
 }

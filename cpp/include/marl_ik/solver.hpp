@@ -25,7 +25,9 @@ enum class Status {
   Reached,     ///< the goal was reached, but no greedy episode reached it within the budget
   NotReached,  ///< the budget ran out before the tip entered the target radius
   Diverged,    ///< the weights blew up (TD error non-finite or above divergence_limit)
-  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it
+  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it.
+               ///< With a proven reach (not Robot::reach_estimated()) and a target beyond reach +
+               ///< target_radius this is decided before learning: 0 episodes and attempts, q = rest.
   TimeLimit,   ///< config.max_seconds ran out before convergence
   Interrupted, ///< the caller's stop flag was set
 };
@@ -56,7 +58,7 @@ struct SolveResult {
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
-  int attempts = 1;            ///< attempts made (config.attempts is the most)
+  int attempts = 1;            ///< attempts made (config.attempts is the most; 0 if refused as OutOfReach)
   double joint_travel = 0.0;   ///< sum over every motion of |dq|_1 [rad or m]: learning steps, returns
                                ///< to the best pose, probes and finish steps (the cost on real hardware)
   int stages = 0;              ///< learning stages run (1 in the paper's mode; see refine_below)
@@ -70,7 +72,8 @@ struct SolveResult {
 /// and safe to share between threads: each solve owns its learner state and
 /// its own RNG seeded by `seed`, so a seed always gives the same result. The
 /// learner state's memory is kept in a pool between solves (reset to zero before
-/// each one), at most one per solve running at the same time.
+/// each one): at most max_idle_learners() of them; the learners of solves beyond
+/// that (many threads calling solve at once) are freed when those solves end.
 class Solver {
  public:
   /// Validates the config against the robot (throws std::invalid_argument) and
@@ -89,11 +92,24 @@ class Solver {
   SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
                     const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
-  /// on `threads` threads (0: all cores). Equal to solving them one by one.
+  /// on workers(threads, N) threads. Equal to solving them one by one.
   /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
+  /// Throws std::runtime_error naming the thread counts if a worker thread cannot be
+  /// started (the started ones finish their current target and are joined first).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
+  /// The worker threads solve_many uses for n_targets targets when asked for `threads`:
+  /// `threads` (0: cores()) capped at cores(), since solves are CPU-bound and each worker
+  /// holds a learner (learner_bytes()), then at n_targets (at least 1); 1 if the robot's
+  /// model is not concurrent. Throws std::invalid_argument for threads < 0.
+  int workers(int threads, int n_targets) const;
+  /// std::thread::hardware_concurrency(), at least 1.
+  static int cores();
+  /// The most idle learners the pool keeps between solves: cores().
+  static std::size_t max_idle_learners();
+  /// Learners in the pool now, for the next solves (at most max_idle_learners()).
+  std::size_t idle_learners() const;
 
   /// Solves the targets (rows of an N x 3 or N x 2 matrix) in order, as one arm
   /// would, with what was learnt carried from one target to the next: the arm
