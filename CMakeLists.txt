@@ -57,6 +57,7 @@ add_library(marl_ik_core STATIC
   cpp/src/finish.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/sequence.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp

@@ -112,6 +112,16 @@ void JointAgent::reset() {
   touched_.clear();
 }
 
+void JointAgent::set_weights(int32_t feature, const std::vector<double>& row) {
+  if (feature < 0 || feature >= n_features_) detail::fail("feature must be in [0, ", n_features_, "), got ", feature);
+  detail::require_size("row", static_cast<Eigen::Index>(row.size()), n_actions_);
+  std::copy(row.begin(), row.end(), w_.begin() + index(feature, 0));
+  if (!touched_flag_[feature]) {
+    touched_flag_[feature] = 1;
+    touched_.push_back(feature);
+  }
+}
+
 double JointAgent::trace(int32_t feature, int action) const {
   const int32_t s = slot_[key(feature, action)];
   return s >= 0 && traces_[s].index == index(feature, action) ? traces_[s].value : 0.0;

@@ -77,6 +77,8 @@ std::string to_string(const SolveResult& r, TextLayout layout) {
   items.push_back({"fk_evaluations", std::to_string(r.fk_evaluations)});
   items.push_back({"goal_hits", std::to_string(r.goal_hits)});
   items.push_back({"attempts", std::to_string(r.attempts)});
+  items.push_back({"stages", std::to_string(r.stages)});
+  items.push_back({"joint_travel", format_double(r.joint_travel) + " [rad or m]"});
   items.push_back({"target_distance", format_double(r.target_distance) + " [m]"});
   items.push_back({"reach", format_double(r.reach) + " [m]"});
   items.push_back({"seconds", format_double(r.seconds) + " [s]"});
@@ -97,7 +99,8 @@ std::string to_json(const SolveResult& r, bool history) {
       << ",\"error\":" << number(r.error) << ",\"q\":" << json_list(r.q) << ",\"position\":" << json_list(r.position)
       << ",\"target\":" << json_list(r.target) << ",\"episodes\":" << r.episodes << ",\"actions\":" << r.actions
       << ",\"fk_evaluations\":" << r.fk_evaluations << ",\"goal_hits\":" << r.goal_hits
-      << ",\"attempts\":" << r.attempts << ",\"target_distance\":" << number(r.target_distance)
+      << ",\"attempts\":" << r.attempts << ",\"stages\":" << r.stages
+      << ",\"joint_travel\":" << number(r.joint_travel) << ",\"target_distance\":" << number(r.target_distance)
       << ",\"reach\":" << number(r.reach) << ",\"seconds\":" << number(r.seconds);
   if (history) {
     const auto& h = r.history;

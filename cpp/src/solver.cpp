@@ -17,6 +17,7 @@
 #include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
+#include "solver_internal.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
@@ -48,53 +49,7 @@ TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
   return TileCoder(c.tilings, c.tiles, ranges, origin, robot.is_planar(), c.offsets);
 }
 
-SarsaParams sarsa_params(const SolverConfig& c) {
-  return {c.alpha, c.gamma, c.lambda, c.trace_cutoff, c.divergence_limit};
-}
-
-SarsaTeam make_learner(const Solver& solver) {
-  const SolverConfig& c = solver.config();
-  return SarsaTeam(solver.robot().n_active(), solver.tile_coder().n_features(), static_cast<int>(c.actions.size()),
-                   solver.tile_coder().tilings(), c.trace_mode, sarsa_params(c));
-}
-
 }  // namespace
-
-/// The learner state one thread reuses from solve to solve: its FK workspace
-/// and the team of agents. Agents are reset between solves, which costs only
-/// the features the last solve visited.
-struct Solver::Workspace {
-  explicit Workspace(const Solver& solver)
-      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
-  /// A copy of other's learners and estimate with a workspace of its own for FK.
-  Workspace(const Solver& solver, const Workspace& other)
-      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
-  ForwardKinematics fk;
-  SarsaTeam learner;
-  ModelFreeFinish finish;
-};
-
-/// Where an attempt starts and what it keeps. The default is a solve from scratch:
-/// the arm at rest (its tip observed), fresh learners, no estimate, and the
-/// pipeline the target radius asks for.
-struct Solver::Begin {
-  const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
-  const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
-  bool staged = false;         ///< the precise pipeline whatever the target radius
-  bool keep_learners = false;  ///< the learners' weights carry over
-  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
-};
-
-/// What solve_sequence carries over: the experience and the workspace that holds
-/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
-struct Solver::Sequence {
-  explicit Sequence(const Solver& solver) : ws(solver) {}
-  Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
-  std::mutex mutex;
-  Experience experience;
-  Workspace ws;
-};
-
 
 /// Workspaces not in use, kept for the next solve so that a solve does not
 /// allocate (and the kernel zero) megabytes of weights each time. A solve
@@ -649,82 +604,6 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
                                 const std::atomic<bool>* stop, Clock::time_point start,
                                 const Begin& begin) const {
   return Attempt(*this, target, seed, ws, stop, start, begin).run();
-}
-
-// --------------------------------------------------------------------------- sequences
-
-std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed,
-                                                const std::atomic<bool>* stop) {
-  const int n = static_cast<int>(targets.rows());
-  std::vector<Eigen::Vector3d> checked(n);
-  for (int i = 0; i < n; ++i) {
-    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
-  }
-  if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
-  std::lock_guard<std::mutex> lock(sequence_->mutex);
-  Experience& ex = sequence_->experience;
-  Workspace& ws = sequence_->ws;
-  const Reward goal{config_.target_radius, config_.reward_quantum};
-  std::vector<SolveResult> results(n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d& target = checked[i];
-    const long long fk_before = ws.fk.evaluations();
-    ArmState arm;
-    double travel_before = 0.0;
-    if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
-      arm.q = robot_.rest();
-      arm.p = ws.fk.position(arm.q);
-      ex.rest_tip = arm.p;
-      ex.rest_tip_known = true;
-      ex.arm_known = true;
-    } else {
-      arm.q = ex.q;
-      arm.p = ex.tip;
-    }
-    bool keep_estimate = ex.jacobian.cols() == robot_.n_active();
-    if (keep_estimate) ws.finish.set_jacobian(ex.jacobian);
-    // A solved target nearer than the arm's tip: go to its pose (observing the tip
-    // there, for the arm may not return exactly) and take its estimate.
-    const SolvedTarget* near = ex.nearest(target);
-    if (!goal.reached((arm.p - target).norm()) && near &&
-        (near->tip - target).norm() < (arm.p - target).norm()) {
-      travel_before = (near->q - arm.q).lpNorm<1>();
-      arm.q = near->q;
-      arm.p = ws.fk.position(arm.q);
-      keep_estimate = near->jacobian.cols() == robot_.n_active();
-      if (keep_estimate) ws.finish.set_jacobian(near->jacobian);
-    }
-    Begin begin;
-    begin.arm = &arm;
-    begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
-    begin.staged = true;
-    begin.keep_learners = config_.keep_learners;
-    begin.keep_estimate = keep_estimate;
-    SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
-    r.fk_evaluations = ws.fk.evaluations() - fk_before;
-    r.joint_travel += travel_before;
-    ex.q = r.q;
-    ex.tip = r.position;
-    ex.jacobian = ws.finish.has_estimate() ? ws.finish.jacobian() : Eigen::Matrix3Xd();
-    if (r.reached) ex.solved.push_back({target, r.q, r.position, ex.jacobian});
-    results[i] = std::move(r);
-  }
-  return results;
-}
-
-Experience Solver::experience() const {
-  if (!sequence_) return {};
-  std::lock_guard<std::mutex> lock(sequence_->mutex);
-  return sequence_->experience;
-}
-
-void Solver::forget() {
-  if (sequence_) {
-    std::lock_guard<std::mutex> lock(sequence_->mutex);
-    sequence_->experience = Experience{};
-    sequence_->ws.learner.reset();
-    sequence_->ws.finish.reset();
-  }
 }
 
 }  // namespace marl_ik

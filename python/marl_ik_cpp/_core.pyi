@@ -902,11 +902,16 @@ class Solver:
     Multi-agent Sarsa(lambda) IK solver for one robot and config.
     """
     cores: typing.ClassVar[int] = 2
+    @staticmethod
+    def load(path: os.PathLike | str | bytes) -> Solver:
+        """
+        The solver save() wrote; solve_sequence carries on exactly as it would have.
+        """
     def __copy__(self) -> Solver:
         ...
     def __deepcopy__(self, memo: dict) -> Solver:
         ...
-    def __getstate__(self) -> tuple[Robot, SolverConfig]:
+    def __getstate__(self) -> tuple[Robot, SolverConfig, str]:
         ...
     def __init__(self, robot: Robot, config: SolverConfig = ...) -> None:
         ...
@@ -917,6 +922,10 @@ class Solver:
     def forget(self) -> None:
         """
         Forget what solve_sequence has learnt.
+        """
+    def save(self, path: os.PathLike | str | bytes) -> None:
+        """
+        Write the solver to a JSON file: its robot by content, its config and what solve_sequence has learnt (a robot from a Python function cannot be saved).
         """
     def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> SolveResult:
         """
@@ -1041,7 +1050,7 @@ def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') ->
     """
     Targets [m] of file content; format 'text', 'json' or 'npy'.
     """
-def read_targets(path: str) -> numpy.typing.NDArray[numpy.float64]:
+def read_targets(path: os.PathLike | str | bytes) -> numpy.typing.NDArray[numpy.float64]:
     """
     Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).
     """

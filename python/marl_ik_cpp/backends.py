@@ -121,7 +121,7 @@ def _num(v) -> float | int:
 #: The result fields of a row, in the order :func:`result_fields` gives them
 #: ("history" follows them when the row has it).
 RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations", "goal_hits",
-                 "accumulated_abs_reward", "q", "position")
+                 "accumulated_abs_reward", "joint_travel", "stages", "q", "position")
 
 
 def _float(v) -> float:
@@ -152,6 +152,8 @@ def result_fields(res: SolveResult, history: bool = True) -> dict:
         "fk_evaluations": int(d["fk_evaluations"]),
         "goal_hits": int(d["goal_hits"]),
         "accumulated_abs_reward": float(sum(abs(v) for v in hist["accumulated_reward"])),
+        "joint_travel": _float(d["joint_travel"]),
+        "stages": int(d["stages"]),
         "q": [_float(v) for v in d["q"]],
         "position": [_float(v) for v in d["position"]],
     }

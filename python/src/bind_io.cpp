@@ -5,6 +5,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <filesystem>
 
 #include <algorithm>
 #include <optional>
@@ -51,25 +54,45 @@ TargetFormat format_named(const std::string& name) {
 // --- pickle states
 
 py::dict robot_getstate(const Robot& r) {
-  // Hook for Robot.from_function (model kind "function", no content): its binding
-  // pickles the callable here instead, e.g. {"function": fn, "description": ...}.
-  if (r.model().content().empty()) {
-    throw py::type_error("cannot pickle a Robot of model kind '" + r.model().kind() +
-                         "': it has no content to rebuild it from");
-  }
-  const RobotState s = robot_state(r);
   py::dict d;
-  d["model_kind"] = s.model_kind;
-  d["content"] = py::bytes(s.content);
-  d["name"] = s.name;
-  d["lower"] = s.lower;
-  d["upper"] = s.upper;
-  d["rest"] = s.rest;
-  d["locked"] = s.locked;
+  if (r.model().kind() == "function") {
+    // An arm behind a Python callable pickles the callable (it must be picklable) and its
+    // description. A proven or given reach travels with it; an estimated one is estimated
+    // again on unpickling (the same samples, the same numbers: fk is called again).
+    const py::object robot = py::cast(r);
+    d["function"] = robot.attr("function");
+    d["names"] = r.joint_names();
+    d["dims"] = r.dims();
+    d["origin"] = r.origin();
+    d["reach"] = r.reach_estimated() ? py::none() : py::cast(r.reach());
+    if (r.reach_estimated()) d["origin"] = py::none();
+  } else {
+    const RobotState s = robot_state(r);
+    d["model_kind"] = s.model_kind;
+    d["content"] = py::bytes(s.content);
+  }
+  d["name"] = r.name();
+  d["lower"] = r.lower();
+  d["upper"] = r.upper();
+  d["rest"] = r.rest();
+  std::vector<std::string> locked;
+  for (int i = 0; i < r.n_joints(); ++i) {
+    if (r.locked()[i]) locked.push_back(r.joint_names()[i]);
+  }
+  d["locked"] = locked;
   return d;
 }
 
 Robot robot_setstate(const py::dict& d) {
+  if (d.contains("function")) {
+    const py::object cls = py::module_::import("marl_ik_cpp._core").attr("Robot");
+    const py::object robot =
+        cls.attr("from_function")(d["function"], d["lower"], d["upper"], py::arg("rest") = d["rest"],
+                                  py::arg("names") = d["names"], py::arg("dims") = d["dims"],
+                                  py::arg("origin") = d["origin"], py::arg("reach") = d["reach"],
+                                  py::arg("name") = d["name"]);
+    return robot.cast<Robot>().with_locked(d["locked"].cast<std::vector<std::string>>());
+  }
   RobotState s;
   s.model_kind = d["model_kind"].cast<std::string>();
   s.content = d["content"].cast<std::string>();
@@ -85,11 +108,12 @@ py::tuple result_getstate(const SolveResult& r) {
   py::array_t<EpisodeRecord> history(static_cast<py::ssize_t>(r.history.size()));
   std::copy(r.history.begin(), r.history.end(), history.mutable_data());
   return py::make_tuple(r.status, r.q, r.position, r.target, r.error, r.reached, r.episodes, r.actions,
-                        r.fk_evaluations, r.goal_hits, r.attempts, r.target_distance, r.reach, r.seconds, history);
+                        r.fk_evaluations, r.goal_hits, r.attempts, r.target_distance, r.reach, r.seconds, history,
+                        r.joint_travel, r.stages);
 }
 
 SolveResult result_setstate(const py::tuple& t) {
-  if (t.size() != 15) throw std::invalid_argument("SolveResult state must have 15 items, got " + std::to_string(t.size()));
+  if (t.size() != 17) throw std::invalid_argument("SolveResult state must have 17 items, got " + std::to_string(t.size()));
   SolveResult r;
   r.status = t[0].cast<Status>();
   r.q = to_vector(t[1], "q");
@@ -105,6 +129,8 @@ SolveResult result_setstate(const py::tuple& t) {
   r.target_distance = t[11].cast<double>();
   r.reach = t[12].cast<double>();
   r.seconds = t[13].cast<double>();
+  r.joint_travel = t[15].cast<double>();
+  r.stages = t[16].cast<int>();
   const auto history = py::array_t<EpisodeRecord, py::array::c_style | py::array::forcecast>::ensure(t[14]);
   if (!history) throw std::invalid_argument("SolveResult state: history must be a record array");
   r.history.assign(history.data(), history.data() + history.size());
@@ -159,7 +185,8 @@ void bind_io(py::module_& m) {
 
   // --- target files
   m.def(
-      "read_targets", [](const std::string& path) { return targets_array(read_targets(path)); }, py::arg("path"),
+      "read_targets", [](const std::filesystem::path& path) { return targets_array(read_targets(path.string())); },
+      py::arg("path"),
       "Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).");
   m.def(
       "parse_targets",
@@ -187,11 +214,14 @@ void bind_io(py::module_& m) {
   auto solver = py::reinterpret_borrow<py::class_<Solver>>(m.attr("Solver"));
   solver.def("__copy__", [](const Solver& s) { return s; })
       .def("__deepcopy__", [](const Solver& s, const py::dict&) { return s; }, py::arg("memo"))
-      .def(py::pickle([](const Solver& s) { return py::make_tuple(s.robot(), s.config()); },
-                      [](const py::tuple& t) {
-                        if (t.size() != 2) throw std::invalid_argument("Solver state must be (robot, config)");
-                        return Solver(t[0].cast<Robot>(), t[1].cast<SolverConfig>());
-                      }));
+      .def(py::pickle(
+          [](const Solver& s) { return py::make_tuple(s.robot(), s.config(), s.experience_json()); },
+          [](const py::tuple& t) {
+            if (t.size() != 3) throw std::invalid_argument("Solver state must be (robot, config, experience)");
+            Solver s(t[0].cast<Robot>(), t[1].cast<SolverConfig>());
+            s.load_experience(t[2].cast<std::string>(), "the pickled solver's experience");
+            return s;
+          }));
 }
 
 }  // namespace marl_ik::bindings

@@ -3,6 +3,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <filesystem>
 
 #include "convert.hpp"
 #include "marl_ik/result_format.hpp"
@@ -115,6 +118,12 @@ void bind_solver(py::module_& m) {
            "from one target to the next (the pose, a memory of solved targets with their poses and Jacobian "
            "estimates, the learners). Target i uses seed + i. The experience persists across calls.")
       .def("forget", &Solver::forget, "Forget what solve_sequence has learnt.")
+      .def("save", [](const Solver& s, const std::filesystem::path& path) { s.save(path.string()); },
+           py::arg("path"),
+           "Write the solver to a JSON file: its robot by content, its config and what solve_sequence has "
+           "learnt (a robot from a Python function cannot be saved).")
+      .def_static("load", [](const std::filesystem::path& path) { return Solver::load(path.string()); },
+                  py::arg("path"), "The solver save() wrote; solve_sequence carries on exactly as it would have.")
       .def_property_readonly("solved_targets",
                              [](const Solver& s) {
                                const Experience e = s.experience();

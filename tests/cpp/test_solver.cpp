@@ -25,6 +25,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
+#include "marl_ik/errors.hpp"
 #include "marl_ik/forward_model.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
@@ -937,4 +938,43 @@ TEST(SolverStart, WorkerThatCannotStartRaisesNamingTheCountsAfterJoiningTheOther
   };
   EXPECT_EXIT(limited_solve_many(), ::testing::ExitedWithCode(0),
               "solve_many could not start worker thread 2 of 2 \\(threads = 64\\): .*; use fewer threads");
+}
+
+// --- save and load ---------------------------------------------------------------------
+
+TEST(SolverFile, ATrainedSolverRoundTripsToIdenticalResults) {
+  const Robot baxter = Robot::baxter_left_arm();
+  Solver trained(baxter, SolverConfig::for_robot(baxter));
+  const Eigen::MatrixXd first = baxter_circle(12, 0.02);
+  trained.solve_sequence(first, 0);
+  const std::string path = ::testing::TempDir() + "/marl_ik_trained_solver.json";
+  trained.save(path);
+  Solver loaded = Solver::load(path);
+  EXPECT_EQ(loaded.robot().fingerprint(), baxter.fingerprint());
+  EXPECT_EQ(marl_ik::to_json(loaded.config()), marl_ik::to_json(trained.config()));
+  EXPECT_EQ(loaded.experience().solved.size(), trained.experience().solved.size());
+  Eigen::MatrixXd next(3, 3);
+  next.row(0) = baxter.fk(baxter_q()).transpose();
+  next.row(1) = baxter_circle(12, 0.03).row(5);
+  next.row(2) = baxter_circle(12, 0.03).row(9);
+  const auto a = trained.solve_sequence(next, 50);
+  const auto b = loaded.solve_sequence(next, 50);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a[i].q, b[i].q) << i;
+    EXPECT_EQ(a[i].fk_evaluations, b[i].fk_evaluations) << i;
+    EXPECT_EQ(a[i].joint_travel, b[i].joint_travel) << i;
+  }
+  std::remove(path.c_str());
+}
+
+TEST(SolverFile, LoadNamesTheFileAndWhatIsWrong) {
+  const std::string path = ::testing::TempDir() + "/marl_ik_not_a_solver.json";
+  {
+    std::ofstream out(path);
+    out << "{\"format\": \"something else\"}";
+  }
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { Solver::load(path); }),
+                       path + ": not a solver saved by marl_ik_cpp"));
+  EXPECT_THROW(Solver::load(path + ".missing"), marl_ik::FileNotFoundError);
+  std::remove(path.c_str());
 }

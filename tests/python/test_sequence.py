@@ -48,3 +48,53 @@ def test_bad_rows_are_named():
     arm = mik.Robot.planar()
     with pytest.raises(ValueError, match=r"targets\[1\]\[0\] must be finite"):
         mik.Solver(arm).solve_sequence([[0.5, 0.1], [np.nan, 0.0]])
+
+
+def _trained(robot, n=8, seed=1):
+    solver = mik.Solver(robot, mik.SolverConfig.for_robot(robot))
+    solver.solve_sequence(mik.targets.random_reachable(robot, n, seed=seed), seed=0)
+    return solver
+
+
+def _same(a, b):
+    return all(np.array_equal(x.q, y.q) and x.fk_evaluations == y.fk_evaluations and x.joint_travel == y.joint_travel
+               for x, y in zip(a, b))
+
+
+def test_save_and_load_round_trip_a_trained_solver_to_identical_results(tmp_path):
+    baxter = mik.Robot.baxter_left_arm()
+    trained = _trained(baxter)
+    path = tmp_path / "baxter_solver.json"  # any os.PathLike
+    trained.save(path)
+    loaded = mik.Solver.load(path)
+    assert loaded.robot.fingerprint == baxter.fingerprint
+    assert loaded.config == trained.config
+    assert np.array_equal(loaded.solved_targets, trained.solved_targets)
+    nxt = mik.targets.random_reachable(baxter, 4, seed=2)
+    assert _same(trained.solve_sequence(nxt, seed=5), loaded.solve_sequence(nxt, seed=5))
+
+
+def test_pickle_and_deepcopy_carry_the_experience():
+    import copy
+    import pickle
+
+    arm = mik.Robot.planar(n_joints=6, length=1.0)
+    trained = _trained(arm)
+    nxt = mik.targets.random_reachable(arm, 4, seed=2)
+    for clone in (pickle.loads(pickle.dumps(trained)), copy.deepcopy(trained)):
+        assert np.array_equal(clone.solved_targets, trained.solved_targets)
+    a, b = pickle.loads(pickle.dumps(trained)), copy.deepcopy(trained)
+    assert _same(a.solve_sequence(nxt, seed=5), b.solve_sequence(nxt, seed=5))
+
+
+def test_load_names_the_file_and_a_function_arm_cannot_be_saved(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "marl_ik_cpp.solver", "version": 1, "robot": {}}')
+    with pytest.raises(ValueError, match=r"bad\.json: missing \"model_kind\""):
+        mik.Solver.load(bad)
+    with pytest.raises(FileNotFoundError, match="solver file not found"):
+        mik.Solver.load(tmp_path / "missing.json")
+    arm = mik.Robot.planar(n_joints=3)
+    fn = mik.Robot.from_function(arm.fk, arm.lower, arm.upper, origin=arm.origin, reach=arm.reach)
+    with pytest.raises(ValueError, match="cannot be saved"):
+        mik.Solver(fn, mik.SolverConfig.for_robot(fn)).save(tmp_path / "fn.json")

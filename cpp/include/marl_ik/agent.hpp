@@ -76,6 +76,10 @@ class JointAgent {
   double weight(int32_t feature, int action) const { return w_[index(feature, action)]; }
   /// All weights, row-major (feature, action), size n_features * n_actions.
   const std::vector<double>& weights() const { return w_; }
+  /// The features visited since the last reset: the only ones whose weights may be non-zero.
+  const std::vector<int32_t>& touched_features() const { return touched_; }
+  /// Sets the n_actions weights of `feature` (a restored agent; Solver::load).
+  void set_weights(int32_t feature, const std::vector<double>& row);
   /// Bytes held by weights and traces.
   std::size_t memory_bytes() const;
 

@@ -125,6 +125,23 @@ class Solver {
   Experience experience() const;
   /// Forgets it: the next sequence starts at the rest pose with fresh learners.
   void forget();
+  /// Writes the solver to `path` (JSON): its robot by content (the URDF text, the
+  /// parameters, limits, rest, locks), its config and what solve_sequence has learnt,
+  /// so that a lab trains once on its arm and reuses it. Throws std::invalid_argument
+  /// for a robot without content (a Python function) and std::runtime_error if the
+  /// file cannot be written (an existing file is replaced at once, never half-written).
+  void save(const std::string& path) const;
+  /// The solver save() wrote: solve_sequence carries on from its experience exactly as
+  /// the saved solver would. Throws FileNotFoundError, or std::invalid_argument naming
+  /// the file and the field that is wrong.
+  static Solver load(const std::string& path);
+  /// The text save() writes, and back (`source` names it in messages).
+  std::string to_json() const;
+  static Solver from_json(const std::string& text, const std::string& source = "solver");
+  /// What solve_sequence has learnt as JSON ("null" if nothing), and back: for copies
+  /// of a solver whose robot has no content (pickling a Python function's arm).
+  std::string experience_json() const;
+  void load_experience(const std::string& text, const std::string& source = "experience");
 
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".

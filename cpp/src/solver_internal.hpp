@@ -1,0 +1,62 @@
+#pragma once
+// Internal to the solver's sources (solver.cpp, sequence.cpp): the mutable state of
+// solves, which solver.hpp only declares.
+
+#include <mutex>
+
+#include "marl_ik/experience.hpp"
+#include "marl_ik/finish.hpp"
+#include "marl_ik/learner.hpp"
+#include "marl_ik/motion.hpp"
+#include "marl_ik/solver.hpp"
+
+namespace marl_ik {
+
+inline SarsaParams sarsa_params(const SolverConfig& c) {
+  return {c.alpha, c.gamma, c.lambda, c.trace_cutoff, c.divergence_limit};
+}
+
+inline SarsaTeam make_learner(const Solver& solver) {
+  const SolverConfig& c = solver.config();
+  return SarsaTeam(solver.robot().n_active(), solver.tile_coder().n_features(), static_cast<int>(c.actions.size()),
+                   solver.tile_coder().tilings(), c.trace_mode, sarsa_params(c));
+}
+
+
+/// The learner state one thread reuses from solve to solve: its FK workspace
+/// and the team of agents. Agents are reset between solves, which costs only
+/// the features the last solve visited.
+struct Solver::Workspace {
+  explicit Workspace(const Solver& solver)
+      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
+  /// A copy of other's learners and estimate with a workspace of its own for FK.
+  Workspace(const Solver& solver, const Workspace& other)
+      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
+  ForwardKinematics fk;
+  SarsaTeam learner;
+  ModelFreeFinish finish;
+};
+
+/// Where an attempt starts and what it keeps. The default is a solve from scratch:
+/// the arm at rest (its tip observed), fresh learners, no estimate, and the
+/// pipeline the target radius asks for.
+struct Solver::Begin {
+  const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
+  const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
+  bool staged = false;         ///< the precise pipeline whatever the target radius
+  bool keep_learners = false;  ///< the learners' weights carry over
+  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
+};
+
+/// What solve_sequence carries over: the experience and the workspace that holds
+/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
+struct Solver::Sequence {
+  explicit Sequence(const Solver& solver) : ws(solver) {}
+  Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
+  std::mutex mutex;
+  Experience experience;
+  Workspace ws;
+};
+
+
+}  // namespace marl_ik
