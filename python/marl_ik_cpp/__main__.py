@@ -236,6 +236,61 @@ def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     return 0
 
 
+# --------------------------------------------------------------------------- carried-over learning
+
+_CARRYOVER_HELP = {
+    "trajectory": "learning carried over along a line, a circle and a figure eight (solve_sequence)",
+    "sequence": "random reachable targets in sequence, against CMA-ES and Nelder-Mead on each alone",
+    "joints": "planar arms of 6 to 96 joints: per-target, precise and sequence modes against the peers",
+}
+
+
+def _add_carryover_commands(esub) -> None:
+    for which, text in _CARRYOVER_HELP.items():
+        e = esub.add_parser(which, help=text, description=text)
+        if which != "joints":
+            e.add_argument("--robot", default="baxter", help="a robot spec as for the other experiments "
+                                                            "(default: baxter)")
+        e.add_argument("--radius", type=float, default=0.008, help="goal radius [m] (default 0.008)")
+        if which == "trajectory":
+            e.add_argument("--shapes", default="line,circle,figure8", help="comma-separated: line, circle, figure8")
+            e.add_argument("--spacings", type=_float_list, default=[0.005, 0.02],
+                           help="distances between targets [m] (default 0.005,0.02)")
+        else:
+            e.add_argument("--n", type=_positive_int, default=300 if which == "sequence" else 40,
+                           help="targets (per arm)")
+            e.add_argument("--peers", default="cmaes,nelder_mead",
+                           help="comma-separated peers (cmaes, nelder_mead; '' for none; the peers extra)")
+        if which == "joints":
+            e.add_argument("--joints", type=_int_list, default=[6, 12, 24, 48, 96], help="e.g. 6,12,24,48,96")
+        e.add_argument("--name", default=None, help="base name of the output files")
+        e.add_argument("--out", default="results", metavar="DIR", help="output directory (default: results)")
+        e.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+        e.add_argument("--quiet", action="store_true", help="no summary lines")
+        e.set_defaults(run=_carryover, subparser=e)
+
+
+def _carryover(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from .experiment import carryover as co
+
+    if args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+    say = None if args.quiet else (lambda text: print(text, flush=True))
+    kw = {"radius": args.radius, "seed": args.seed, "out_dir": Path(args.out), "say": say}
+    peers = tuple(p for p in getattr(args, "peers", "").split(",") if p)
+    if peers and importlib.util.find_spec("cmaes") is None:
+        parser.error("--peers needs the peers extra: pip install 'marl_ik_cpp[peers]' (or --peers '')")
+    if args.which == "trajectory":
+        r = co.trajectory(args.robot, shapes=[s for s in args.shapes.split(",") if s], spacings=args.spacings,
+                          name=args.name or "trajectory", **kw)
+    elif args.which == "sequence":
+        r = co.many_targets(args.robot, n=args.n, peers=peers, name=args.name or "many_targets", **kw)
+    else:
+        r = co.many_joints(args.joints, n=args.n, peers=peers, name=args.name or "many_joints", **kw)
+    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]")
+    return 0
+
+
 # --------------------------------------------------------------------------- plot
 
 
@@ -323,6 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
                            help="seeds per target")
         _add_run_options(e)
         e.set_defaults(run=_experiment, subparser=e)
+    _add_carryover_commands(esub)
 
     plot = sub.add_parser("plot", help="draw the figures and report.md of a results directory")
     plot.add_argument("results", metavar="RESULTS", help="directory written by reproduce or experiment")

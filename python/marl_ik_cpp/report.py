@@ -17,7 +17,8 @@ import numpy as np
 
 from . import __version__
 
-__all__ = ["PAPER", "build_report", "continuum_section", "continuum_summary_rows", "write_report"]
+__all__ = ["PAPER", "build_report", "carryover_section", "continuum_section", "continuum_summary_rows",
+           "write_report"]
 
 #: The paper's numbers (Ansari et al., BioRob 2016), as printed.
 PAPER = {
@@ -330,6 +331,7 @@ def build_report(results_dir) -> str:
         w("")
 
     L.extend(continuum_section(src, timings))
+    L.extend(carryover_section(src, timings))
 
     # ------------------------------------------------------------------ differences
     w("## What differs, and why")
@@ -621,6 +623,78 @@ def continuum_section(src, timings: Mapping) -> list[str]:
                  + _img(src, f"{n}_example.png", f"{preset} example") + " | "
                  + _img(src, f"{n}_workspace.png", f"{preset} targets") + " |")
     L.append("")
+    return L
+
+
+def _docs_of_kind(src: Path, kind: str) -> list[dict]:
+    out = []
+    for p in sorted(src.glob("*.json")):
+        try:
+            doc = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(doc, dict) and doc.get("kind") == kind and doc.get("rows"):
+            out.append(doc)
+    return out
+
+
+_SOLVER_NAMES = {"marl_ik_sequence": "ours, in sequence", "marl_ik": "ours, per target (paper's mode)",
+                 "marl_ik_precise": "ours, per target (precise pipeline)", "cmaes": "CMA-ES (each target alone)",
+                 "nelder_mead": "Nelder-Mead (each target alone)"}
+
+
+def carryover_section(src, timings: Mapping) -> list[str]:
+    """The report's section on learning carried over (marl_ik_cpp.experiment.carryover):
+    trajectories, many targets in sequence, many joints. [] if none ran."""
+    src = Path(src)
+    traj, many, joints = (_docs_of_kind(src, k) for k in ("trajectory", "many_targets", "many_joints"))
+    if not (traj or many or joints):
+        return []
+    L = ["## Beyond the paper: learning carried over", "",
+         "`Solver.solve_sequence` solves targets in order as one arm would: each starts where the last left the "
+         "arm, may first go to the pose of the nearest target solved before, keeps the finish's estimate of how "
+         "the tip moves per joint and the learners' weights, and runs the precise pipeline (docs/algorithm.md). "
+         "CMA-ES and Nelder-Mead solve each target alone from the rest pose: they have no memory. Samples are FK "
+         "evaluations (on a real arm a motion and a measurement each); travel is the sum of |dq|_1 over every "
+         "motion [rad]. Medians.", ""]
+    if traj:
+        L += ["### Trajectories", "",
+              "| robot | radius | path | targets | reached | median samples after the 10th | median travel | "
+              "largest error |", "|---|---|---|---|---|---|---|---|"]
+        for doc in traj:
+            spec, radius = doc["summary"]["robot"], 1000 * doc["summary"]["config"]["target_radius"]
+            for c in doc["summary"]["cases"]:
+                L.append(f"| {spec.get('kind')} | {radius:g} mm | {c['shape']}, {1000 * c['spacing']:g} mm apart | "
+                         f"{c['n']} | {c['reached']} | {_f(c['median_samples'], '.1f')} | "
+                         f"{_f(c['median_travel'], '.3f')} | {c['max_error_mm']:.2f} mm |")
+        L.append("")
+        L += [_img(src, f"{doc['experiment']}.png", doc["experiment"]) for doc in traj] + [""]
+    if many:
+        L += ["### Many targets in sequence", "",
+              "| robot | radius | solver | targets | reached | median samples | median samples, last third | "
+              "median travel, last third |", "|---|---|---|---|---|---|---|---|"]
+        for doc in many:
+            s_ = doc["summary"]
+            last = {c["solver"]: c for c in s_["last_third"]}
+            for c in s_["all"]:
+                t = last[c["solver"]]
+                L.append(f"| {s_['robot'].get('kind')} | {1000 * s_['config']['target_radius']:g} mm | "
+                         f"{_SOLVER_NAMES.get(c['solver'], c['solver'])} | {c['n']} | {c['reached']} | "
+                         f"{_f(c['median_samples'], '.0f')} | {_f(t['median_samples'], '.0f')} | "
+                         f"{_f(t['median_travel'], '.1f')} |")
+        L.append("")
+        L += [_img(src, f"{doc['experiment']}.png", doc["experiment"]) for doc in many] + [""]
+    if joints:
+        L += ["### Many joints", "",
+              "Planar arms of 1 m with 6 to 96 joints, 8 mm, the same random reachable targets for every solver.", "",
+              "| joints | solver | reached | median samples (reached) | median travel |", "|---|---|---|---|---|"]
+        for doc in joints:
+            for c in sorted(doc["summary"]["cases"], key=lambda c: (c["joints"], list(_SOLVER_NAMES).index(c["solver"])
+                                                                     if c["solver"] in _SOLVER_NAMES else 9)):
+                L.append(f"| {c['joints']} | {_SOLVER_NAMES.get(c['solver'], c['solver'])} | {c['reached']}/{c['n']} | "
+                         f"{_f(c['median_samples_reached'], '.0f')} | {_f(c['median_travel'], '.1f')} |")
+        L.append("")
+        L += [_img(src, f"{doc['experiment']}.png", doc["experiment"]) for doc in joints] + [""]
     return L
 
 

@@ -32,8 +32,10 @@ __all__ = ["REPRODUCE_NAMES", "Reproduction", "reproduce"]
 #: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png (quick: not the Baxter grid
 #: and repeatability).
 REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
-                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40")
-_FULL_ONLY = ("baxter_grid", "baxter_repeat")
+                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40", "baxter_trajectory",
+                   "baxter_trajectory_1mm", "baxter_sequence", "baxter_sequence_1mm", "planar_sequence",
+                   "many_joints")
+_FULL_ONLY = ("baxter_grid", "baxter_repeat", "baxter_trajectory_1mm", "baxter_sequence_1mm", "many_joints")
 
 log = logging.getLogger("marl_ik_cpp.experiment")
 
@@ -112,6 +114,7 @@ def reproduce(
             run = {k: v for k, v in kw.items() if k != "out_dir"}
             for res in reproduce_continuum(out.path, quick=quick, seed=seed, run=run, say=echo):
                 results[res.name] = res
+            _run_carryover(out.path, quick, seed, resume, echo)  # beyond the paper: learning carried over
             # --resume of a finished directory: nothing solved, so the timings (and the report) stay
             nothing_new = all(x.resumed == x.solves for x in results.values())
             keep = [k for k in ("planar_sweep_example", "baxter_sweep_example", "experiments_total",
@@ -186,6 +189,40 @@ def _run_experiments(results: dict, quick: bool, seed: int, kw: dict, echo: Call
         bp = results["baxter_repeat"] = repeatability("baxter", n=150, runs=5, seed=seed, name="baxter_repeat", **kw)
         echo(summary_line("baxter_repeat", bp.summary) + f"; reached in all 5 runs: "
              f"{bp.summary['reached_all_runs']}/150  [{bp.wall_time:.1f} s]{resumed_note(bp)}")
+
+
+def _run_carryover(out: Path, quick: bool, seed: int, resume: bool, echo: Callable[[str], None]) -> None:
+    """The carry-over experiments (experiment/carryover.py): trajectories and targets in sequence
+    on the Baxter and the planar arm, against CMA-ES and Nelder-Mead where the peers extra is
+    installed; in full mode also at 1 mm and the many-joints comparison. They run in seconds
+    (the peers, in Python, take most of it); with resume a finished one is not run again."""
+    from . import carryover as co
+
+    peers = ("cmaes", "nelder_mead") if importlib.util.find_spec("cmaes") else ()
+    if not peers:
+        log.warning("the carry-over experiments run without CMA-ES and Nelder-Mead: they need the peers extra "
+                    "(pip install 'marl_ik_cpp[peers]')")
+    quick_peers = peers[:1]
+    plan = [("baxter_trajectory", lambda n: co.trajectory("baxter", shapes=("circle",) if quick else co.SHAPES,
+                                                          spacings=(0.005,) if quick else (0.005, 0.02),
+                                                          seed=seed, out_dir=out, name=n)),
+            ("baxter_sequence", lambda n: co.many_targets("baxter", n=30 if quick else 300,
+                                                          peers=quick_peers if quick else peers, seed=seed,
+                                                          out_dir=out, name=n)),
+            ("planar_sequence", lambda n: co.many_targets("planar", n=30 if quick else 300,
+                                                          peers=quick_peers if quick else peers, seed=seed,
+                                                          out_dir=out, name=n))]
+    if not quick:
+        plan += [("baxter_trajectory_1mm", lambda n: co.trajectory("baxter", radius=0.001, seed=seed, out_dir=out,
+                                                                   name=n)),
+                 ("baxter_sequence_1mm", lambda n: co.many_targets("baxter", n=300, radius=0.001, peers=peers,
+                                                                   seed=seed, out_dir=out, name=n)),
+                 ("many_joints", lambda n: co.many_joints(n=20, peers=peers, seed=seed, out_dir=out, name=n))]
+    for name, run in plan:
+        if resume and (out / f"{name}.json").is_file():
+            continue
+        r = run(name)
+        echo(f"{name}: {len(r.rows)} solves  [{r.wall_time:.1f} s]")
 
 
 def _figures(out: OutputDir, names: list[str]) -> list[str]:
