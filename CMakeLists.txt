@@ -48,6 +48,7 @@ add_library(marl_ik_core STATIC
   cpp/src/learner.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/reach_task.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/baxter_urdf.cpp")
 add_library(marl_ik::core ALIAS marl_ik_core)
 target_include_directories(marl_ik_core PUBLIC
@@ -75,7 +76,8 @@ if(MARL_IK_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   python_add_library(_core MODULE WITH_SOABI
-    python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp)
+    python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp
+    python/src/bind_envs.cpp)
   target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
   install(TARGETS _core DESTINATION marl_ik_cpp)
   install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)

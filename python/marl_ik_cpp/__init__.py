@@ -12,6 +12,8 @@ BioRob 2016). Only observed tip positions are used: no Jacobian, no model.
 from ._core import (
     OffsetMode,
     RangeMode,
+    ReachBatch,
+    ReachTask,
     Reward,
     Robot,
     SolveResult,
@@ -27,6 +29,8 @@ from . import targets
 __all__ = [
     "OffsetMode",
     "RangeMode",
+    "ReachBatch",
+    "ReachTask",
     "Reward",
     "Robot",
     "SolveResult",

@@ -590,5 +590,106 @@ class Reward:
     def quantum(self) -> float:
         """[m] distance per reward level."""
 
+# --- environments (marl_ik_cpp.envs builds Gymnasium and PettingZoo envs on these) ---
+
+_StepTuple = tuple[_Vector, float, bool, bool, float]
+_BatchTuple = tuple[_Matrix, _Vector, numpy.typing.NDArray[numpy.bool_], numpy.typing.NDArray[numpy.bool_], _Vector]
+
+class ReachTask:
+    """One reaching episode on the C++ core: the config's action set, reward and step limit."""
+
+    def __init__(self, robot: Robot, config: SolverConfig | None = None) -> None:
+        """config: actions, target_radius, reward_quantum and steps are used; None: SolverConfig.for_robot(robot)."""
+    @property
+    def robot(self) -> Robot:
+        """The robot."""
+    @property
+    def actions(self) -> list[float]:
+        """Joint increments [rad or m] an action index picks."""
+    @property
+    def n_actions(self) -> int:
+        """len(actions)."""
+    @property
+    def max_increment(self) -> float:
+        """Largest |increment| [rad or m]; step_increments clips to +- this."""
+    @property
+    def reward(self) -> Reward:
+        """The solver's reward for this config."""
+    @property
+    def max_steps(self) -> int:
+        """Steps per episode before truncation."""
+    @property
+    def observation_size(self) -> int:
+        """6 + n_joints."""
+    @property
+    def position_bound(self) -> float:
+        """Half-width [m] of the box about robot.origin for tip and target: 2 x reach."""
+    @property
+    def observation_low(self) -> _Vector:
+        """Lower bounds of the observation."""
+    @property
+    def observation_high(self) -> _Vector:
+        """Upper bounds of the observation."""
+    def check_target(self, target: numpy.typing.ArrayLike, name: str = "target") -> _Vector:
+        """The target as shape (3,) [m]; ValueError naming `name` for a bad one."""
+    def reset(self, target: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike | None = None) -> _Vector:
+        """Starts an episode at q (None: the rest pose); returns the observation."""
+    def step(self, actions: numpy.typing.ArrayLike) -> _StepTuple:
+        """One step with one action index per unlocked joint: (observation, reward, terminated, truncated, distance)."""
+    def step_increments(self, increments: numpy.typing.ArrayLike) -> _StepTuple:
+        """One step with increments [rad or m], clipped to +- max_increment."""
+    def observation(self) -> _Vector:
+        """[tip (3) [m], target (3) [m], q (n_joints) [rad or m]]."""
+    @property
+    def q(self) -> _Vector:
+        """Joint values [rad or m], shape (n_joints,)."""
+    @property
+    def tip(self) -> _Vector:
+        """Tip [m], shape (3,)."""
+    @property
+    def target(self) -> _Vector:
+        """Target [m], shape (3,)."""
+    @property
+    def distance(self) -> float:
+        """|tip - target| [m]."""
+    @property
+    def steps(self) -> int:
+        """Steps taken in this episode."""
+    @property
+    def started(self) -> bool:
+        """reset() has been called."""
+    @property
+    def done(self) -> bool:
+        """The episode terminated or was truncated."""
+    def __repr__(self) -> str:
+        """ReachTask(robot=..., n_active=..., n_actions=..., max_steps=...)."""
+
+class ReachBatch:
+    """n_tasks ReachTasks stepped in one call, on one or more threads."""
+
+    def __init__(self, robot: Robot, n_tasks: _Int, config: SolverConfig | None = None) -> None:
+        """n_tasks >= 1 tasks on one robot and config (None: SolverConfig.for_robot(robot))."""
+    def __len__(self) -> int:
+        """n_tasks."""
+    @property
+    def size(self) -> int:
+        """n_tasks."""
+    def task(self, i: _Int) -> ReachTask:
+        """Task i (read-only view)."""
+    def reset(self, i: _Int, target: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike | None = None) -> _Vector:
+        """Starts task i's episode; returns its observation."""
+    def step(
+        self, actions: numpy.typing.ArrayLike, *, active: numpy.typing.ArrayLike | None = None, threads: _Int = 1
+    ) -> _BatchTuple:
+        """Steps the tasks with active[i] (None: all) by the rows of actions, shape (N, n_active)."""
+    def step_increments(
+        self, increments: numpy.typing.ArrayLike, *, active: numpy.typing.ArrayLike | None = None, threads: _Int = 1
+    ) -> _BatchTuple:
+        """step with increments [rad or m], shape (N, n_active)."""
+    def observations(self) -> _Matrix:
+        """Every task's observation, shape (N, 6 + n_joints)."""
+    def __repr__(self) -> str:
+        """ReachBatch(robot=..., n_tasks=...)."""
+
 def status_name(status: Status) -> str:
     """Name of a status: converged, reached, not_reached or diverged."""

@@ -34,8 +34,9 @@ inline Eigen::VectorXd to_vector(const py::handle& obj, const char* name) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
-/// A row-major (N, k) float64 matrix from any array-like; other shapes raise ValueError.
-inline Eigen::MatrixXd to_matrix(const py::handle& obj, const char* name) {
+/// A row-major (N, k) float64 matrix from any array-like; other shapes raise ValueError
+/// naming `name` and what a row is (`rows`).
+inline Eigen::MatrixXd to_matrix(const py::handle& obj, const char* name, const char* rows = "one target per row") {
   Array a;
   try {
     a = Array::ensure(obj);
@@ -43,7 +44,7 @@ inline Eigen::MatrixXd to_matrix(const py::handle& obj, const char* name) {
   }
   if (!a) throw py::value_error(std::string(name) + " must be an array of numbers");
   if (a.ndim() != 2) {
-    throw py::value_error(std::string(name) + " must be 2-D with one target per row, got " +
+    throw py::value_error(std::string(name) + " must be 2-D with " + rows + ", got " +
                           std::to_string(a.ndim()) + " dimensions");
   }
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -83,5 +84,6 @@ Result run_interruptible(const std::function<Result(const std::atomic<bool>*)>& 
 void bind_robot(py::module_& m);
 void bind_config(py::module_& m);
 void bind_solver(py::module_& m);
+void bind_envs(py::module_& m);
 
 }  // namespace marl_ik::bindings

@@ -47,6 +47,7 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_robot(m);
   bindings::bind_config(m);
   bindings::bind_solver(m);
+  bindings::bind_envs(m);
 
   m.def("status_name", [](Status s) { return to_string(s); }, py::arg("status"));
 }

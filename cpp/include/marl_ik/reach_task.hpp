@@ -1,0 +1,181 @@
+#pragma once
+/// \file reach_task.hpp
+/// The solver's task as a reinforcement-learning environment: one episode of
+/// reaching a target with one increment per unlocked joint per step, the
+/// solver's action set and reward. ReachTask holds one environment; ReachBatch
+/// steps N of them in one call. The Python environments (marl_ik_cpp.envs:
+/// Gymnasium's ReachEnv and ReachVectorEnv, PettingZoo's MultiJointReachEnv)
+/// are thin layers over these; see docs/envs.md.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "marl_ik/config.hpp"
+#include "marl_ik/reward.hpp"
+#include "marl_ik/robot.hpp"
+
+namespace marl_ik {
+
+/// One action index per unlocked joint (into SolverConfig::actions), size n_active.
+using ActionIndices = Eigen::Matrix<int64_t, Eigen::Dynamic, 1>;
+/// One row of ActionIndices per task, shape N x n_active.
+using ActionMatrix = Eigen::Matrix<int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// Row-major N x k matrix of doubles (observations, increments, tips).
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// What one step of a ReachTask returns.
+struct ReachStep {
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();  ///< tip after the step [m]
+  double distance = 0.0;    ///< |tip - target| [m]
+  double reward = 0.0;      ///< the solver's reward: Reward{target_radius, reward_quantum}(distance)
+  bool terminated = false;  ///< Reward::reached(distance): the tip is inside the goal radius
+  bool truncated = false;   ///< the step limit is reached (steps() == max_steps()), as Gymnasium's TimeLimit
+};
+
+/// One environment: a robot, the config's action set, reward and step limit, and the
+/// state of the current episode (q, tip, target, steps). A step applies one increment
+/// per unlocked joint, clamped to the joint limits, then one FK, exactly as a step of
+/// Solver::solve does, so the same actions from the same pose give the solver's tips
+/// and rewards bit for bit. Not thread-safe; movable, not copyable (it owns an FK workspace).
+class ReachTask {
+ public:
+  /// Checks `config` (SolverConfig::validate); keeps its actions, target_radius,
+  /// reward_quantum and, as the step limit, steps. The episode starts with reset().
+  ReachTask(Robot robot, const SolverConfig& config);
+
+  // --- what does not change ---
+
+  const Robot& robot() const { return robot_; }
+  /// Joint increments [rad or m], the config's actions; an action index picks one.
+  const std::vector<double>& actions() const { return actions_; }
+  /// Number of action indices per joint.
+  int n_actions() const { return static_cast<int>(actions_.size()); }
+  /// Largest |increment| [rad or m]: continuous increments are clipped to +- this.
+  double max_increment() const { return max_increment_; }
+  /// The solver's reward for this config.
+  const Reward& reward() const { return reward_; }
+  /// Steps per episode before it is truncated (config.steps).
+  int max_steps() const { return max_steps_; }
+  /// Size of observation(): 3 (tip) + 3 (target) + n_joints.
+  int observation_size() const { return 6 + robot_.n_joints(); }
+  /// Half-width [m] of the box around Robot::origin() that holds tips and targets in
+  /// the observation: 2 x Robot::reach() (every tip lies within reach; the rest is room
+  /// for targets out of reach and for an estimated reach).
+  double position_bound() const { return 2.0 * robot_.reach(); }
+  /// Lower / upper bounds of observation(), size observation_size(): origin -+
+  /// position_bound() for tip and target, then the joint limits.
+  Eigen::VectorXd observation_low() const;
+  Eigen::VectorXd observation_high() const;
+
+  /// The target as a 3-vector [m]: finite, of size 3 (or 2 for a planar arm, whose z
+  /// must be 0) and inside the observation box. Errors name `name`, e.g. "targets[4]".
+  Eigen::Vector3d check_target(const Eigen::VectorXd& target, const std::string& name = "target") const;
+
+  // --- the episode ---
+
+  /// Starts an episode at the rest pose. Throws std::invalid_argument (check_target).
+  void reset(const Eigen::VectorXd& target);
+  /// Starts an episode at q [rad or m], size n_joints, finite, within the limits, each
+  /// locked joint at its rest value. One FK. Throws std::invalid_argument naming
+  /// `target` or `q` and the index.
+  void reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q);
+  /// One step: q[j] = clamp(q[j] + actions()[a[i]], lower[j], upper[j]) for the i-th
+  /// unlocked joint j, then one FK. Throws std::invalid_argument naming `actions` for a
+  /// wrong size or an index outside [0, n_actions()), and std::logic_error before the
+  /// first reset or once the episode has ended (terminated or truncated).
+  ReachStep step(const Eigen::Ref<const ActionIndices>& a);
+  /// One step with increments [rad or m], size n_active, each clipped to
+  /// +- max_increment(), then clamped to the limits as step() does. Throws
+  /// std::invalid_argument naming `increments` (size, non-finite values).
+  ReachStep step_increments(const Eigen::Ref<const Eigen::VectorXd>& increments);
+
+  /// Joint values [rad or m], size n_joints.
+  const Eigen::VectorXd& q() const { return q_; }
+  /// Tip at q() [m].
+  const Eigen::Vector3d& tip() const { return tip_; }
+  /// Target of the episode [m].
+  const Eigen::Vector3d& target() const { return target_; }
+  /// |tip() - target()| [m].
+  double distance() const { return distance_; }
+  /// Steps taken in this episode.
+  int steps() const { return steps_; }
+  /// True once reset() has been called.
+  bool started() const { return started_; }
+  /// True once the episode has terminated or been truncated (reset() to go on).
+  bool done() const { return terminated_ || truncated_; }
+  /// [tip (3) [m], target (3) [m], q (n_joints) [rad or m]], size observation_size().
+  Eigen::VectorXd observation() const;
+  /// Writes observation() into out[0 .. observation_size()).
+  void observation(double* out) const;
+
+  // --- for ReachBatch: the checks and the step apart ---
+
+  /// The checks of step() on action indices a; `name` names a in errors.
+  void check_actions(const Eigen::Ref<const ActionIndices>& a, const std::string& name) const;
+  /// The checks of step_increments(); `name` names the increments in errors.
+  void check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments, const std::string& name) const;
+  /// Throws std::logic_error (naming `name`) unless the episode has started and not ended.
+  void check_running(const std::string& name) const;
+
+ private:
+  ReachStep apply();  // clamps scratch_ into the limits, FK, commits, scores
+
+  Robot robot_;
+  ForwardKinematics fk_;
+  std::vector<double> actions_;
+  double max_increment_ = 0.0;
+  Reward reward_;
+  int max_steps_ = 0;
+  Eigen::VectorXd q_, scratch_;  // scratch_: q + increments before the FK commits it
+  Eigen::Vector3d tip_ = Eigen::Vector3d::Zero(), target_ = Eigen::Vector3d::Zero();
+  double distance_ = 0.0;
+  int steps_ = 0;
+  bool started_ = false, terminated_ = false, truncated_ = false;
+};
+
+/// What ReachBatch::step returns: row i for task i.
+struct BatchStep {
+  RowMatrix observations;   ///< after the step, shape N x observation_size()
+  Eigen::VectorXd distances;  ///< [m], size N
+  Eigen::VectorXd rewards;    ///< size N; 0 for a task that was not stepped
+  Eigen::Array<bool, Eigen::Dynamic, 1> terminated;  ///< size N; false for a task not stepped
+  Eigen::Array<bool, Eigen::Dynamic, 1> truncated;   ///< size N; false for a task not stepped
+};
+
+/// N ReachTasks on one robot and config, stepped in one call, on one or more threads.
+/// Each task has its own FK workspace, so the results never depend on the threads.
+class ReachBatch {
+ public:
+  /// n_tasks >= 1 tasks; throws std::invalid_argument naming `n_tasks` or the config field.
+  ReachBatch(const Robot& robot, const SolverConfig& config, int n_tasks);
+
+  int size() const { return static_cast<int>(tasks_.size()); }
+  /// Task i, 0 <= i < size() (throws std::out_of_range naming `i`).
+  const ReachTask& task(int i) const;
+  /// Resets task i (see ReachTask::reset); errors name the task ("tasks[3]: q[2] ...").
+  void reset(int i, const Eigen::VectorXd& target, const Eigen::VectorXd& q);
+  /// Steps task i with row i of `actions` (shape N x n_active) for every i with
+  /// active[i] (active empty: every task), on `threads` threads (0: all cores; 1: this
+  /// thread; always 1 for a non-concurrent robot). Every row is checked before any task
+  /// moves: std::invalid_argument names `actions[i, k]` or the shape, std::logic_error
+  /// a task that has not started or has ended. Equal to stepping the tasks one by one.
+  BatchStep step(const ActionMatrix& actions, const Eigen::Array<bool, Eigen::Dynamic, 1>& active = {},
+                 int threads = 1);
+  /// The same with increments [rad or m], shape N x n_active (ReachTask::step_increments).
+  BatchStep step_increments(const RowMatrix& increments, const Eigen::Array<bool, Eigen::Dynamic, 1>& active = {},
+                            int threads = 1);
+  /// Every task's observation, shape N x observation_size().
+  RowMatrix observations() const;
+
+ private:
+  template <typename Rows, typename Check, typename Step>
+  BatchStep run(const Rows& rows, const char* name, const Eigen::Array<bool, Eigen::Dynamic, 1>& active,
+                int threads, Check check, Step step_one);
+
+  std::vector<ReachTask> tasks_;
+};
+
+}  // namespace marl_ik
