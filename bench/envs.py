@@ -1,10 +1,11 @@
 """Steps per second of the environments of marl_ik_cpp.envs, side by side in one run.
 
-For the planar arm and the Baxter: the raw C++ step (ReachTask.step from Python),
+For the planar arm and the Baxter: the binding alone (ReachTask.step from Python),
 Gymnasium's ReachEnv, PettingZoo's MultiJointReachEnv, and N environments per call:
 ReachVectorEnv (one C++ call per step, 1 and 2 threads) next to Gymnasium's
-SyncVectorEnv over N ReachEnvs (a Python loop), and the solver's own actions per
-second (Solver.solve: the step plus learning) for scale. Random actions drawn
+SyncVectorEnv over N ReachEnvs (a Python loop), ReachBatch.step on 1024 tasks (the
+C++ step with the call's cost spread thin), and the solver's own actions per second
+(Solver.solve: the step plus learning) for scale. Random actions drawn
 beforehand, so that only the step is timed; episodes run to their end and are reset
 (config.steps = 100 steps, resets included). Every case runs once per repetition,
 in turn, so that all see the same load; the table gives the median over repetitions
@@ -60,8 +61,8 @@ def raw_task(robot: mik.Robot, actions: np.ndarray) -> Callable[[], int]:
     def run() -> int:
         task.reset(target)
         for a in actions:
-            task.step(a)
-            if task.done:
+            out = task.step(a)
+            if out[2] or out[3]:
                 task.reset(target)
         return len(actions)
 
@@ -76,6 +77,23 @@ def vector_env(env, actions: np.ndarray) -> Callable[[], int]:
         for a in actions:
             env.step(a)
         return len(actions) * env.num_envs
+
+    return run
+
+
+def raw_batch(robot: mik.Robot, actions: np.ndarray, threads: int) -> Callable[[], int]:
+    """ReachBatch.step alone: no autoreset (a goal radius no random walk meets, no step limit)."""
+    n = actions.shape[1]
+    config = mik.SolverConfig.for_robot(robot).replace(target_radius=1e-12, steps=10**9)
+    targets = mik.targets.random_reachable(robot, n, seed=0)
+
+    def run() -> int:
+        batch = mik.ReachBatch(robot, n, config)
+        for i, t in enumerate(targets):
+            batch.reset(i, t)
+        for a in actions:
+            batch.step(a, threads=threads)
+        return actions.shape[0] * n
 
     return run
 
@@ -98,14 +116,17 @@ def cases(arm: str, n: int, steps: int, calls: int) -> dict[str, Callable[[], in
     rng = np.random.default_rng(0)
     single = rng.integers(0, n_actions, size=(steps, robot.n_active))
     batched = rng.integers(0, n_actions, size=(calls, n, robot.n_active))
+    big = rng.integers(0, n_actions, size=(max(1, calls // 16), 1024, robot.n_active))
     return {
-        "C++ step (ReachTask.step)": raw_task(robot, single),
+        "ReachTask.step (the binding alone)": raw_task(robot, single),
         "ReachEnv (Gymnasium)": single_env(ReachEnv(robot), single),
         "MultiJointReachEnv (PettingZoo)": single_env(MultiJointReachEnv(robot), single, as_dict=True),
         f"ReachVectorEnv, N = {n}, 1 thread": vector_env(ReachVectorEnv(robot, n, threads=1), batched),
         f"ReachVectorEnv, N = {n}, 2 threads": vector_env(ReachVectorEnv(robot, n, threads=2), batched),
         f"SyncVectorEnv of {n} ReachEnvs": vector_env(
             gymnasium.vector.SyncVectorEnv([lambda: ReachEnv(robot) for _ in range(n)]), batched[: max(1, calls // 8)]),
+        "ReachBatch.step, N = 1024, 1 thread": raw_batch(robot, big, 1),
+        "ReachBatch.step, N = 1024, 2 threads": raw_batch(robot, big, 2),
         "Solver.solve (step + learning)": solver_actions(robot, 10),
     }
 

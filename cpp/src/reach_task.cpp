@@ -25,6 +25,11 @@ std::string metres(double v) {
   return out.str();
 }
 
+/// `name`, or `name[row]` for row >= 0: built only when a check fails.
+std::string label(const char* name, int row) {
+  return row < 0 ? std::string(name) : std::string(name) + "[" + std::to_string(row) + "]";
+}
+
 }  // namespace
 
 // --------------------------------------------------------------------------- ReachTask
@@ -107,33 +112,33 @@ void ReachTask::reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q) {
   terminated_ = truncated_ = false;
 }
 
-void ReachTask::check_running(const std::string& name) const {
-  if (!started_) fail_state(name + ": step before the first reset");
-  if (terminated_) fail_state(name + ": step after the episode terminated (the tip reached the goal); reset first");
-  if (truncated_) {
-    fail_state(name + ": step after the episode was truncated (" + std::to_string(max_steps_) +
-               " steps); reset first");
-  }
+void ReachTask::check_running(const char* name, int row) const {
+  if (started_ && !terminated_ && !truncated_) return;
+  const std::string who = label(name, row);
+  if (!started_) fail_state(who + ": step before the first reset");
+  if (terminated_) fail_state(who + ": step after the episode terminated (the tip reached the goal); reset first");
+  fail_state(who + ": step after the episode was truncated (" + std::to_string(max_steps_) + " steps); reset first");
 }
 
-void ReachTask::check_actions(const Eigen::Ref<const ActionIndices>& a, const std::string& name) const {
+void ReachTask::check_actions(const Eigen::Ref<const ActionIndices>& a, const char* name, int row) const {
   if (a.size() != robot_.n_active()) {
-    fail(name, " must have size ", robot_.n_active(), " (one action index per unlocked joint), got ", a.size());
+    fail(label(name, row), " must have size ", robot_.n_active(), " (one action index per unlocked joint), got ",
+         a.size());
   }
   for (Eigen::Index i = 0; i < a.size(); ++i) {
     if (a[i] < 0 || a[i] >= n_actions()) {
-      fail(name, "[", i, "] must be an action index in [0, ", n_actions(), "), got ", a[i]);
+      fail(label(name, row), "[", i, "] must be an action index in [0, ", n_actions(), "), got ", a[i]);
     }
   }
 }
 
-void ReachTask::check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments,
-                                 const std::string& name) const {
+void ReachTask::check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments, const char* name,
+                                 int row) const {
   if (increments.size() != robot_.n_active()) {
-    fail(name, " must have size ", robot_.n_active(), " (one increment per unlocked joint), got ",
+    fail(label(name, row), " must have size ", robot_.n_active(), " (one increment per unlocked joint), got ",
          increments.size());
   }
-  detail::require_finite(name, increments);
+  if (!increments.allFinite()) detail::require_finite(label(name, row), increments);
 }
 
 ReachStep ReachTask::step(const Eigen::Ref<const ActionIndices>& a) {
@@ -233,9 +238,8 @@ BatchStep ReachBatch::run(const Rows& rows, const char* name, const Eigen::Array
   // Every row is checked before any task moves.
   for (int i = 0; i < n; ++i) {
     if (!stepped(i)) continue;
-    const std::string row = std::string(name) + "[" + std::to_string(i) + "]";
-    tasks_[static_cast<std::size_t>(i)].check_running(row);
-    check(tasks_[static_cast<std::size_t>(i)], rows.row(i).transpose(), row);
+    tasks_[static_cast<std::size_t>(i)].check_running("tasks", i);
+    check(tasks_[static_cast<std::size_t>(i)], rows.row(i).transpose(), name, i);
   }
 
   BatchStep out;
@@ -290,8 +294,8 @@ BatchStep ReachBatch::step(const ActionMatrix& actions, const Eigen::Array<bool,
                            int threads) {
   return run(
       actions, "actions", active, threads,
-      [](const ReachTask& t, const Eigen::Ref<const ActionIndices>& a, const std::string& name) {
-        t.check_actions(a, name);
+      [](const ReachTask& t, const Eigen::Ref<const ActionIndices>& a, const char* what, int row) {
+        t.check_actions(a, what, row);
       },
       [](ReachTask& t, const Eigen::Ref<const ActionIndices>& a) { return t.step(a); });
 }
@@ -300,8 +304,8 @@ BatchStep ReachBatch::step_increments(const RowMatrix& increments,
                                       const Eigen::Array<bool, Eigen::Dynamic, 1>& active, int threads) {
   return run(
       increments, "increments", active, threads,
-      [](const ReachTask& t, const Eigen::Ref<const Eigen::VectorXd>& d, const std::string& name) {
-        t.check_increments(d, name);
+      [](const ReachTask& t, const Eigen::Ref<const Eigen::VectorXd>& d, const char* what, int row) {
+        t.check_increments(d, what, row);
       },
       [](ReachTask& t, const Eigen::Ref<const Eigen::VectorXd>& d) { return t.step_increments(d); });
 }

@@ -452,7 +452,7 @@ TEST(ReachBatch, RejectsStepsOfTasksNotStartedOrEnded) {
   ReachBatch batch(Robot::planar(), SolverConfig::paper_planar(), 2);
   batch.reset(0, planar_target(), Robot::planar().rest());
   EXPECT_TRUE(contains(error_message<std::logic_error>([&] { batch.step(ActionMatrix::Constant(2, 6, 3)); }),
-                       "actions[1]: step before the first reset"));
+                       "tasks[1]: step before the first reset"));
   Mask first(2);
   first << true, false;
   EXPECT_NO_THROW(batch.step(ActionMatrix::Constant(2, 6, 3), first));

@@ -113,12 +113,14 @@ class ReachTask {
 
   // --- for ReachBatch: the checks and the step apart ---
 
-  /// The checks of step() on action indices a; `name` names a in errors.
-  void check_actions(const Eigen::Ref<const ActionIndices>& a, const std::string& name) const;
-  /// The checks of step_increments(); `name` names the increments in errors.
-  void check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments, const std::string& name) const;
-  /// Throws std::logic_error (naming `name`) unless the episode has started and not ended.
-  void check_running(const std::string& name) const;
+  /// The checks of step() on action indices a; errors name them `name`, or `name[row]`
+  /// for row >= 0 (row i of a batch).
+  void check_actions(const Eigen::Ref<const ActionIndices>& a, const char* name, int row = -1) const;
+  /// The checks of step_increments(), named as check_actions() names them.
+  void check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments, const char* name, int row = -1) const;
+  /// Throws std::logic_error (naming `name`, or `name[row]` for row >= 0) unless the
+  /// episode has started and not ended.
+  void check_running(const char* name, int row = -1) const;
 
  private:
   ReachStep apply();  // clamps scratch_ into the limits, FK, commits, scores
@@ -160,8 +162,8 @@ class ReachBatch {
   /// Steps task i with row i of `actions` (shape N x n_active) for every i with
   /// active[i] (active empty: every task), on `threads` threads (0: all cores; 1: this
   /// thread; always 1 for a non-concurrent robot). Every row is checked before any task
-  /// moves: std::invalid_argument names `actions[i, k]` or the shape, std::logic_error
-  /// a task that has not started or has ended. Equal to stepping the tasks one by one.
+  /// moves: std::invalid_argument names `actions[i][k]` or the shape, std::logic_error
+  /// `tasks[i]` that has not started or has ended. Equal to stepping the tasks one by one.
   BatchStep step(const ActionMatrix& actions, const Eigen::Array<bool, Eigen::Dynamic, 1>& active = {},
                  int threads = 1);
   /// The same with increments [rad or m], shape N x n_active (ReachTask::step_increments).
