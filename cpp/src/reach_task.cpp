@@ -114,10 +114,10 @@ void ReachTask::reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q) {
 
 void ReachTask::check_running(const char* name, int row) const {
   if (started_ && !terminated_ && !truncated_) return;
-  const std::string who = label(name, row);
-  if (!started_) fail_state(who + ": step before the first reset");
-  if (terminated_) fail_state(who + ": step after the episode terminated (the tip reached the goal); reset first");
-  fail_state(who + ": step after the episode was truncated (" + std::to_string(max_steps_) + " steps); reset first");
+  const std::string who = name ? label(name, row) + ": " : "";
+  if (!started_) fail_state(who + "step before the first reset");
+  if (terminated_) fail_state(who + "step after the episode terminated (the tip reached the goal); reset first");
+  fail_state(who + "step after the episode was truncated (" + std::to_string(max_steps_) + " steps); reset first");
 }
 
 void ReachTask::check_actions(const Eigen::Ref<const ActionIndices>& a, const char* name, int row) const {
@@ -142,7 +142,7 @@ void ReachTask::check_increments(const Eigen::Ref<const Eigen::VectorXd>& increm
 }
 
 ReachStep ReachTask::step(const Eigen::Ref<const ActionIndices>& a) {
-  check_running("step");
+  check_running(nullptr);
   check_actions(a, "actions");
   scratch_ = q_;
   const std::vector<int>& joints = robot_.active_joints();
@@ -151,7 +151,7 @@ ReachStep ReachTask::step(const Eigen::Ref<const ActionIndices>& a) {
 }
 
 ReachStep ReachTask::step_increments(const Eigen::Ref<const Eigen::VectorXd>& increments) {
-  check_running("step");
+  check_running(nullptr);
   check_increments(increments, "increments");
   scratch_ = q_;
   const std::vector<int>& joints = robot_.active_joints();
@@ -232,7 +232,9 @@ BatchStep ReachBatch::run(const Rows& rows, const char* name, const Eigen::Array
     fail(name, " must have shape (", n, ", ", first.robot().n_active(), ") (one row per task, one column per "
          "unlocked joint), got (", rows.rows(), ", ", rows.cols(), ")");
   }
-  if (active.size() != 0 && active.size() != n) fail("active must have size ", n, " (one flag per task), got ", active.size());
+  if (active.size() != 0 && active.size() != n) {
+    fail("active must have size ", n, " (one flag per task), got ", active.size());
+  }
   if (threads < 0) fail("threads must be >= 0, got ", threads);
   auto stepped = [&](int i) { return active.size() == 0 || active[i]; };
   // Every row is checked before any task moves.
@@ -274,7 +276,8 @@ BatchStep ReachBatch::run(const Rows& rows, const char* name, const Eigen::Array
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
   for (int w = 0; w < workers; ++w) {
-    const int begin = static_cast<int>(int64_t{n} * w / workers), end = static_cast<int>(int64_t{n} * (w + 1) / workers);
+    const int begin = static_cast<int>(int64_t{n} * w / workers);
+    const int end = static_cast<int>(int64_t{n} * (w + 1) / workers);
     pool.emplace_back([&, w, begin, end] {
       try {
         work(begin, end);

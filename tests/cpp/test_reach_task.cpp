@@ -174,8 +174,8 @@ TEST(ReachTask, TerminatesInsideTheGoalRadiusWithRewardZero) {
   EXPECT_EQ(s.reward, 0.0);
   EXPECT_EQ(s.distance, 0.0);
   EXPECT_TRUE(task.done());
-  EXPECT_TRUE(contains(error_message<std::logic_error>([&] { task.step(constant_actions(6, 3)); }),
-                       "step: step after the episode terminated (the tip reached the goal); reset first"));
+  EXPECT_EQ(error_message<std::logic_error>([&] { task.step(constant_actions(6, 3)); }),
+            "step after the episode terminated (the tip reached the goal); reset first");
 }
 
 TEST(ReachTask, TruncatesAtTheStepLimit) {
@@ -283,8 +283,8 @@ TEST(ReachTask, RejectsNonFiniteOrMissizedIncrements) {
 
 TEST(ReachTask, RejectsAStepBeforeTheFirstReset) {
   ReachTask task(Robot::planar(), SolverConfig::paper_planar());
-  EXPECT_TRUE(contains(error_message<std::logic_error>([&] { task.step(constant_actions(6, 0)); }),
-                       "step: step before the first reset"));
+  EXPECT_EQ(error_message<std::logic_error>([&] { task.step(constant_actions(6, 0)); }),
+            "step before the first reset");
 }
 
 TEST(ReachTask, RejectsBadTargets) {
@@ -444,7 +444,9 @@ TEST(ReachBatch, ChecksEveryRowBeforeAnyTaskMoves) {
                          b.batch.step(ActionMatrix::Constant(3, 6, 0), Mask::Constant(2, true));
                        }),
                        "active must have size 3 (one flag per task), got 2"));
-  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { b.batch.step(ActionMatrix::Constant(3, 6, 0), {}, -1); }),
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] {
+                         b.batch.step(ActionMatrix::Constant(3, 6, 0), {}, -1);
+                       }),
                        "threads must be >= 0, got -1"));
 }
 

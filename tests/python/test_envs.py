@@ -386,7 +386,7 @@ def test_bad_actions_are_named(planar_robot: mik.Robot) -> None:
 
 def test_a_step_before_reset_is_refused(planar_robot: mik.Robot) -> None:
     task = mik.ReachTask(planar_robot)
-    with pytest.raises(RuntimeError, match=r"^step: step before the first reset$"):
+    with pytest.raises(RuntimeError, match=r"^step before the first reset$"):
         task.step(np.zeros(6, dtype=np.int64))
     with pytest.raises(IndexError, match=r"^i must be a task index in \[0, 2\), got 2$"):
         mik.ReachBatch(planar_robot, 2).task(2)

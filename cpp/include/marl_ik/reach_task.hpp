@@ -118,8 +118,8 @@ class ReachTask {
   void check_actions(const Eigen::Ref<const ActionIndices>& a, const char* name, int row = -1) const;
   /// The checks of step_increments(), named as check_actions() names them.
   void check_increments(const Eigen::Ref<const Eigen::VectorXd>& increments, const char* name, int row = -1) const;
-  /// Throws std::logic_error (naming `name`, or `name[row]` for row >= 0) unless the
-  /// episode has started and not ended.
+  /// Throws std::logic_error unless the episode has started and not ended; the message
+  /// starts with `name: ` (or `name[row]: ` for row >= 0) unless name is nullptr.
   void check_running(const char* name, int row = -1) const;
 
  private:
