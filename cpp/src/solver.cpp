@@ -8,9 +8,13 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 
 #include "marl_ik/agent.hpp"
+#include "marl_ik/finish.hpp"
+#include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
 #include "validation.hpp"
@@ -60,16 +64,42 @@ SarsaTeam make_learner(const Solver& solver) {
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  explicit Workspace(const Solver& solver)
+      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
+  /// A copy of other's learners and estimate with a workspace of its own for FK.
+  Workspace(const Solver& solver, const Workspace& other)
+      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
   ForwardKinematics fk;
   SarsaTeam learner;
+  ModelFreeFinish finish;
+};
+
+/// Where an attempt starts and what it keeps. The default is a solve from scratch:
+/// the arm at rest (its tip observed), fresh learners, no estimate, and the
+/// pipeline the target radius asks for.
+struct Solver::Begin {
+  const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
+  const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
+  bool staged = false;         ///< the precise pipeline whatever the target radius
+  bool keep_learners = false;  ///< the learners' weights carry over
+  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
+};
+
+/// What solve_sequence carries over: the experience and the workspace that holds
+/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
+struct Solver::Sequence {
+  explicit Sequence(const Solver& solver) : ws(solver) {}
+  Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
+  std::mutex mutex;
+  Experience experience;
+  Workspace ws;
 };
 
 
 /// Workspaces not in use, kept for the next solve so that a solve does not
 /// allocate (and the kernel zero) megabytes of weights each time. A solve
-/// borrows one for its duration; there are at most as many as solves that
-/// ran at the same time.
+/// borrows one for its duration; at most max_idle_learners() are kept, so that
+/// many solves at once (500 threads) leave at most that many behind.
 struct Solver::WorkspacePool {
   std::mutex mutex;
   std::vector<std::unique_ptr<Workspace>> idle;
@@ -89,8 +119,13 @@ class Solver::Lease {
     if (!ws_) ws_ = std::make_unique<Workspace>(solver);
   }
   ~Lease() {
-    std::lock_guard<std::mutex> lock(pool_.mutex);
-    pool_.idle.push_back(std::move(ws_));
+    std::unique_lock<std::mutex> lock(pool_.mutex);
+    if (pool_.idle.size() < max_idle_learners()) {
+      pool_.idle.push_back(std::move(ws_));
+      return;
+    }
+    lock.unlock();
+    ws_.reset();  // beyond what the next solves can use: freed, outside the lock
   }
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
@@ -113,41 +148,80 @@ Solver::Solver(Robot robot, SolverConfig config)
   }
 }
 
+Solver::Solver(const Solver& other)
+    : robot_(other.robot_), config_(other.config_), coder_(other.coder_), pool_(other.pool_) {
+  if (other.sequence_) {
+    std::lock_guard<std::mutex> lock(other.sequence_->mutex);
+    sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
+  }
+}
+
+Solver& Solver::operator=(const Solver& other) {
+  if (this != &other) *this = Solver(other);
+  return *this;
+}
+
+Solver::Solver(Solver&&) noexcept = default;
+Solver& Solver::operator=(Solver&&) noexcept = default;
+Solver::~Solver() = default;
+
 std::size_t Solver::learner_bytes() const { return make_learner(*this).memory_bytes(); }
+
+int Solver::cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::size_t Solver::max_idle_learners() { return static_cast<std::size_t>(cores()); }
+
+std::size_t Solver::idle_learners() const {
+  std::lock_guard<std::mutex> lock(pool_->mutex);
+  return pool_->idle.size();
+}
+
+int Solver::workers(int threads, int n_targets) const {
+  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
+  if (!robot_.concurrent()) return 1;
+  const int asked = threads > 0 ? std::min(threads, cores()) : cores();
+  return std::max(1, std::min(asked, n_targets));
+}
 
 Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::string& name) const {
   detail::require_finite(name, target);
-  if (robot_.is_planar()) {
-    if (target.size() == 2) return {target[0], target[1], 0.0};
+  Eigen::Vector3d out;
+  if (robot_.is_planar() && target.size() == 2) {
+    out = {target[0], target[1], 0.0};
+  } else if (robot_.is_planar()) {
     if (target.size() != 3) detail::fail(name, " must have size 2 or 3 for a planar arm, got ", target.size());
     if (std::abs(target[2]) > 1e-9) {
       detail::fail(name, "[2] must be 0 for a planar arm (it moves in the x-y plane), got ", target[2]);
     }
+    out = target.head<3>();
   } else {
     detail::require_size(name, target.size(), 3);
+    out = target.head<3>();
   }
-  return target.head<3>();
+  // Any finite target is solved (one beyond the reach is out_of_reach), but its
+  // distance from the origin must be a finite number too.
+  if (!std::isfinite((out - robot_.origin()).stableNorm())) {
+    detail::fail(name, " is too far from the origin of '", robot_.name(), "' for its distance to be a finite number");
+  }
+  return out;
 }
 
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
                           const std::atomic<bool>* stop) const {
   const Eigen::Vector3d checked = check_target(target, "target");
   Lease ws(*this);
-  return run(checked, seed, *ws, stop);
+  return run(checked, seed, *ws, stop, Begin{});
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
                                             int threads, const std::atomic<bool>* stop) const {
-  if (threads < 0) detail::fail("threads must be >= 0, got ", threads);
   const int n = static_cast<int>(targets.rows());
+  const int n_workers = workers(threads, n);
   std::vector<Eigen::Vector3d> checked(n);
   for (int i = 0; i < n; ++i) {
     checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
   }
   std::vector<SolveResult> results(n);
-  int workers = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  workers = std::min(workers, std::max(n, 1));
-  if (!robot_.concurrent()) workers = 1;  // one interpreter, one real arm: one pose at a time
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
@@ -155,18 +229,34 @@ std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint
     try {
       Lease ws(*this);
       for (int i = next++; i < n && !failed; i = next++) {
-        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), *ws, stop);
+        results[i] = run(checked[i], seed + static_cast<uint64_t>(i), *ws, stop, Begin{});
       }
     } catch (...) {
       if (!failed.exchange(true)) error = std::current_exception();
     }
   };
-  if (workers <= 1) {
+  if (n_workers <= 1) {
     work();
   } else {
+    // A thread that cannot start (no memory for its stack, a process limit) stops the
+    // call: the started workers end after their current target and are joined.
     std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(work);
+    pool.reserve(n_workers);
+    std::string start_error;
+    for (int w = 0; w < n_workers && start_error.empty(); ++w) {
+      try {
+        pool.emplace_back(work);
+      } catch (const std::system_error& e) {
+        failed = true;
+        start_error = e.what();
+      }
+    }
     for (auto& t : pool) t.join();
+    if (!start_error.empty()) {
+      throw std::runtime_error("solve_many could not start worker thread " + std::to_string(pool.size() + 1) +
+                               " of " + std::to_string(n_workers) + " (threads = " + std::to_string(threads) +
+                               "): " + start_error + "; use fewer threads or free memory");
+    }
   }
   if (error) std::rethrow_exception(error);
   return results;
@@ -193,11 +283,36 @@ bool ends_the_solve(Status s) {
 }  // namespace
 
 SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                        const std::atomic<bool>* stop) const {
+                        const std::atomic<bool>* stop, const Begin& begin) const {
   const Clock::time_point start = Clock::now();
+  // A target farther than a proven reach bound plus the goal radius: no pose gets
+  // within the radius, so no learning either. The rest pose is the closest one seen.
+  // stableNorm keeps a 1e300 m distance finite.
+  const double distance = (target - robot_.origin()).stableNorm();
+  if (!robot_.reach_estimated() && distance > robot_.reach() + config_.target_radius + 1e-9) {
+    SolveResult out;
+    out.status = Status::OutOfReach;
+    if (begin.arm) {  // a sequence: the arm stays where it is, its tip known
+      out.q = begin.arm->q;
+      out.position = begin.arm->p;
+    } else {
+      out.q = robot_.rest();
+      const long long fk_before = ws.fk.evaluations();
+      out.position = ws.fk.position(out.q);
+      out.fk_evaluations = ws.fk.evaluations() - fk_before;
+    }
+    out.target = target;
+    out.error = (out.position - target).stableNorm();
+    out.target_distance = distance;
+    out.reach = robot_.reach();
+    out.episodes = 0;
+    out.attempts = 0;
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+  }
   SolveResult res;
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
-    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start);
+    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start, begin);
     for (EpisodeRecord& e : next.history) e.attempt = attempt;
     if (attempt == 0) {
       res = std::move(next);
@@ -207,6 +322,8 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
       res.actions += next.actions;
       res.fk_evaluations += next.fk_evaluations;
       res.goal_hits += next.goal_hits;
+      res.joint_travel += next.joint_travel;
+      res.stages += next.stages;
       res.history.insert(res.history.end(), next.history.begin(), next.history.end());
       const bool interrupted = next.status == Status::Interrupted || next.status == Status::TimeLimit;
       if (next.error < res.error || next.reached) {
@@ -226,147 +343,388 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   return res;
 }
 
-SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                                const std::atomic<bool>* stop, Clock::time_point start) const {
-  const SolverConfig& c = config_;
-  const int n_agents = robot_.n_active();
-  const std::vector<int>& joints = robot_.active_joints();
-  const Eigen::VectorXd& lower = robot_.lower();
-  const Eigen::VectorXd& upper = robot_.upper();
-  const Reward reward{c.target_radius, c.reward_quantum};
+namespace {
 
-  Rng rng(seed);
-  ForwardKinematics& fk = ws.fk;
-  SarsaTeam& learner = ws.learner;
-  learner.reset();
-  const long long fk_before = fk.evaluations();
-  std::vector<int32_t> s(coder_.tilings());
+/// What one learning stage asks of the agents: reach `radius` from the arm's pose.
+struct Stage {
+  double radius;        ///< [m] goal of the stage
+  double quantum;       ///< [m] distance per reward level
+  double action_scale;  ///< multiplies config.actions
+  int steps;            ///< actions per episode
+  int episodes;         ///< episode budget
+  bool first_hit;       ///< end at the first goal hit; else the paper's greedy convergence
+};
 
-  SolveResult res;
-  res.target = target;
-  res.history.reserve(c.episodes);
+}  // namespace
 
-  // The start of later episodes (reward-guided mechanism) and the closest pose seen.
-  Eigen::VectorXd best_q = robot_.rest();
-  Eigen::Vector3d best_p = fk.position(best_q);
-  double best_reward = reward((best_p - target).norm());  // reward of the start pose
-  double best_seen = best_reward;                         // best reward of any step
-  Eigen::VectorXd closest_q = best_q;
-  Eigen::Vector3d closest_p = best_p;
-  double closest_d = (best_p - target).norm();
-  const Eigen::Vector3d rest_p = best_p;
+/// One attempt of a solve: a fresh learner seeded `seed`, run as the paper's
+/// single stage, or as the precise pipeline (approach stage, model-free finish,
+/// finer stages when the finish stalls). Owns the attempt's bookkeeping; the
+/// TD step is the learner's, the goal test the reward's.
+class Solver::Attempt {
+ public:
+  Attempt(const Solver& solver, const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin)
+      : s_(solver), c_(solver.config_), target_(target), rng_(seed), ws_(ws), stop_(stop), start_(start),
+        begin_(begin) {}
 
-  res.reach = robot_.reach();
-  res.target_distance = (target - robot_.origin()).norm();
-
-  // The caller's stop flag is checked every step (a relaxed load: free, and an arm whose
-  // fk is slow, a simulator or hardware, stops after the current step); the time budget
-  // every kCheckEvery steps.
-  constexpr int kCheckEvery = 128;
-  int until_check = 0;
-  bool interrupted = false, out_of_time = false;
-  auto must_stop = [&]() {
-    if (interrupted || out_of_time) return true;
-    if (stop && stop->load(std::memory_order_relaxed)) interrupted = true;
-    if (--until_check > 0) return interrupted;
-    until_check = kCheckEvery;
-    if (c.max_seconds > 0.0 &&
-        std::chrono::duration<double>(Clock::now() - start).count() > c.max_seconds) {
-      out_of_time = true;
+  SolveResult run() {
+    if (!begin_.keep_learners) ws_.learner.reset();
+    if (!begin_.keep_estimate) ws_.finish.reset();
+    fk_before_ = ws_.fk.evaluations();
+    res_.target = target_;
+    res_.history.reserve(c_.episodes);
+    res_.reach = s_.robot_.reach();
+    res_.target_distance = (target_ - s_.robot_.origin()).norm();
+    if (begin_.arm) {
+      arm_ = *begin_.arm;
+      arm_.travel = 0.0;
+    } else {  // the arm starts at rest; observing its tip is the first sample
+      arm_.q = s_.robot_.rest();
+      arm_.p = ws_.fk.position(arm_.q);
     }
-    return interrupted || out_of_time;
+    if (begin_.rest_tip) {
+      rest_p_ = *begin_.rest_tip;
+      rest_known_ = true;
+    } else if (!begin_.arm) {
+      rest_p_ = arm_.p;
+      rest_known_ = true;
+    }
+    best_ = {arm_.q, arm_.p, (arm_.p - target_).norm()};
+
+    const Reward goal{c_.target_radius, c_.reward_quantum};
+    bool converged = false;
+    if (goal.reached(best_.distance)) {
+      converged = !begin_.staged;  // the start is already inside the target radius
+    } else if (begin_.staged || c_.target_radius < c_.refine_below) {
+      precise_ = true;
+      run_precise();
+    } else {
+      const Stage paper{c_.target_radius, c_.reward_quantum, 1.0, c_.steps, c_.episodes, false};
+      converged = learn(paper).converged;
+      res_.stages = 1;
+    }
+    return result(converged, goal);
+  }
+
+ private:
+  /// The caller's stop flag is read every step (a relaxed load: free, and an arm whose
+  /// fk is slow, a simulator or hardware, stops after the current step); the time
+  /// budget every kCheckEvery steps.
+  bool must_stop() {
+    if (interrupted_ || out_of_time_) return true;
+    if (stop_ && stop_->load(std::memory_order_relaxed)) interrupted_ = true;
+    if (--until_check_ > 0) return interrupted_;
+    until_check_ = kCheckEvery;
+    if (c_.max_seconds > 0.0 && std::chrono::duration<double>(Clock::now() - start_).count() > c_.max_seconds) {
+      out_of_time_ = true;
+    }
+    return interrupted_ || out_of_time_;
+  }
+
+  /// The agents learn to reach stage.radius, episode after episode, from the arm's
+  /// pose. With the reward-guided mechanism each episode starts from the best pose
+  /// of the stage and each improvement halves epsilon. Returns true if a greedy
+  /// episode reached the goal (the paper's convergence) and whether any step did.
+  struct Learnt {
+    bool converged = false;
+    bool reached = false;
   };
+  Learnt learn(const Stage& stage, BestPose* stage_best = nullptr) {
+    const Robot& robot = s_.robot_;
+    const std::vector<int>& joints = robot.active_joints();
+    const int n_agents = robot.n_active();
+    const Eigen::VectorXd& lower = robot.lower();
+    const Eigen::VectorXd& upper = robot.upper();
+    const Reward reward{stage.radius, stage.quantum};
+    SarsaTeam& learner = ws_.learner;
+    std::vector<int32_t> s(s_.coder_.tilings());
+    std::vector<double> actions = c_.actions;
+    for (double& a : actions) a *= stage.action_scale;
 
-  double epsilon = c.epsilon;
-  bool converged = false, diverged = false;
-  Eigen::VectorXd q(robot_.n_joints());
+    // The start of later episodes (reward-guided mechanism): the stage's best pose.
+    const Eigen::VectorXd start_q = arm_.q;
+    const Eigen::Vector3d start_p = arm_.p;
+    Eigen::VectorXd best_q = start_q;
+    Eigen::Vector3d best_p = start_p;
+    double best_reward = reward((best_p - target_).norm());  // reward of the start pose
+    double best_seen = best_reward;                          // best reward of any step
+    double epsilon = c_.epsilon;
+    bool converged = false, reached = false;
+    int goal_hits = 0;
+    Eigen::VectorXd q(robot.n_joints());
 
-  if (!reward.reached(closest_d)) {
-    for (int episode = 0; episode < c.episodes && !diverged && !must_stop(); ++episode) {
-      if (converged && c.stop_on_convergence) break;
-      const bool greedy = res.goal_hits >= c.greedy_after;
+    for (int episode = 0; episode < stage.episodes && !diverged_ && !must_stop(); ++episode) {
+      if (converged && c_.stop_on_convergence) break;
+      if (reached && stage.first_hit) break;
+      const bool greedy = goal_hits >= c_.greedy_after;
       if (greedy) epsilon = 0.0;
       Eigen::Vector3d p;
-      if (c.reward_guided) {
+      if (c_.reward_guided) {
         q = best_q;
         p = best_p;
       } else {
-        q = robot_.rest();
-        p = rest_p;
+        q = start_q;
+        p = start_p;
       }
-      coder_.active_features(p, s.data());
-      learner.begin_episode(s.data(), epsilon, rng);
+      arm_.move(q, p);  // back to the episode's start: a motion whose tip is known
+      s_.coder_.active_features(p, s.data());
+      learner.begin_episode(s.data(), epsilon, rng_);
 
       EpisodeRecord record;
       record.epsilon = epsilon;
-      for (int step = 0; step < c.steps && !must_stop(); ++step) {
+      for (int step = 0; step < stage.steps && !must_stop(); ++step) {
         const std::vector<int>& a = learner.actions();
         for (int i = 0; i < n_agents; ++i) {
           const int j = joints[i];
-          q[j] = std::clamp(q[j] + c.actions[a[i]], lower[j], upper[j]);
+          q[j] = std::clamp(q[j] + actions[a[i]], lower[j], upper[j]);
         }
-        p = fk.position(q);
-        const double d = (p - target).norm();
+        p = ws_.fk.position(q);
+        arm_.move(q, p);
+        const double d = (p - target_).norm();
         const double r = reward(d);
         record.accumulated_reward += r;
         ++record.steps;
         best_seen = std::max(best_seen, r);
-        if (d < closest_d) {
-          closest_d = d;
-          closest_q = q;
-          closest_p = p;
-        }
+        best_.offer(q, p, d);
+        if (stage_best) stage_best->offer(q, p, d);
         if (reward.reached(d)) {  // the goal is terminal
           learner.learn_terminal(r);
           record.reached_goal = true;
           break;
         }
-        if (c.reward_guided && r > best_reward) {
+        if (c_.reward_guided && r > best_reward) {
           best_reward = r;
           best_q = q;
           best_p = p;
           if (!greedy) epsilon *= 0.5;
         }
-        coder_.active_features(p, s.data());
-        if (!learner.learn_step(r, s.data(), epsilon, rng)) {
-          diverged = true;
+        s_.coder_.active_features(p, s.data());
+        if (!learner.learn_step(r, s.data(), epsilon, rng_)) {
+          diverged_ = true;
           break;
         }
       }
       record.best_reward = best_seen;
-      res.actions += record.steps;
-      res.history.push_back(record);
+      res_.actions += record.steps;
+      res_.history.push_back(record);
       if (record.reached_goal) {
-        ++res.goal_hits;
+        ++goal_hits;
+        reached = true;
         converged = converged || greedy;
       }
     }
-  } else {
-    converged = true;  // the rest pose is already inside the target radius
+    res_.goal_hits += goal_hits;
+    return {converged, reached};
   }
 
-  res.episodes = static_cast<int>(res.history.size());
-  res.q = closest_q;
-  res.position = closest_p;
-  res.error = closest_d;
-  res.reached = reward.reached(closest_d);
-  res.fk_evaluations = fk.evaluations() - fk_before;
-  if (diverged) {
-    res.status = Status::Diverged;
-  } else if (converged) {
-    res.status = Status::Converged;
-  } else if (interrupted) {
-    res.status = Status::Interrupted;
-  } else if (out_of_time) {
-    res.status = Status::TimeLimit;
-  } else if (res.goal_hits > 0) {
-    res.status = Status::Reached;
-  } else if (res.target_distance > res.reach + 1e-9) {
-    res.status = Status::OutOfReach;
-  } else {
-    res.status = Status::NotReached;
+  /// The precise pipeline (target_radius < refine_below): the agents approach to
+  /// handover_radius with coarse actions and short episodes; the model-free finish
+  /// takes the arm from the best pose to the target. When the finish stalls, the
+  /// learners take over again: near the target, a finer stage from the best pose
+  /// (half the remaining distance, actions and reward quantum shrunk alike); still
+  /// outside the handover radius, a new approach from the rest pose.
+  void run_precise() {
+    const double handover = std::max(c_.target_radius, c_.handover_radius);
+    Stage approach{handover, c_.reward_quantum, c_.approach_action_scale, c_.approach_steps, c_.approach_episodes, true};
+    const double smallest = smallest_action(), largest = largest_action();
+    FinishSettings finish;
+    finish.probe = c_.finish_probe * smallest;
+    finish.max_step = c_.finish_max_step * largest;
+    finish.budget = c_.finish_budget;
+    finish.patience = c_.finish_patience;
+
+    Stage stage = approach;
+    bool stage_reached = true;      // the last learning stage reached its radius
+    Eigen::VectorXd from_q = arm_.q;  // where the stage starts: the arm's pose, the rest pose, ...
+    Eigen::Vector3d from_p = arm_.p;
+    for (int k = 0; k < c_.stages; ++k) {
+      // The stage's own best pose: a new approach from rest must not fall back on a dead end.
+      BestPose local{from_q, from_p, (from_p - target_).norm()};
+      if (local.distance > stage.radius) {
+        arm_.move(from_q, from_p);
+        if (k > 0) ws_.learner.reset();  // a new stage is a new learning problem
+        stage_reached = learn(stage, &local).reached;
+        ++res_.stages;
+        if (diverged_ || interrupted_ || out_of_time_) return;
+      }
+      if (best_.distance <= c_.target_radius) return;
+      arm_.move(local.q, local.p);
+      const FinishEnd end = ws_.finish.run(s_.robot_, ws_.fk, arm_, local, target_, c_.target_radius, finish,
+                                           [this] { return must_stop(); });
+      best_.offer(local.q, local.p, local.distance);
+      if (end == FinishEnd::Reached || end == FinishEnd::Interrupted) return;
+      ws_.finish.reset();  // a fresh estimate after the next stage
+      if (local.distance > handover || !stage_reached) {
+        // Never got near, or a finer stage made no headway: a new approach from rest,
+        // with episodes twice as long as the last approach's (up to config.steps): short
+        // episodes are a local search, longer ones explore (the paper's 100 steps).
+        approach.steps = std::min(std::max(c_.steps, approach.steps), 2 * approach.steps);
+        stage = approach;
+        from_q = s_.robot_.rest();
+        from_p = rest_tip();
+      } else {
+        const double radius = std::max(c_.target_radius, 0.5 * local.distance);
+        const double shrink = radius / stage.radius;
+        stage.radius = radius;
+        stage.quantum *= shrink;
+        stage.action_scale = std::max(stage.action_scale * shrink, finish.probe / largest);
+        from_q = local.q;
+        from_p = local.p;
+      }
+    }
   }
-  return res;
+
+  /// The tip at the rest pose: known, or observed now (one evaluation).
+  const Eigen::Vector3d& rest_tip() {
+    if (!rest_known_) {
+      rest_p_ = ws_.fk.position(s_.robot_.rest());
+      rest_known_ = true;
+    }
+    return rest_p_;
+  }
+
+  double smallest_action() const {
+    double m = 0.0;
+    for (const double a : c_.actions) {
+      if (a != 0.0 && (m == 0.0 || std::abs(a) < m)) m = std::abs(a);
+    }
+    return m > 0.0 ? m : 1.0;
+  }
+  double largest_action() const {
+    double m = 0.0;
+    for (const double a : c_.actions) m = std::max(m, std::abs(a));
+    return m > 0.0 ? m : 1.0;
+  }
+
+  SolveResult result(bool converged, const Reward& goal) {
+    arm_.move(best_.q, best_.p);  // the arm ends at the pose it returns
+    res_.episodes = static_cast<int>(res_.history.size());
+    res_.q = best_.q;
+    res_.position = best_.p;
+    res_.error = best_.distance;
+    res_.reached = goal.reached(best_.distance);
+    res_.fk_evaluations = ws_.fk.evaluations() - fk_before_;
+    res_.joint_travel = arm_.travel;
+    if (diverged_) {
+      res_.status = Status::Diverged;
+    } else if (converged) {
+      res_.status = Status::Converged;
+    } else if (interrupted_) {
+      res_.status = Status::Interrupted;
+    } else if (out_of_time_) {
+      res_.status = Status::TimeLimit;
+    } else if (res_.reached || (res_.stages <= 1 && !precise_ && res_.goal_hits > 0)) {
+      res_.status = Status::Reached;  // precise solves: only the final goal counts
+    } else if (res_.target_distance > res_.reach + 1e-9) {
+      res_.status = Status::OutOfReach;
+    } else {
+      res_.status = Status::NotReached;
+    }
+    return std::move(res_);
+  }
+
+  static constexpr int kCheckEvery = 128;
+
+  const Solver& s_;
+  const SolverConfig& c_;
+  const Eigen::Vector3d target_;
+  Rng rng_;
+  Workspace& ws_;
+  const std::atomic<bool>* stop_;
+  const Clock::time_point start_;
+  const Begin& begin_;
+  SolveResult res_;
+  ArmState arm_;
+  BestPose best_;
+  Eigen::Vector3d rest_p_ = Eigen::Vector3d::Zero();  // tip at the rest pose, once rest_known_
+  bool rest_known_ = false;
+  long long fk_before_ = 0;
+  int until_check_ = 0;
+  bool interrupted_ = false, out_of_time_ = false, diverged_ = false;
+  bool precise_ = false;  // the precise pipeline runs (target_radius < refine_below)
+};
+
+SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
+                                const std::atomic<bool>* stop, Clock::time_point start,
+                                const Begin& begin) const {
+  return Attempt(*this, target, seed, ws, stop, start, begin).run();
+}
+
+// --------------------------------------------------------------------------- sequences
+
+std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed,
+                                                const std::atomic<bool>* stop) {
+  const int n = static_cast<int>(targets.rows());
+  std::vector<Eigen::Vector3d> checked(n);
+  for (int i = 0; i < n; ++i) {
+    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+  }
+  if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
+  std::lock_guard<std::mutex> lock(sequence_->mutex);
+  Experience& ex = sequence_->experience;
+  Workspace& ws = sequence_->ws;
+  const Reward goal{config_.target_radius, config_.reward_quantum};
+  std::vector<SolveResult> results(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& target = checked[i];
+    const long long fk_before = ws.fk.evaluations();
+    ArmState arm;
+    double travel_before = 0.0;
+    if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
+      arm.q = robot_.rest();
+      arm.p = ws.fk.position(arm.q);
+      ex.rest_tip = arm.p;
+      ex.rest_tip_known = true;
+      ex.arm_known = true;
+    } else {
+      arm.q = ex.q;
+      arm.p = ex.tip;
+    }
+    bool keep_estimate = ex.jacobian.cols() == robot_.n_active();
+    if (keep_estimate) ws.finish.set_jacobian(ex.jacobian);
+    // A solved target nearer than the arm's tip: go to its pose (observing the tip
+    // there, for the arm may not return exactly) and take its estimate.
+    const SolvedTarget* near = ex.nearest(target);
+    if (!goal.reached((arm.p - target).norm()) && near &&
+        (near->tip - target).norm() < (arm.p - target).norm()) {
+      travel_before = (near->q - arm.q).lpNorm<1>();
+      arm.q = near->q;
+      arm.p = ws.fk.position(arm.q);
+      keep_estimate = near->jacobian.cols() == robot_.n_active();
+      if (keep_estimate) ws.finish.set_jacobian(near->jacobian);
+    }
+    Begin begin;
+    begin.arm = &arm;
+    begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
+    begin.staged = true;
+    begin.keep_learners = config_.keep_learners;
+    begin.keep_estimate = keep_estimate;
+    SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
+    r.fk_evaluations = ws.fk.evaluations() - fk_before;
+    r.joint_travel += travel_before;
+    ex.q = r.q;
+    ex.tip = r.position;
+    ex.jacobian = ws.finish.has_estimate() ? ws.finish.jacobian() : Eigen::Matrix3Xd();
+    if (r.reached) ex.solved.push_back({target, r.q, r.position, ex.jacobian});
+    results[i] = std::move(r);
+  }
+  return results;
+}
+
+Experience Solver::experience() const {
+  if (!sequence_) return {};
+  std::lock_guard<std::mutex> lock(sequence_->mutex);
+  return sequence_->experience;
+}
+
+void Solver::forget() {
+  if (sequence_) {
+    std::lock_guard<std::mutex> lock(sequence_->mutex);
+    sequence_->experience = Experience{};
+    sequence_->ws.learner.reset();
+    sequence_->ws.finish.reset();
+  }
 }
 
 }  // namespace marl_ik

@@ -9,6 +9,8 @@ BioRob 2016). Only observed tip positions are used: no Jacobian, no model.
 >>> res = mik.Solver(arm, mik.SolverConfig.paper_planar()).solve([0.5, 0.3], seed=1)
 """
 
+import logging as _logging
+
 from ._core import (
     OffsetMode,
     RangeMode,
@@ -16,6 +18,7 @@ from ._core import (
     ReachTask,
     Reward,
     Robot,
+    RobotSpec,
     SolveResult,
     Solver,
     SolverConfig,
@@ -26,6 +29,10 @@ from ._core import (
 )
 from . import targets
 
+# The core's library messages (URDF loading warnings) go to this logger; they are
+# shown only if the application configures logging (the CLI's --verbose does).
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
+
 __all__ = [
     "OffsetMode",
     "RangeMode",
@@ -33,6 +40,7 @@ __all__ = [
     "ReachTask",
     "Reward",
     "Robot",
+    "RobotSpec",
     "SolveResult",
     "Solver",
     "SolverConfig",

@@ -25,11 +25,11 @@ import json
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from ._core import Robot, SolveResult, Solver, SolverConfig
+from ._core import Robot, RobotSpec, SolveResult, Solver, SolverConfig
 
 __all__ = [
     "BACKENDS",
@@ -51,62 +51,36 @@ BACKENDS = ("threads", "ray")
 # --------------------------------------------------------------------------- robots, configs
 
 
-def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None) -> dict:
+def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None,
+               n_joints: int | None = None, length: float | None = None, locked: Sequence[str] = ()) -> dict:
     """A plain, JSON-able description of a robot, from which :func:`robot_from_spec` rebuilds it.
 
-    Accepts a spec dict (returned normalised), or a string: ``"planar"`` (6 joints,
-    1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``, ``"baxter"`` (the shipped left
-    arm), or the path of a URDF file (then ``base_link`` and ``tip_link`` are needed).
+    The core's robot spec (``robot_spec.hpp``), the same as ``marl_ik --robot``:
+    a string ``"planar"`` (6 joints, 1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``
+    (or ``n_joints`` / ``length``), ``"baxter"`` (the shipped left arm), or the path
+    of a URDF file (then ``base_link`` and ``tip_link`` are needed); ``locked``
+    joints are held at rest besides the robot's own. A URDF spec records the file's
+    content fingerprint, so a file changed since is refused when rebuilt. A spec
+    dict is returned in its canonical form (pinned, if it was not).
     """
-    if isinstance(robot, dict):
-        spec = dict(robot)
-        robot_from_spec(spec)  # validates
-        return spec
     if isinstance(robot, Robot):
         raise TypeError("pass a robot spec (a string or dict, see robot_spec), not a Robot: rows must "
                         "record how to rebuild the robot")
-    if not isinstance(robot, str) or not robot:
+    if isinstance(robot, dict):
+        if base_link or tip_link or n_joints is not None or length is not None or locked:
+            raise ValueError("robot_spec: a spec dict takes no base_link, tip_link, n_joints, length or locked")
+        spec = RobotSpec.from_json(json.dumps(robot))
+    elif isinstance(robot, (str, os.PathLike)) and os.fspath(robot):
+        spec = RobotSpec.parse(os.fspath(robot), base_link=base_link, tip_link=tip_link, n_joints=n_joints,
+                               length=length, locked=list(locked))
+    else:
         raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or a URDF path, got {robot!r}")
-    if robot == "baxter" or robot == "baxter_left_arm":
-        return {"kind": "baxter_left_arm"}
-    if robot == "planar" or robot.startswith("planar:"):
-        parts = robot.split(":")
-        try:
-            n = int(parts[1]) if len(parts) > 1 else 6
-            length = float(parts[2]) if len(parts) > 2 else 1.0
-        except ValueError:
-            raise ValueError(f"robot 'planar:N:LENGTH' needs an integer N and a number LENGTH, got {robot!r}") from None
-        if len(parts) > 3:
-            raise ValueError(f"robot 'planar:N:LENGTH' has at most two fields, got {robot!r}")
-        spec = {"kind": "planar", "n_joints": n, "length": length}
-        robot_from_spec(spec)
-        return spec
-    if not os.path.isfile(robot):
-        if robot.lower().endswith((".urdf", ".xml")) or os.sep in robot:
-            raise FileNotFoundError(f"URDF file not found: {robot!r}")
-        raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or an existing URDF file, got {robot!r}")
-    if not base_link or not tip_link:
-        raise ValueError("a URDF robot needs base_link and tip_link")
-    spec = {"kind": "urdf", "path": os.path.abspath(robot), "base_link": base_link, "tip_link": tip_link}
-    robot_from_spec(spec)
-    return spec
+    return json.loads(spec.pinned().to_json())
 
 
 def robot_from_spec(spec: dict) -> Robot:
-    """The robot a :func:`robot_spec` dict describes."""
-    kind = spec.get("kind")
-    if kind == "planar":
-        return Robot.planar(n_joints=int(spec.get("n_joints", 6)), length=float(spec.get("length", 1.0)))
-    if kind == "baxter_left_arm":
-        return Robot.baxter_left_arm()
-    if kind == "urdf":
-        return Robot.from_urdf(spec["path"], base_link=spec["base_link"], tip_link=spec["tip_link"])
-    if kind == "urdf_string":
-        return Robot.from_urdf_string(spec["xml"], base_link=spec["base_link"], tip_link=spec["tip_link"])
-    if kind == "continuum":  # {"kind": "continuum", "preset": "stiff_flop"} or Robot.continuum's keywords
-        params = {k: v for k, v in spec.items() if k != "kind"}
-        return Robot.continuum_preset(params["preset"]) if "preset" in params else Robot.continuum(**params)
-    raise ValueError(f"unknown robot kind {kind!r} in robot spec {spec!r}")
+    """The robot a :func:`robot_spec` dict describes (ValueError if its URDF file changed since)."""
+    return RobotSpec.from_json(json.dumps(spec)).build()
 
 
 def config_from_dict(d: dict) -> SolverConfig:
@@ -144,39 +118,42 @@ def _num(v) -> float | int:
     return int(f) if f.is_integer() and abs(f) < 2**53 else f
 
 
-def _history(res: SolveResult) -> dict:
-    h = res.history
-    return {
-        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
-        "best_reward": [_num(v) for v in h["best_reward"]],
-        "steps": [int(v) for v in h["steps"]],
-        "epsilon": [float(v) for v in h["epsilon"]],
-        "reached_goal": [bool(v) for v in h["reached_goal"]],
-    }
-
-
 #: The result fields of a row, in the order :func:`result_fields` gives them
 #: ("history" follows them when the row has it).
 RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations", "goal_hits",
                  "accumulated_abs_reward", "q", "position")
 
 
+def _float(v) -> float:
+    """A float of the core's JSON, where null stands for a non-finite number."""
+    return float("nan") if v is None else float(v)
+
+
 def result_fields(res: SolveResult, history: bool = True) -> dict:
-    """The plain-value fields of a SolveResult (SolveResult itself does not pickle);
-    the per-episode history too unless history=False."""
-    hist = _history(res)
+    """The plain-value fields of a row, from the core's JSON of the result
+    (``SolveResult.to_json``); the per-episode history too unless history=False
+    (its lists of the core's JSON but "attempt")."""
+    d = json.loads(res.to_json(history=True))
+    h = d["history"]
+    hist = {
+        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
+        "best_reward": [_num(v) for v in h["best_reward"]],
+        "steps": [int(v) for v in h["steps"]],
+        "epsilon": [_float(v) for v in h["epsilon"]],
+        "reached_goal": [bool(v) for v in h["reached_goal"]],
+    }
     out = {
-        "status": res.status.name,
-        "reached": bool(res.reached),
-        "converged": res.status.name == "converged",
-        "error": float(res.error),
-        "episodes": int(res.episodes),
-        "actions": int(res.actions),
-        "fk_evaluations": int(res.fk_evaluations),
-        "goal_hits": int(res.goal_hits),
+        "status": d["status"],
+        "reached": bool(d["reached"]),
+        "converged": d["status"] == "converged",
+        "error": _float(d["error"]),
+        "episodes": int(d["episodes"]),
+        "actions": int(d["actions"]),
+        "fk_evaluations": int(d["fk_evaluations"]),
+        "goal_hits": int(d["goal_hits"]),
         "accumulated_abs_reward": float(sum(abs(v) for v in hist["accumulated_reward"])),
-        "q": [float(v) for v in res.q],
-        "position": [float(v) for v in res.position],
+        "q": [_float(v) for v in d["q"]],
+        "position": [_float(v) for v in d["position"]],
     }
     if history:
         out["history"] = hist
@@ -216,31 +193,55 @@ def solve_batch(robot: dict, config: dict, targets: list, seed: int, threads: in
     return [result_fields(r, history) for r in results]
 
 
-def _batches(tasks: Sequence[Task], max_size: int) -> list[list[int]]:
-    """Groups task indices into runs that share robot and config and have consecutive seeds."""
-    out: list[list[int]] = []
-    prev_key = None
+def _same_solver(a: Task, b: Task) -> bool:
+    return ((a.robot is b.robot or _key(a.robot) == _key(b.robot))
+            and (a.config is b.config or _key(a.config) == _key(b.config)))
+
+
+def _batches(tasks: Iterable[Task], max_size: int) -> Iterator[tuple[int, list[Task]]]:
+    """Groups consecutive tasks that share robot and config and have consecutive seeds into
+    batches of at most max_size; yields (index of the batch's first task, its tasks)."""
+    batch: list[Task] = []
+    start = 0
     for i, t in enumerate(tasks):
-        key = (_key(t.robot), _key(t.config))
-        if (out and key == prev_key and len(out[-1]) < max_size
-                and t.seed == tasks[out[-1][-1]].seed + 1):
-            out[-1].append(i)
-        else:
-            out.append([i])
-        prev_key = key
-    return out
+        if batch and len(batch) < max_size and t.seed == batch[-1].seed + 1 and _same_solver(t, batch[-1]):
+            batch.append(t)
+            continue
+        if batch:
+            yield start, batch
+        batch, start = [t], i
+    if batch:
+        yield start, batch
 
 
 # --------------------------------------------------------------------------- progress
 
 
-def make_progress(total: int, desc: str, enabled: bool | None):
-    """A tqdm bar over `total` solves; enabled=None shows it only on a TTY."""
-    from tqdm import tqdm
+class _NoProgress:
+    """Stands in for a tqdm bar when there is none (disabled, or tqdm not installed)."""
 
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+
+def make_progress(total: int, desc: str, enabled: bool | None):
+    """A tqdm bar over `total` solves on stderr; enabled=None shows it only on a TTY. Without
+    tqdm (the ``progress`` extra: pip install 'marl_ik_cpp[progress]') there is no bar."""
     if enabled is None:
         enabled = sys.stderr.isatty()
-    return tqdm(total=total, desc=desc, unit="solve", disable=not enabled, leave=False, dynamic_ncols=True)
+    if not enabled:
+        return _NoProgress()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoProgress()
+    return tqdm(total=total, desc=desc, unit="solve", leave=False, dynamic_ncols=True)
 
 
 # --------------------------------------------------------------------------- backends
@@ -250,28 +251,33 @@ class _InOrder:
     """Reorder buffer: collects rows in any order, passes them on in task order.
 
     put(i, row) stores row i; every row whose predecessors have all arrived goes
-    to `callback(i, row)` at once, in index order."""
+    to `callback(i, row)` at once, in index order, and is then kept in `rows` only
+    if keep=True. It holds only the rows that wait for an earlier one."""
 
-    def __init__(self, n: int, callback: Callable[[int, dict], None] | None):
-        self.rows: list = [None] * n
+    def __init__(self, callback: Callable[[int, dict], None] | None, keep: bool = True):
+        self.rows: list[dict] | None = [] if keep else None
         self.next = 0
+        self._waiting: dict[int, dict] = {}
         self._callback = callback
 
     def put(self, i: int, row: dict) -> None:
-        self.rows[i] = row
-        while self.next < len(self.rows) and self.rows[self.next] is not None:
+        self._waiting[i] = row
+        while self.next in self._waiting:
+            row = self._waiting.pop(self.next)
             if self._callback is not None:
-                self._callback(self.next, self.rows[self.next])
+                self._callback(self.next, row)
+            if self.rows is not None:
+                self.rows.append(row)
             self.next += 1
 
 
-def _run_threads(tasks, batches, threads, history, bar, sink: _InOrder) -> None:
-    for idx in batches:
-        t0 = tasks[idx[0]]
-        fields = solve_batch(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, threads, history)
-        for i, f in zip(idx, fields):
-            sink.put(i, make_row(tasks[i], f))
-        bar.update(len(idx))
+def _run_threads(batches, threads, history, bar, sink: _InOrder) -> None:
+    for start, batch in batches:
+        t0 = batch[0]
+        fields = solve_batch(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, threads, history)
+        for k, (t, f) in enumerate(zip(batch, fields)):
+            sink.put(start + k, make_row(t, f))
+        bar.update(len(batch))
 
 
 _RAY_STARTED_HERE = False
@@ -307,24 +313,31 @@ def ray_shutdown() -> None:
         _RAY_STARTED_HERE = False
 
 
-def _run_ray(tasks, batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
+def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
     import ray
 
     ray_init(address, num_cpus)
     remote = ray.remote(num_cpus=1, max_retries=2)(solve_batch)
-    pending = {}
+    # a bounded number of batches in flight: the driver's memory does not grow with the tasks
+    window = max(4, 4 * int(ray.cluster_resources().get("CPU", 1)))
+    pending: dict = {}
+    todo = iter(batches)
     try:
-        for idx in batches:
-            t0 = tasks[idx[0]]
-            ref = remote.remote(t0.robot, t0.config, [list(tasks[i].target) for i in idx], t0.seed, 1, history)
-            pending[ref] = idx
-        while pending:
+        while True:
+            for start, batch in todo:
+                t0 = batch[0]
+                ref = remote.remote(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, 1, history)
+                pending[ref] = (start, batch)
+                if len(pending) >= window:
+                    break
+            if not pending:
+                break
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
-                idx = pending.pop(ref)
-                for i, f in zip(idx, ray.get(ref)):
-                    sink.put(i, make_row(tasks[i], f))
-                bar.update(len(idx))
+                start, batch = pending.pop(ref)
+                for k, (t, f) in enumerate(zip(batch, ray.get(ref))):
+                    sink.put(start + k, make_row(t, f))
+                bar.update(len(batch))
     except BaseException:  # Ctrl-C or a failed task: drop the tasks not yet done
         for ref in pending:
             try:
@@ -355,7 +368,8 @@ def run_tasks(
     batch_size: int | None = None,
     history: bool = True,
     on_row: Callable[[int, dict], None] | None = None,
-) -> list[dict]:
+    keep_rows: bool = True,
+) -> list[dict] | None:
     """Solves every task; returns, in task order, a row per task (:func:`make_row`):
     its labels, the seed, robot, config and target, then the result fields.
 
@@ -368,16 +382,19 @@ def run_tasks(
     `batch_size` tasks one after the other; Ray batches may finish in any order).
     An exception (e.g. KeyboardInterrupt) stops the run; the rows passed to
     on_row before it are complete.
+
+    keep_rows=False returns None instead of the rows: with on_row, the memory of a
+    run then does not grow with the number of tasks (`tasks` may be a lazy sequence).
     """
     check_run_arguments(backend, threads, ray_address)
     n_threads = threads or os.cpu_count() or 1
     if batch_size is None:  # small enough that rows land on disk as the run goes, big enough to keep threads busy
         batch_size = max(32, 4 * n_threads) if backend == "threads" else 8
     batches = _batches(tasks, max(1, batch_size))
-    sink = _InOrder(len(tasks), on_row)
+    sink = _InOrder(on_row, keep_rows)
     with make_progress(len(tasks), desc, progress) as bar:
         if backend == "threads":
-            _run_threads(tasks, batches, n_threads, history, bar, sink)
+            _run_threads(batches, n_threads, history, bar, sink)
         else:
-            _run_ray(tasks, batches, ray_address, threads, history, bar, sink)
+            _run_ray(batches, ray_address, threads, history, bar, sink)
     return sink.rows

@@ -45,16 +45,14 @@ def reproduce_continuum(out: Path, *, quick: bool, seed: int, run: Mapping,
     """The reproduction's continuum section: the sweep (50 targets per arm with quick, else
     200), then the typical solve of each arm re-solved alone on one thread and timed
     (``<name>_example`` in timings.json; kept when a resumed sweep solved nothing new)."""
-    from .plots import example_row
-
     results = continuum_sweep(n=50 if quick else 200, seed=seed, out_dir=out, **run)
     for preset, res in results.items():
         s = res.summary
         say(f"{res.name}: reached {s['reached']}/{s['n']} within {1000 * s['config']['target_radius']:g} mm, "
             f"converged {s['converged']}, mean episodes {s['episodes_mean'] or 0:.1f}  [{res.wall_time:.1f} s]")
-        if res.resumed == len(res.rows) and ex._has_time(out, f"{res.name}_example"):
+        if res.resumed == res.solves and ex.has_time(out, f"{res.name}_example"):
             continue
-        row = example_row(res.rows)
+        row = ex.example_row(res.rows)
         t0 = time.perf_counter()
         again = ex.rerun_row(row)
         ex.record_time(out, f"{res.name}_example", time.perf_counter() - t0, target_index=row["target_index"],

@@ -87,9 +87,9 @@ void bind_envs(py::module_& m) {
            py::arg("robot"), py::arg("config") = py::none(),
            "config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: "
            "SolverConfig.for_robot(robot).")
-      .def_property_readonly("robot", &ReachTask::robot)
+      .def_property_readonly("robot", &ReachTask::robot, "The robot.")
       .def_property_readonly("actions", &ReachTask::actions, "Joint increments [rad or m] an action index picks.")
-      .def_property_readonly("n_actions", &ReachTask::n_actions)
+      .def_property_readonly("n_actions", &ReachTask::n_actions, "len(actions): the action indices per joint.")
       .def_property_readonly("max_increment", &ReachTask::max_increment,
                              "Largest |increment| [rad or m]; step_increments clips to +- this.")
       .def_property_readonly("reward", &ReachTask::reward, "The solver's reward for this config.")
@@ -141,7 +141,7 @@ void bind_envs(py::module_& m) {
       .def_property_readonly("target", &ReachTask::target, "Target [m], shape (3,).")
       .def_property_readonly("distance", &ReachTask::distance, "|tip - target| [m].")
       .def_property_readonly("steps", &ReachTask::steps, "Steps taken in this episode.")
-      .def_property_readonly("started", &ReachTask::started)
+      .def_property_readonly("started", &ReachTask::started, "reset() has been called.")
       .def_property_readonly("done", &ReachTask::done, "The episode terminated or was truncated.")
       .def("__repr__", [](const ReachTask& t) {
         return "ReachTask(robot='" + t.robot().name() + "', n_active=" + std::to_string(t.robot().n_active()) +
@@ -155,9 +155,11 @@ void bind_envs(py::module_& m) {
       .def(py::init([](const Robot& robot, int n_tasks, const std::optional<SolverConfig>& config) {
              return ReachBatch(robot, config_or_default(robot, config), n_tasks);
            }),
-           py::arg("robot"), py::arg("n_tasks"), py::arg("config") = py::none())
-      .def("__len__", &ReachBatch::size)
-      .def_property_readonly("size", &ReachBatch::size)
+           py::arg("robot"), py::arg("n_tasks"), py::arg("config") = py::none(),
+           "n_tasks >= 1 tasks on one robot and config (None: SolverConfig.for_robot(robot)); each task starts "
+           "with reset(i, ...).")
+      .def("__len__", &ReachBatch::size, "n_tasks.")
+      .def_property_readonly("size", &ReachBatch::size, "n_tasks.")
       .def("task", &ReachBatch::task, py::arg("i"), py::return_value_policy::reference_internal,
            "Task i (read-only view).")
       .def(

@@ -4,9 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include <sstream>
-
 #include "convert.hpp"
+#include "marl_ik/result_format.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/solver.hpp"
 #include "marl_ik/tile_coder.hpp"
@@ -14,15 +13,6 @@
 namespace marl_ik::bindings {
 
 namespace {
-
-std::string vec_repr(const Eigen::VectorXd& v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
-  out << "]";
-  return out.str();
-}
 
 py::array history_array(const std::vector<EpisodeRecord>& h) {
   py::array_t<EpisodeRecord> out(static_cast<py::ssize_t>(h.size()));
@@ -48,6 +38,10 @@ void bind_solver(py::module_& m) {
       .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
       .def_readonly("goal_hits", &SolveResult::goal_hits, "Episodes that ended in the goal.")
       .def_readonly("attempts", &SolveResult::attempts, "Attempts made (config.attempts is the most).")
+      .def_readonly("joint_travel", &SolveResult::joint_travel,
+                    "Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, "
+                    "probes and finish steps.")
+      .def_readonly("stages", &SolveResult::stages, "Learning stages run (1 in the paper's mode).")
       .def_readonly("target_distance", &SolveResult::target_distance,
                     "|target - first joint origin| [m].")
       .def_readonly("reach", &SolveResult::reach, "The robot's reach bound [m] (Robot.reach).")
@@ -55,14 +49,7 @@ void bind_solver(py::module_& m) {
       .def_property_readonly(
           "history", [](const SolveResult& r) { return history_array(r.history); },
           "Per-episode record array with fields accumulated_reward, best_reward, steps, epsilon, reached_goal, attempt.")
-      .def("__repr__", [](const SolveResult& r) {
-        std::ostringstream out;
-        out.precision(6);
-        out << "SolveResult(status=" << to_string(r.status) << ", error=" << r.error * 1000.0
-            << " mm, reached=" << (r.reached ? "True" : "False") << ", episodes=" << r.episodes
-            << ", actions=" << r.actions << ", q=" << vec_repr(r.q) << ")";
-        return out.str();
-      });
+      .def("__repr__", [](const SolveResult& r) { return "SolveResult(" + to_string(r, TextLayout::OneLine) + ")"; });
 
   py::class_<TileCoder>(m, "TileCoder", "Spherical tile coder (read-only view of a solver's).")
       .def_property_readonly("tilings", &TileCoder::tilings)
@@ -107,8 +94,36 @@ void bind_solver(py::module_& m) {
                  [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
            },
            py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
-           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on a thread pool "
-           "(threads = 0: all cores). Equal to solving them one by one.")
+           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads "
+           "(threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. "
+           "RuntimeError if a thread cannot be started.")
+      .def("workers", &Solver::workers, py::arg("threads"), py::arg("n_targets"),
+           "Threads solve_many uses: threads (0: all cores) capped at the cores and at n_targets (>= 1); 1 "
+           "for a model that is not concurrent.")
+      .def_property_readonly_static("cores", [](const py::object&) { return Solver::cores(); },
+                                    "The cores as C++ sees them (std::thread::hardware_concurrency, at least 1).")
+      .def_property_readonly("idle_learners", &Solver::idle_learners,
+                             "Learners kept for the next solves (at most cores).")
+      .def("solve_sequence",
+           [](Solver& s, const py::object& targets, uint64_t seed) {
+             const Eigen::MatrixXd t = to_matrix(targets, "targets");
+             return run_interruptible<std::vector<SolveResult>>(
+                 [&](const std::atomic<bool>* stop) { return s.solve_sequence(t, seed, stop); });
+           },
+           py::arg("targets"), py::kw_only(), py::arg("seed") = 0,
+           "Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt "
+           "from one target to the next (the pose, a memory of solved targets with their poses and Jacobian "
+           "estimates, the learners). Target i uses seed + i. The experience persists across calls.")
+      .def("forget", &Solver::forget, "Forget what solve_sequence has learnt.")
+      .def_property_readonly("solved_targets",
+                             [](const Solver& s) {
+                               const Experience e = s.experience();
+                               Eigen::MatrixX3d out(static_cast<Eigen::Index>(e.solved.size()), 3);
+                               for (std::size_t i = 0; i < e.solved.size(); ++i)
+                                 out.row(static_cast<Eigen::Index>(i)) = e.solved[i].target.transpose();
+                               return out;
+                             },
+                             "The targets solve_sequence has reached so far [m], shape (N, 3).")
       .def_property_readonly("robot", &Solver::robot)
       .def_property_readonly("config", [](const Solver& s) { return s.config(); },
                              "A copy of the solver's config (the solver itself is immutable).")

@@ -5,10 +5,19 @@
 
 #include "test_helpers.hpp"
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -16,6 +25,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/config.hpp"
+#include "marl_ik/forward_model.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
@@ -474,27 +484,37 @@ TEST(SolverValidation, SolveManyRejectsNegativeThreadCount) {
 
 // --- stopping: caller's flag, time budget, unreachable targets --------------------------
 
-TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
-  SolverConfig config = SolverConfig::paper_planar();
+namespace {
+
+/// A config whose solves run until they are stopped: a huge budget, and a goal radius
+/// (1e-12 m) that no pose hits, for a reachable target (an unreachable one is refused
+/// before learning starts).
+SolverConfig endless(SolverConfig config) {
   config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  config.target_radius = 1e-12;  // reachable, but not by the paper's learner
+  config.refine_below = 0.0;     // (the precise pipeline's finish gets there)
+  return config;
+}
+
+}  // namespace
+
+TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{true};
-  const SolveResult res = solver.solve(Eigen::Vector2d(3.0, 0.0), 0, &stop);
+  const SolveResult res = solver.solve(Eigen::Vector2d(0.5, 0.3), 0, &stop);
   EXPECT_EQ(res.status, Status::Interrupted);
   EXPECT_LE(res.actions, 128);  // checked every 128 steps
   EXPECT_TRUE(std::isfinite(res.error));
 }
 
 TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
-  SolverConfig config = SolverConfig::paper_planar();
-  config.episodes = 1000000;
-  const Solver solver(Robot::planar(), config);
+  const Solver solver(Robot::planar(), endless(SolverConfig::paper_planar()));
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     stop = true;
   });
-  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 3.0);  // all out of reach
+  const Eigen::MatrixXd targets = Eigen::MatrixXd::Constant(6, 2, 0.4);
   const std::vector<SolveResult> results = solver.solve_many(targets, 0, 2, &stop);
   stopper.join();
   ASSERT_EQ(results.size(), 6u);
@@ -502,11 +522,10 @@ TEST(Solver, StopFlagSetFromAnotherThreadEndsSolveMany) {
 }
 
 TEST(Solver, MaxSecondsEndsTheSolveWithTimeLimit) {
-  SolverConfig config = SolverConfig::paper_baxter();
-  config.episodes = 1000000;
+  SolverConfig config = endless(SolverConfig::paper_baxter());
   config.max_seconds = 0.02;
   const Solver solver(Robot::baxter_left_arm(), config);
-  const SolveResult res = solver.solve(Eigen::Vector3d(3.0, 0.0, 0.0), 0);
+  const SolveResult res = solver.solve(Eigen::Vector3d(0.6, 0.5, 0.2), 0);
   EXPECT_EQ(res.status, Status::TimeLimit);
   EXPECT_GE(res.seconds, 0.02);
   EXPECT_LT(res.episodes, 1000000);
@@ -603,4 +622,319 @@ TEST(Solver, AttemptsKeepTheClosestPoseAndStayDeterministic) {
   const SolveResult first = Solver(baxter, first_only).solve(target, 9);
   EXPECT_LE(a.error, first.error);
   EXPECT_NEAR((baxter.fk(a.q) - target).norm(), a.error, 1e-12);
+}
+
+// --- precision: the precise pipeline below refine_below --------------------------------
+
+SolverConfig precise(const Robot& robot, double radius) {
+  SolverConfig c = SolverConfig::for_robot(robot);
+  c.target_radius = radius;
+  return c;
+}
+
+TEST(SolverPrecision, ReachesATenthOfAMillimetreOnThePlanarArmAndTheBaxter) {
+  for (const Robot& robot : {Robot::planar(6, 1.0), Robot::baxter_left_arm()}) {
+    const Solver solver(robot, precise(robot, 1e-4));
+    const Eigen::Vector3d target = robot.is_planar() ? robot.fk(planar_q(1)) : robot.fk(baxter_q());
+    const SolveResult r = solver.solve(target, 3);
+    EXPECT_EQ(r.status, Status::Reached) << robot.name();
+    EXPECT_TRUE(r.reached) << robot.name();
+    EXPECT_LE(r.error, 1e-4) << robot.name();
+    EXPECT_NEAR((robot.fk(r.q) - target).norm(), r.error, 1e-15) << robot.name();
+    EXPECT_GE(r.stages, 1) << robot.name();
+    EXPECT_GT(r.joint_travel, 0.0) << robot.name();
+    expect_within_limits(robot, r.q);
+  }
+}
+
+TEST(SolverPrecision, IsDeterministicForASeed) {
+  const Robot baxter = Robot::baxter_left_arm();
+  const Solver solver(baxter, precise(baxter, 1e-3));
+  const SolveResult a = solver.solve(baxter.fk(baxter_q()), 5);
+  const SolveResult b = solver.solve(baxter.fk(baxter_q()), 5);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.fk_evaluations, b.fk_evaluations);
+  EXPECT_EQ(a.joint_travel, b.joint_travel);
+}
+
+TEST(SolverPrecision, TheTargetRadiusDecidesThePipeline) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(0));
+  SolverConfig paper = SolverConfig::paper_planar();  // 8 mm: the paper's single stage
+  const SolveResult coarse = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(coarse.stages, 1);
+  paper.refine_below = 0.0;  // never refine, even at 1 mm: the paper's learner alone
+  paper.target_radius = 1e-3;
+  paper.episodes = 5;
+  const SolveResult unrefined = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(unrefined.stages, 1);
+  EXPECT_EQ(unrefined.episodes, 5);
+}
+
+TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
+  // One episode of 3 steps from rest with reward guidance off: the travel is the
+  // sum of the three steps' |dq|_1 plus nothing else (the episode starts at rest).
+  const Robot arm = Robot::planar(6, 1.0);
+  SolverConfig c = SolverConfig::paper_planar();
+  c.episodes = 1;
+  c.steps = 3;
+  c.reward_guided = false;
+  const SolveResult r = Solver(arm, c).solve(arm.fk(planar_q(2)), 4);
+  ASSERT_EQ(r.actions, 3);
+  EXPECT_GT(r.joint_travel, 0.0);
+  EXPECT_LE(r.joint_travel, 3 * 6 * 0.087 + 1e-12);  // at most the largest action on every joint
+}
+
+// --- sequences: learning carried from one target to the next -----------------------------
+
+Eigen::MatrixXd baxter_circle(int n, double spacing) {
+  Eigen::VectorXd q(7);
+  q << 0.0, -0.3, 0.0, 1.2, 0.0, 0.8, 0.0;
+  const Eigen::Vector3d centre = Robot::baxter_left_arm().fk(q);
+  const double radius = n * spacing / (2.0 * M_PI);
+  Eigen::MatrixXd path(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.0 * M_PI * i / n;
+    path.row(i) = (centre + radius * Eigen::Vector3d(0.0, std::cos(t), std::sin(t))).transpose();
+  }
+  return path;
+}
+
+TEST(SolverSequence, FollowsAPathFiveMillimetresApartInAFewSamplesPerTarget) {
+  const Robot baxter = Robot::baxter_left_arm();
+  SolverConfig c = SolverConfig::for_robot(baxter);
+  c.target_radius = 1e-3;
+  Solver solver(baxter, c);
+  const std::vector<SolveResult> results = solver.solve_sequence(baxter_circle(40, 0.005), 0);
+  ASSERT_EQ(results.size(), 40u);
+  long long after_ten = 0;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    EXPECT_TRUE(results[i].reached) << i;
+    if (i >= 10) after_ten += results[i].fk_evaluations;
+  }
+  EXPECT_LE(after_ten, 30 * 5);  // measured: about one sample a target
+  EXPECT_EQ(solver.experience().solved.size(), 40u);
+  EXPECT_EQ(solver.experience().q, results.back().q);  // the arm stays where the last target left it
+}
+
+TEST(SolverSequence, IsDeterministicAndForgetStartsAfresh) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd targets(3, 3);
+  targets.row(0) = arm.fk(planar_q(0)).transpose();
+  targets.row(1) = arm.fk(planar_q(1)).transpose();
+  targets.row(2) = arm.fk(planar_q(2)).transpose();
+  Solver a(arm, SolverConfig::for_robot(arm));
+  Solver b(arm, SolverConfig::for_robot(arm));
+  const auto first = a.solve_sequence(targets, 7);
+  const auto same = b.solve_sequence(targets, 7);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(first[i].q, same[i].q);
+    EXPECT_EQ(first[i].fk_evaluations, same[i].fk_evaluations);
+  }
+  a.forget();
+  EXPECT_TRUE(a.experience().solved.empty());
+  const auto again = a.solve_sequence(targets, 7);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(again[i].q, first[i].q);
+}
+
+TEST(SolverSequence, ACopyCarriesOnFromACopyOfTheExperience) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd first(1, 3), next(1, 3);
+  first.row(0) = arm.fk(planar_q(0)).transpose();
+  next.row(0) = arm.fk(planar_q(1)).transpose();
+  Solver solver(arm, SolverConfig::for_robot(arm));
+  solver.solve_sequence(first, 1);
+  Solver copy = solver;
+  const auto a = solver.solve_sequence(next, 2);
+  const auto b = copy.solve_sequence(next, 2);
+  EXPECT_EQ(a[0].q, b[0].q);
+  EXPECT_EQ(solver.experience().solved.size(), 2u);
+  EXPECT_EQ(copy.experience().solved.size(), 2u);
+}
+
+TEST(SolverSequence, SolveIsNotChangedByASequenceOnTheSameSolver) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Solver solver(arm, SolverConfig::paper_planar());
+  const Eigen::Vector3d target = arm.fk(planar_q(2));
+  const SolveResult before = solver.solve(target, 3);
+  Eigen::MatrixXd targets(1, 3);
+  targets.row(0) = arm.fk(planar_q(0)).transpose();
+  solver.solve_sequence(targets, 0);
+  const SolveResult after = solver.solve(target, 3);
+  EXPECT_EQ(before.q, after.q);
+  EXPECT_EQ(before.episodes, after.episodes);
+}
+
+TEST(SolverSequence, NamesTheBadRow) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Solver solver(arm, SolverConfig::for_robot(arm));
+  Eigen::MatrixXd targets = Eigen::MatrixXd::Zero(2, 3);
+  targets(1, 2) = 0.5;
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.solve_sequence(targets, 0); }),
+                       "targets[1][2] must be 0 for a planar arm"));
+}
+
+// --- targets beyond a proven reach: refused before learning -----------------------------
+
+namespace {
+
+/// A planar two-link arm (links 0.6 and 0.4 m) written out by hand: a forward model
+/// without a reach bound, so its robot's reach is estimated from FK samples.
+class TwoLinkModel : public marl_ik::ForwardModel {
+ public:
+  class Workspace : public marl_ik::ForwardModelWorkspace {
+   public:
+    Eigen::Vector3d tip(const Eigen::VectorXd& q) override {
+      return {0.6 * std::cos(q[0]) + 0.4 * std::cos(q[0] + q[1]), 0.6 * std::sin(q[0]) + 0.4 * std::sin(q[0] + q[1]),
+              0.0};
+    }
+    Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int) override {
+      Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, 3);
+      out.col(1) << 0.6 * std::cos(q[0]), 0.6 * std::sin(q[0]), 0.0;
+      out.col(2) = tip(q);
+      return out;
+    }
+  };
+  int n_joints() const override { return 2; }
+  std::unique_ptr<marl_ik::ForwardModelWorkspace> workspace() const override { return std::make_unique<Workspace>(); }
+  std::string kind() const override { return "two_link"; }
+};
+
+Robot two_link_robot() {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"shoulder", "elbow"};
+  arm.lower = Eigen::Vector2d::Constant(-M_PI);
+  arm.upper = Eigen::Vector2d::Constant(M_PI);
+  arm.dims = 2;
+  return Robot::from_model(std::make_shared<TwoLinkModel>(), arm);
+}
+
+}  // namespace
+
+TEST(Solver, TargetAt1e300IsOutOfReachBeforeLearningWithFiniteFields) {
+  // It used to learn until the TD error overflowed: diverged, error = inf.
+  const Solver& solver = planar_solver();
+  const SolveResult res = solver.solve(Eigen::Vector2d(1e300, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 0);
+  EXPECT_EQ(res.actions, 0);
+  EXPECT_TRUE(res.history.empty());
+  EXPECT_EQ(res.q, solver.robot().rest());
+  EXPECT_NEAR((res.position - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 0.0, 1e-12);  // the rest pose's tip
+  EXPECT_EQ(res.fk_evaluations, 1);
+  EXPECT_DOUBLE_EQ(res.target_distance, 1e300);
+  EXPECT_DOUBLE_EQ(res.error, 1e300);
+  EXPECT_DOUBLE_EQ(res.reach, 1.0);
+  EXPECT_FALSE(res.reached);
+}
+
+TEST(Solver, TargetWithinTheGoalRadiusBeyondTheReachIsStillLearned) {
+  // 4 mm beyond the reach of 1 m, inside the 8 mm radius: a pose may reach it.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 5;
+  const SolveResult res = Solver(Robot::planar(), config).solve(Eigen::Vector2d(0.0, 1.004), 0);
+  EXPECT_GT(res.episodes, 0);
+  EXPECT_EQ(res.attempts, 1);
+}
+
+TEST(Solver, EstimatedReachDecidesOutOfReachOnlyAfterLearning) {
+  const Robot arm = two_link_robot();
+  ASSERT_TRUE(arm.reach_estimated());
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 3;
+  const SolveResult res = Solver(arm, config).solve(Eigen::Vector2d(5.0, 0.0), 0);
+  EXPECT_EQ(res.status, Status::OutOfReach);
+  EXPECT_EQ(res.episodes, 3);
+}
+
+TEST(SolverValidation, TargetWhoseDistanceOverflowsIsRefusedByName) {
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                           [] { baxter_solver().solve(Eigen::Vector3d(1.7e308, 1.7e308, 1.7e308)); }),
+                       "target is too far from the origin of 'baxter_left_arm' for its distance to be a finite number"));
+  Eigen::MatrixXd targets = Eigen::MatrixXd::Zero(2, 2);
+  targets.row(1) << -1.7e308, 1.7e308;
+  EXPECT_TRUE(contains(
+      error_message<std::invalid_argument>([&] { planar_solver().solve_many(targets, 0, 1); }), "targets[1] is too far"));
+}
+
+// --- big and parallel runs: workers, pooled learners, threads that cannot start ---------
+
+TEST(Solver, WorkersAreCappedAtTheCoresAndTheTargets) {
+  const Solver& solver = planar_solver();
+  const int cores = Solver::cores();
+  ASSERT_GE(cores, 1);
+  EXPECT_EQ(solver.workers(1000, 500), std::min(cores, 500));
+  EXPECT_EQ(solver.workers(0, 1000), cores);
+  EXPECT_EQ(solver.workers(1, 1000), 1);
+  EXPECT_EQ(solver.workers(0, 1), 1);
+  EXPECT_EQ(solver.workers(8, 0), 1);
+  EXPECT_EQ(Solver::max_idle_learners(), static_cast<std::size_t>(cores));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solver.workers(-1, 5); }),
+                       "threads must be >= 0, got -1"));
+}
+
+TEST(Solver, SolveManyOn500ThreadsKeepsAtMostCoresIdleLearners) {
+  // 500 threads used to leave 500 learners (7 MB each on the Baxter) in the pool.
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 1;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(500, 1);
+  EXPECT_EQ(solver.solve_many(targets, 0, 500).size(), 500u);
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+TEST(Solver, ManyThreadsSolvingAtOnceLeaveAtMostCoresIdleLearners) {
+  SolverConfig config = endless(SolverConfig::paper_planar());
+  config.max_seconds = 0.02;  // each solve holds its learner this long, so that they overlap
+  const Solver solver(Robot::planar(), config);
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 16; ++t) callers.emplace_back([&] { solver.solve(Eigen::Vector2d(0.5, 0.3), 0); });
+  for (auto& c : callers) c.join();
+  EXPECT_GE(solver.idle_learners(), 1u);
+  EXPECT_LE(solver.idle_learners(), Solver::max_idle_learners());
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MARL_IK_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define MARL_IK_SANITIZED 1
+#endif
+#endif
+
+TEST(SolverStart, WorkerThatCannotStartRaisesNamingTheCountsAfterJoiningTheOthers) {
+  // It used to abort the process (std::terminate, exit 134) with the started thread
+  // still joinable. In a child process, the address space is limited so that the
+  // first worker's stack fits and the second's does not.
+#ifdef MARL_IK_SANITIZED
+  GTEST_SKIP() << "sanitizers reserve their own address space and thread stacks";
+#endif
+  if (Solver::cores() < 2) GTEST_SKIP() << "one core: solve_many starts no thread";
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  SolverConfig config = SolverConfig::paper_planar();
+  config.episodes = 20;
+  const Solver solver(Robot::planar(), config);
+  const Eigen::MatrixXd targets = solver.robot().fk(planar_q(0)).head<2>().transpose().replicate(64, 1);
+  const auto limited_solve_many = [&] {
+    pthread_attr_t attr;
+    std::size_t stack = 0;
+    pthread_getattr_default_np(&attr);
+    pthread_attr_getstacksize(&attr, &stack);
+    long pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t used = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+    const rlimit limit{used + stack + stack / 2, used + stack + stack / 2};
+    setrlimit(RLIMIT_AS, &limit);
+    try {
+      solver.solve_many(targets, 0, 64);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      std::_Exit(0);
+    }
+    std::_Exit(1);
+  };
+  EXPECT_EXIT(limited_solve_many(), ::testing::ExitedWithCode(0),
+              "solve_many could not start worker thread 2 of 2 \\(threads = 64\\): .*; use fewer threads");
 }

@@ -18,12 +18,8 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 from marl_ik_cpp import envs  # noqa: E402
 
-#: Robot specs gymnasium.make can copy: the planar arm, the Baxter and a continuum arm.
-ARMS = {
-    "planar": "planar",
-    "baxter": "baxter",
-    "continuum_3x40": {"kind": "continuum", "preset": "3x40"},
-}
+#: Robot specs of the planar arm, the Baxter and a continuum arm.
+ARMS = {"planar": "planar", "baxter": "baxter", "continuum_3x40": "continuum:3x40"}
 MODES = envs.ACTION_MODES
 
 
@@ -54,6 +50,12 @@ def run_episode(env, seed: int, steps: int, options=None):
 def test_gymnasium_check_env_passes(arm: str, action: str) -> None:
     env = gymnasium.make(envs.ENV_ID, robot=ARMS[arm], action=action)
     check_env(env.unwrapped)  # with the render and close checks: the spec re-makes the env
+
+
+def test_gymnasium_make_takes_a_robot_too(baxter_robot: mik.Robot) -> None:
+    env = gymnasium.make(envs.ENV_ID, robot=baxter_robot, targets=[[0.6, 0.5, 0.2]])
+    check_env(env.unwrapped)  # the spec copies the robot
+    assert env.unwrapped.robot.fingerprint == baxter_robot.fingerprint
 
 
 @pytest.mark.parametrize("action", MODES)
@@ -285,7 +287,7 @@ def test_a_function_arm_gives_the_episode_of_the_arm_it_wraps(planar_robot: mik.
     arm = mik.Robot.from_function(planar_fk, planar_robot.lower, planar_robot.upper, dims=2,
                                   origin=planar_robot.origin, reach=planar_robot.reach)
     config = mik.SolverConfig.paper_planar()
-    check_env(envs.ReachEnv(arm, config), skip_render_check=True)  # a Robot has no spec to re-make from
+    check_env(envs.ReachEnv(arm, config), skip_render_check=True)  # built directly: no spec to re-make it from
     parallel_api_test(envs.MultiJointReachEnv(arm, config, max_steps=30), num_cycles=60)
     a = run_episode(envs.ReachEnv(arm, config), seed=3, steps=50)
     b = run_episode(envs.ReachEnv(planar_robot, config), seed=3, steps=50)

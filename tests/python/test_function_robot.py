@@ -116,7 +116,7 @@ def test_bad_returns_are_errors_naming_the_function(ret, message: str) -> None:
         ({"rest": [5.0]}, ValueError, r"rest\[0\] \(q0\) = 5 is outside the joint limits"),
         ({"names": ["a", "b"]}, ValueError, r"joint_names must have size 1"),
         ({"origin": [0.0, 0.0]}, ValueError, r"origin must have size 3, got 2"),
-        ({"reach": -1.0}, ValueError, r"reach must be finite and >= 0, got -1"),
+        ({"reach": -1.0}, ValueError, r"reach must be finite and in \[0, 1000000\] m \(Robot::kMaxReach\), got -1"),
         ({"lower": [[0.0]]}, ValueError, r"lower must be 1-D"),
     ],
 )

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "marl_ik/config.hpp"
+#include "marl_ik/experience.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/tile_coder.hpp"
 
@@ -24,7 +25,9 @@ enum class Status {
   Reached,     ///< the goal was reached, but no greedy episode reached it within the budget
   NotReached,  ///< the budget ran out before the tip entered the target radius
   Diverged,    ///< the weights blew up (TD error non-finite or above divergence_limit)
-  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it
+  OutOfReach,  ///< the target is farther from the first joint than Robot::reach(): no pose reaches it.
+               ///< With a proven reach (not Robot::reach_estimated()) and a target beyond reach +
+               ///< target_radius this is decided before learning: 0 episodes and attempts, q = rest.
   TimeLimit,   ///< config.max_seconds ran out before convergence
   Interrupted, ///< the caller's stop flag was set
 };
@@ -55,7 +58,10 @@ struct SolveResult {
   long long actions = 0;       ///< actions taken over all episodes
   long long fk_evaluations = 0;  ///< forward kinematics calls
   int goal_hits = 0;           ///< episodes that ended in the goal
-  int attempts = 1;            ///< attempts made (config.attempts is the most)
+  int attempts = 1;            ///< attempts made (config.attempts is the most; 0 if refused as OutOfReach)
+  double joint_travel = 0.0;   ///< sum over every motion of |dq|_1 [rad or m]: learning steps, returns
+                               ///< to the best pose, probes and finish steps (the cost on real hardware)
+  int stages = 0;              ///< learning stages run (1 in the paper's mode; see refine_below)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
@@ -66,12 +72,19 @@ struct SolveResult {
 /// and safe to share between threads: each solve owns its learner state and
 /// its own RNG seeded by `seed`, so a seed always gives the same result. The
 /// learner state's memory is kept in a pool between solves (reset to zero before
-/// each one), at most one per solve running at the same time.
+/// each one): at most max_idle_learners() of them; the learners of solves beyond
+/// that (many threads calling solve at once) are freed when those solves end.
 class Solver {
  public:
   /// Validates the config against the robot (throws std::invalid_argument) and
   /// builds the tile coder, estimating ranges when config.ranges == Estimate.
   Solver(Robot robot, SolverConfig config);
+  /// Copies hold their own experience (a copy of this one's).
+  Solver(const Solver& other);
+  Solver& operator=(const Solver& other);
+  Solver(Solver&&) noexcept;
+  Solver& operator=(Solver&&) noexcept;
+  ~Solver();
 
   /// Solves for target [m], size 3, or size 2 (x, y) for planar arms. If `stop`
   /// is given and becomes true (from another thread), the solve ends within a
@@ -79,11 +92,39 @@ class Solver {
   SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
                     const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
-  /// on `threads` threads (0: all cores). Equal to solving them one by one.
+  /// on workers(threads, N) threads. Equal to solving them one by one.
   /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
+  /// Throws std::runtime_error naming the thread counts if a worker thread cannot be
+  /// started (the started ones finish their current target and are joined first).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
+  /// The worker threads solve_many uses for n_targets targets when asked for `threads`:
+  /// `threads` (0: cores()) capped at cores(), since solves are CPU-bound and each worker
+  /// holds a learner (learner_bytes()), then at n_targets (at least 1); 1 if the robot's
+  /// model is not concurrent. Throws std::invalid_argument for threads < 0.
+  int workers(int threads, int n_targets) const;
+  /// std::thread::hardware_concurrency(), at least 1.
+  static int cores();
+  /// The most idle learners the pool keeps between solves: cores().
+  static std::size_t max_idle_learners();
+  /// Learners in the pool now, for the next solves (at most max_idle_learners()).
+  std::size_t idle_learners() const;
+
+  /// Solves the targets (rows of an N x 3 or N x 2 matrix) in order, as one arm
+  /// would, with what was learnt carried from one target to the next: the arm
+  /// starts each target where the last one left it; it may first move to the pose
+  /// that reached the solved target nearest to the new one; the finish's Jacobian
+  /// estimate and the learners' weights are kept; every target runs the precise
+  /// pipeline (even at the paper's 8 mm). Target i uses seed + i. The experience
+  /// persists across calls (forget() clears it; save() keeps it). Not for two
+  /// threads at once: calls on one solver run one after the other.
+  std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
+                                          const std::atomic<bool>* stop = nullptr);
+  /// A copy of what solve_sequence has learnt so far.
+  Experience experience() const;
+  /// Forgets it: the next sequence starts at the rest pose with fresh learners.
+  void forget();
 
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
@@ -100,16 +141,20 @@ class Solver {
   struct Workspace;      // the mutable learner state of one solve (solver.cpp)
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
+  class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
+  struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
+  struct Sequence;       // the experience of solve_sequence and its workspace
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                  const std::atomic<bool>* stop) const;
-  /// One attempt: a fresh learner seeded `seed`; `start` is when the solve began.
+                  const std::atomic<bool>* stop, const Begin& begin) const;
+  /// One attempt seeded `seed`; `start` is when the solve began.
   SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                          const std::atomic<bool>* stop, Clock::time_point start) const;
+                          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
 
   Robot robot_;
   SolverConfig config_;
   TileCoder coder_;
   std::shared_ptr<WorkspacePool> pool_;  // shared by copies: their workspaces fit either
+  std::unique_ptr<Sequence> sequence_;    // created by the first solve_sequence
 };
 
 }  // namespace marl_ik
