@@ -8,8 +8,8 @@ needed: the PyPI libraries with multi-agent algorithms (Tianshou, Stable-Baselin
 with SuperSuit, AgileRL) all pull in PyTorch, so the learner is written here in
 NumPy, in the environment's own terms: observations in, one action per agent out.
 
-Then the greedy policy's actions are replayed through the Gymnasium ``ReachEnv``
-from the same start pose: the same tips and rewards, and the goal. The C++ solver
+Then every episode's actions are replayed through the Gymnasium ``ReachEnv`` from
+the same start poses: the same reward at every step, and the goal at the end. The C++ solver
 solves the same target for comparison. Needs ``pip install 'marl_ik_cpp[envs]'``.
 
     python examples/05_agents_in_pettingzoo_env.py [--target X Y] [--seed S]
@@ -64,7 +64,8 @@ class IndependentSarsa:
 
 
 def train(env: MultiJointReachEnv, coder: mik.TileCoder, target: np.ndarray, seed: int) -> dict:
-    """The paper's episodes through the environment; returns the greedy episode that converged."""
+    """The paper's episodes through the environment, to the first greedy episode that reaches
+    the goal; returns whether one did and every episode's start pose, actions and rewards."""
     c = env.config
     rng = np.random.default_rng(seed)
     team = IndependentSarsa(env.possible_agents, coder.n_features, len(c.actions), c, rng)
@@ -73,7 +74,8 @@ def train(env: MultiJointReachEnv, coder: mik.TileCoder, target: np.ndarray, see
     env.reset(seed=seed, options={"target": target})
     best_q, best_reward = env.task.q.copy(), env.task.reward(env.task.distance)
     epsilon, goal_hits = c.epsilon, 0
-    for episode in range(1, c.episodes + 1):
+    log = []
+    for _ in range(c.episodes):
         greedy = goal_hits >= c.greedy_after
         if greedy:
             epsilon = 0.0
@@ -82,18 +84,20 @@ def train(env: MultiJointReachEnv, coder: mik.TileCoder, target: np.ndarray, see
         s = features(observations[env.possible_agents[0]])
         a = team.choose(s, epsilon)
         team.e[:] = 0.0
-        taken = []
+        episode = {"start": start, "actions": [], "rewards": []}
+        log.append(episode)
         while env.agents:
-            taken.append(a.copy())
+            episode["actions"].append(a.copy())
             observations, rewards, terminations, truncations, _ = env.step(dict(zip(env.agents, a)))
             agent = env.possible_agents[0]  # every agent gets the same observation and reward
             obs, r = observations[agent], rewards[agent]
+            episode["rewards"].append(r)
             team.visit(s, a)
             if terminations[agent]:  # the goal is terminal
                 team.learn(r - team.q(s)[team.rows, a])
                 goal_hits += 1
                 if greedy:
-                    return {"episodes": episode, "start": start, "actions": np.array(taken), "q": obs[6:]}
+                    return {"converged": True, "log": log}
                 break
             if r > best_reward:
                 best_reward, best_q = r, obs[6:].copy()
@@ -104,7 +108,7 @@ def train(env: MultiJointReachEnv, coder: mik.TileCoder, target: np.ndarray, see
             team.learn(r + c.gamma * team.q(s_next)[team.rows, a_next] - team.q(s)[team.rows, a])
             team.decay()
             s, a = s_next, a_next
-    return {"episodes": c.episodes, "start": None, "actions": None, "q": best_q}
+    return {"converged": False, "log": log}
 
 
 def main() -> None:
@@ -123,20 +127,24 @@ def main() -> None:
     began = time.perf_counter()
     result = train(env, coder, target, args.seed)
     seconds = time.perf_counter() - began
-    if result["actions"] is None:
+    log = result["log"]
+    if not result["converged"]:
         print(f"status not_reached: no greedy episode reached the goal in {config.episodes} episodes")
         return
-    steps = len(result["actions"])
-    print(f"independent Sarsa(lambda) through MultiJointReachEnv: status converged after {result['episodes']} "
-          f"episodes in {seconds:.2f} s; the greedy episode took {steps} step{'s' if steps > 1 else ''}")
+    steps = sum(len(e["actions"]) for e in log)
+    print(f"independent Sarsa(lambda) through MultiJointReachEnv: status converged after {len(log)} episodes "
+          f"({steps} steps) in {seconds:.2f} s")
 
-    # The greedy actions, replayed through the Gymnasium env from the same start pose.
+    # Every episode's actions, replayed through the Gymnasium env from the same start pose.
     gym_env = ReachEnv(arm, config)
-    obs, _ = gym_env.reset(options={"target": target, "q": result["start"]})
-    for a in result["actions"]:
-        obs, reward, terminated, truncated, info = gym_env.step(a)
-    assert np.array_equal(obs[6:], result["q"]), "the two environments disagree"
-    print(f"replayed through ReachEnv: terminated={terminated}, reward {reward:.0f}, "
+    for e in log:
+        obs, _ = gym_env.reset(options={"target": target, "q": e["start"]})
+        for a, r in zip(e["actions"], e["rewards"]):
+            obs, reward, terminated, truncated, info = gym_env.step(a)
+            assert reward == r, "the two environments disagree"
+    last = len(log[-1]["actions"])
+    print(f"replayed through ReachEnv: the same reward at each of the {steps} steps; the greedy episode "
+          f"({last} step{'s' if last > 1 else ''}) ends with terminated={terminated}, reward {reward:.0f}, "
           f"error {info['distance'] * 1000:.2f} mm, q = {np.round(obs[6:], 3)}")
 
     res = mik.Solver(arm, config).solve(target, seed=args.seed)

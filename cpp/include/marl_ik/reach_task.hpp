@@ -48,6 +48,7 @@ class ReachTask {
 
   // --- what does not change ---
 
+  /// The robot.
   const Robot& robot() const { return robot_; }
   /// Joint increments [rad or m], the config's actions; an action index picks one.
   const std::vector<double>& actions() const { return actions_; }
@@ -154,6 +155,7 @@ class ReachBatch {
   /// n_tasks >= 1 tasks; throws std::invalid_argument naming `n_tasks` or the config field.
   ReachBatch(const Robot& robot, const SolverConfig& config, int n_tasks);
 
+  /// Number of tasks N.
   int size() const { return static_cast<int>(tasks_.size()); }
   /// Task i, 0 <= i < size() (throws std::out_of_range naming `i`).
   const ReachTask& task(int i) const;
