@@ -14,6 +14,8 @@ import logging as _logging
 from ._core import (
     OffsetMode,
     RangeMode,
+    ReachBatch,
+    ReachTask,
     Reward,
     Robot,
     RobotSpec,
@@ -34,6 +36,8 @@ _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 __all__ = [
     "OffsetMode",
     "RangeMode",
+    "ReachBatch",
+    "ReachTask",
     "Reward",
     "Robot",
     "RobotSpec",

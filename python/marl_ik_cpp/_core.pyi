@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['OffsetMode', 'RangeMode', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'parse_targets', 'read_targets', 'status_name']
+__all__: list[str] = ['OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'parse_targets', 'read_targets', 'status_name']
 class Status:
     """
     Outcome of a solve.
@@ -1046,6 +1046,164 @@ class RobotSpec:
     @property
     def tip_link(self) -> str:
         ...
+class ReachTask:
+    """
+    One reaching episode on the C++ core: the config's action set, reward and step limit.
+    A step applies one increment per unlocked joint (clamped to the limits) and one FK, as a
+    step of Solver.solve does. marl_ik_cpp.envs builds the Gymnasium and PettingZoo
+    environments on it.
+    """
+    def __init__(self, robot: Robot, config: SolverConfig | None = None) -> None:
+        """
+        config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: SolverConfig.for_robot(robot).
+        """
+    def __repr__(self) -> str:
+        ...
+    def check_target(self, target: typing.Any, name: str = 'target') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        The target as shape (3,) [m]; ValueError naming `name` unless finite, of size 3 (or 2 on a planar arm) and inside the observation box.
+        """
+    def observation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [tip (3) [m], target (3) [m], q (n_joints) [rad or m]].
+        """
+    def reset(self, target: typing.Any, q: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Starts an episode for target [m] at q (None: the rest pose). Returns the observation.
+        """
+    def step(self, actions: typing.Any) -> tuple:
+        """
+        One step with one action index per unlocked joint, shape (n_active,). Returns (observation, reward, terminated, truncated, distance): observation = [tip (3) [m], target (3) [m], q (n_joints)], the solver's reward, terminated = the tip is inside target_radius, truncated = max_steps steps taken, distance = |tip - target| [m].
+        """
+    def step_increments(self, increments: typing.Any) -> tuple:
+        """
+        One step with increments [rad or m], shape (n_active,), clipped to +- max_increment. Returns (observation, reward, terminated, truncated, distance): observation = [tip (3) [m], target (3) [m], q (n_joints)], the solver's reward, terminated = the tip is inside target_radius, truncated = max_steps steps taken, distance = |tip - target| [m].
+        """
+    @property
+    def actions(self) -> list[float]:
+        """
+        Joint increments [rad or m] an action index picks.
+        """
+    @property
+    def distance(self) -> float:
+        """
+        |tip - target| [m].
+        """
+    @property
+    def done(self) -> bool:
+        """
+        The episode terminated or was truncated.
+        """
+    @property
+    def max_increment(self) -> float:
+        """
+        Largest |increment| [rad or m]; step_increments clips to +- this.
+        """
+    @property
+    def max_steps(self) -> int:
+        """
+        Steps per episode before truncation.
+        """
+    @property
+    def n_actions(self) -> int:
+        """
+        len(actions): the action indices per joint.
+        """
+    @property
+    def observation_high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Upper bounds of the observation.
+        """
+    @property
+    def observation_low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Lower bounds of the observation.
+        """
+    @property
+    def observation_size(self) -> int:
+        """
+        6 + n_joints.
+        """
+    @property
+    def position_bound(self) -> float:
+        """
+        Half-width [m] of the box about robot.origin for tip and target: 2 x reach.
+        """
+    @property
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Joint values [rad or m], shape (n_joints,).
+        """
+    @property
+    def reward(self) -> Reward:
+        """
+        The solver's reward for this config.
+        """
+    @property
+    def robot(self) -> Robot:
+        """
+        The robot.
+        """
+    @property
+    def started(self) -> bool:
+        """
+        reset() has been called.
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Steps taken in this episode.
+        """
+    @property
+    def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Target [m], shape (3,).
+        """
+    @property
+    def tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Tip [m], shape (3,).
+        """
+class ReachBatch:
+    """
+    n_tasks ReachTasks on one robot and config, stepped in one call (the GIL released),
+    on one or more threads; the results never depend on the threads.
+    """
+    def __init__(self, robot: Robot, n_tasks: typing.SupportsInt | typing.SupportsIndex, config: SolverConfig | None = None) -> None:
+        """
+        n_tasks >= 1 tasks on one robot and config (None: SolverConfig.for_robot(robot)); each task starts with reset(i, ...).
+        """
+    def __len__(self) -> int:
+        """
+        n_tasks.
+        """
+    def __repr__(self) -> str:
+        ...
+    def observations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Every task's observation, shape (N, 6 + n_joints).
+        """
+    def reset(self, i: typing.SupportsInt | typing.SupportsIndex, target: typing.Any, q: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Starts task i's episode for target [m] at q (None: the rest pose). Returns its observation.
+        """
+    def step(self, actions: typing.Any, *, active: typing.Any = None, threads: typing.SupportsInt | typing.SupportsIndex = 1) -> tuple:
+        """
+        Steps task i with row i of actions, shape (N, n_active), for every i with active[i] (None: all), on `threads` threads (0: all cores). Returns (observations (N, 6 + n_joints), rewards (N,), terminated (N,), truncated (N,), distances (N,)); a task not stepped keeps its observation with reward 0 and both flags False.
+        """
+    def step_increments(self, increments: typing.Any, *, active: typing.Any = None, threads: typing.SupportsInt | typing.SupportsIndex = 1) -> tuple:
+        """
+        step with increments [rad or m], shape (N, n_active), each clipped to +- max_increment.
+        """
+    def task(self, i: typing.SupportsInt | typing.SupportsIndex) -> ReachTask:
+        """
+        Task i (read-only view).
+        """
+    @property
+    def size(self) -> int:
+        """
+        n_tasks.
+        """
 def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') -> numpy.typing.NDArray[numpy.float64]:
     """
     Targets [m] of file content; format 'text', 'json' or 'npy'.
