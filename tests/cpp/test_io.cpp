@@ -460,7 +460,9 @@ TEST(ResultFormat, TextHasOneLinePerFieldAndAOneLineForm) {
   EXPECT_EQ(lines.rfind("status:          " + marl_ik::to_string(r.status) + "\n", 0), 0u) << lines;
   EXPECT_TRUE(contains(lines, "\ntarget_distance: "));
   EXPECT_TRUE(contains(lines, "\nhistory:         " + std::to_string(r.history.size()) + " episodes\n"));
-  EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 15);
+  EXPECT_TRUE(contains(lines, "\nstages:          " + std::to_string(r.stages) + "\n"));
+  EXPECT_TRUE(contains(lines, "\njoint_travel:    "));
+  EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 17);
   const std::string one = marl_ik::to_string(r, marl_ik::TextLayout::OneLine);
   EXPECT_EQ(one.rfind("status=" + marl_ik::to_string(r.status) + ", reached=", 0), 0u) << one;
   EXPECT_EQ(one.find('\n'), std::string::npos);
