@@ -17,7 +17,7 @@ test:
 bench:
 	cmake -S . -B build/bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DMARL_IK_BUILD_BENCH=ON -DMARL_IK_BUILD_TESTS=OFF
 	cmake --build build/bench -j 2
-	$(PYTHON) bench/compare.py --build build/bench
+	$(PYTHON) bench/compare.py --build build/bench --precision
 
 clean:
 	rm -rf build

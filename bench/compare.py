@@ -18,8 +18,12 @@ of imports and robot: VmHWM is reset through /proc/self/clear_refs, then
 peak = VmHWM - VmRSS(before), both from /proc/self/status. For the
 KDL program it is its peak RSS minus the peak RSS of the same program given no targets.
 
+With ``--precision`` it also runs bench/precision.py, the precision table (8, 1 and
+0.1 mm against CMA-ES and Nelder-Mead), whose section of docs/benchmarks.md is kept
+when the rest is rewritten.
+
 Usage (see bench/README.md):
-    python bench/compare.py --build build/bench [--n 100] [--seed 2024] [--no-micro]
+    python bench/compare.py --build build/bench [--n 100] [--seed 2024] [--no-micro] [--precision]
 """
 
 from __future__ import annotations
@@ -333,6 +337,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=2024, help="target seed")
     ap.add_argument("--no-micro", action="store_true", help="skip the Google Benchmark run")
     ap.add_argument("--out", type=Path, default=DOCS / "benchmarks.md")
+    ap.add_argument("--precision", action="store_true",
+                    help="also write the precision table (bench/precision.py: ours, CMA-ES, Nelder-Mead and KDL LMA "
+                         "at 8, 1 and 0.1 mm on 200 targets per arm; the peers extra)")
     ap.add_argument("--worker", nargs=3, metavar=("SOLVER", "ROBOT", "CSV"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
@@ -390,6 +397,9 @@ def main() -> None:
     write_doc(args, command, info, micro, micro_load, summaries, trac_note,
               (compare_load_before, compare_load_after), png)
     print(f"wrote {args.out} and {png}", file=sys.stderr)
+    if args.precision:
+        subprocess.run([sys.executable, str(Path(__file__).with_name("precision.py")), "--build", str(args.build),
+                        "--out", str(args.out)], check=True)
 
 
 def write_doc(args, command, info, micro, micro_load, summaries, trac_note, compare_load, png) -> None:
@@ -476,6 +486,12 @@ def write_doc(args, command, info, micro, micro_load, summaries, trac_note, comp
         L += [""]
     L += [f"![success within 8 mm against time per target]({png.name})", "",
           "The curves: fraction of the targets solved within 8 mm in at most t per target.", ""]
+    # The precision section (bench/precision.py) is kept from the file it replaces.
+    from precision import BEGIN, END
+
+    old = args.out.read_text() if args.out.is_file() else ""
+    if BEGIN in old and END in old:
+        L += [old[old.index(BEGIN): old.index(END) + len(END)], ""]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(L))
 
