@@ -21,7 +21,7 @@ ARMS = {
     "stiff_flop": lambda: mik.Robot.continuum_preset("stiff_flop"),
 }
 #: (handover radius as a fraction of the reach, approach action scale); None = the default.
-VARIANTS = [None, (0.08, 2.0), (0.08, 4.0), (0.15, 2.0), (0.15, 4.0), (0.05, 2.0)]
+VARIANTS = [None, (0.08, 2.0), (0.08, 4.0), (0.15, 4.0), (0.2, 2.0), (0.2, 4.0), (0.3, 2.0)]
 
 
 def main() -> None:

@@ -88,7 +88,7 @@ SolverConfig SolverConfig::for_robot(const Robot& robot) {
     // r_max is the arm's reach; the preset's 1 m stays for the paper's 1 m arm, whose
     // reach is 1 m up to rounding, so that its config is exactly Table 1.
     if (std::abs(robot.reach() - c.r_max) > 1e-9 * c.r_max) {
-      c.handover_radius *= robot.reach() / c.r_max;  // 8 % of the reach, as for the 1 m arm
+      c.handover_radius *= robot.reach() / c.r_max;  // 20 % of the reach, as for the 1 m arm
       c.r_max = robot.reach();
     }
     return c;

@@ -92,7 +92,7 @@ struct SolverConfig {
 
   // --- precision (beyond the paper; docs/algorithm.md, "Precision") ---
   double refine_below = 0.008;        ///< [m] a target_radius below this runs the precise pipeline
-  double handover_radius = 0.08;      ///< [m] the learners' goal before the model-free finish takes over
+  double handover_radius = 0.2;       ///< [m] the learners' goal before the model-free finish takes over
   int approach_steps = 10;            ///< actions per episode while approaching the handover radius
   int approach_episodes = 100;        ///< episodes of one approach before a new one from the rest pose
   double approach_action_scale = 4.0; ///< multiplies `actions` while approaching
