@@ -85,11 +85,20 @@ def run_kdl(build: Path, name: str, targets: np.ndarray) -> list[dict] | None:
             for r in csv.DictReader(out.splitlines()) if r["solver"] == "kdl_lma"]
 
 
-def cell(rows: list[dict]) -> dict:
+def cell(rows: list[dict], ours: list[dict] | None = None) -> dict:
+    """Reached share and medians over the reached rows; with `ours` (the same targets), also
+    ours against this solver on the targets that both reached: median samples and travel."""
     ok = [r for r in rows if r["reached"]]
-    med = lambda k: float(np.median([r[k] for r in ok])) if ok and ok[0][k] is not None else None  # noqa: E731
-    return dict(share=len(ok) / len(rows), fk=med("fk"), ms=None if med("seconds") is None else 1e3 * med("seconds"),
-                travel=med("travel"))
+    med = lambda rs, k: float(np.median([r[k] for r in rs])) if rs and rs[0][k] is not None else None  # noqa: E731
+    out = dict(share=len(ok) / len(rows), fk=med(ok, "fk"),
+               ms=None if med(ok, "seconds") is None else 1e3 * med(ok, "seconds"), travel=med(ok, "travel"),
+               both=None)
+    if ours is not None and rows[0]["fk"] is not None:
+        both = [i for i, r in enumerate(rows) if r["reached"] and ours[i]["reached"]]
+        pick = lambda rs: [rs[i] for i in both]  # noqa: E731
+        out["both"] = dict(n=len(both), ours_fk=med(pick(ours), "fk"), fk=med(pick(rows), "fk"),
+                           ours_travel=med(pick(ours), "travel"), travel=med(pick(rows), "travel"))
+    return out
 
 
 def fmt(x, spec):
@@ -109,11 +118,13 @@ def main() -> None:
     for name, robot in arms().items():
         targets = mik.targets.random_reachable(robot, args.n, seed=args.seed)
         for radius in RADII:
-            res = {"ours": cell(run_ours(robot, targets, radius))}
-            if radius == 0.008:
-                res["ours (precise)"] = cell(run_ours(robot, targets, radius, precise_at_8mm=True))
-            res["cmaes"] = cell(run_peer(cmaes_solve, robot, targets, radius))
-            res["nelder_mead"] = cell(run_peer(nelder_mead_solve, robot, targets, radius))
+            ours = run_ours(robot, targets, radius)
+            res = {"ours": cell(ours)}
+            if radius == 0.008:  # the paper's mode at 8 mm; the peers are compared with the precise pipeline
+                ours = run_ours(robot, targets, radius, precise_at_8mm=True)
+                res["ours (precise)"] = cell(ours)
+            res["cmaes"] = cell(run_peer(cmaes_solve, robot, targets, radius), ours)
+            res["nelder_mead"] = cell(run_peer(nelder_mead_solve, robot, targets, radius), ours)
             kdl = run_kdl(args.build, name, targets)
             if kdl is not None:
                 for r in kdl:
@@ -129,12 +140,19 @@ def main() -> None:
              "targets. Samples are FK evaluations (on a real arm, a motion and a measurement each); travel is the "
              "sum of |dq|_1 over every motion [rad; m for tendon lengths]. Times of CMA-ES and Nelder-Mead include "
              "their Python loop around the same C++ FK.", "",
-             "| arm | radius | solver | reached | median samples | median ms | median travel |",
-             "|---|---|---|---|---|---|---|"]
+             "The last column compares ours (the precise pipeline) with a peer on the targets that both "
+             "reached: a peer that reaches only the easy targets near the rest pose has a low median of its own.",
+             "",
+             "| arm | radius | solver | reached | median samples | median ms | median travel | "
+             "targets both reached: samples, travel (ours / peer) |",
+             "|---|---|---|---|---|---|---|---|"]
     for (name, radius), res in results.items():
         for solver, c in res.items():
+            b = c.get("both")
+            both = "-" if not b else (f"{b['n']}: {fmt(b['ours_fk'], '.0f')} / {fmt(b['fk'], '.0f')}, "
+                                      f"{fmt(b['ours_travel'], '.1f')} / {fmt(b['travel'], '.1f')}")
             lines.append(f"| {name} | {radius * 1000:g} mm | {solver} | {100 * c['share']:.1f} % | {fmt(c['fk'], '.0f')} "
-                         f"| {fmt(c['ms'], '.2f')} | {fmt(c['travel'], '.1f')} |")
+                         f"| {fmt(c['ms'], '.2f')} | {fmt(c['travel'], '.1f')} | {both} |")
     lines += ["", "![precision](figures/precision.png)", "", END]
     section = "\n".join(lines)
     text = args.out.read_text() if args.out.is_file() else ""
