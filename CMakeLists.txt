@@ -55,6 +55,8 @@ add_library(marl_ik_core STATIC
   cpp/src/agent.cpp
   cpp/src/learner.cpp
   cpp/src/finish.cpp
+  cpp/src/model_ik.cpp
+  cpp/src/perturbation.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
   cpp/src/json.cpp
@@ -109,7 +111,7 @@ if(MARL_IK_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   python_add_library(_core MODULE WITH_SOABI
     python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp
-    python/src/bind_io.cpp)
+    python/src/bind_io.cpp python/src/bind_model_ik.cpp)
   target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
   install(TARGETS _core DESTINATION marl_ik_cpp)
   install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)

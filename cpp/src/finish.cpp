@@ -1,10 +1,9 @@
 #include "marl_ik/finish.hpp"
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <cmath>
 
+#include "damped_step.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
@@ -65,7 +64,7 @@ FinishEnd ModelFreeFinish::run(const Robot& robot, ForwardKinematics& fk, ArmSta
 
   double mu = kMuStart;
   int without_progress = 0;
-  Eigen::VectorXd dq(n), free(n), q_next = arm.q;
+  Eigen::VectorXd dq(n), q_next = arm.q;
   while (true) {
     const Eigen::Vector3d error = target - arm.p;
     if (error.norm() <= radius) return FinishEnd::Reached;
@@ -73,32 +72,11 @@ FinishEnd ModelFreeFinish::run(const Robot& robot, ForwardKinematics& fk, ArmSta
     if (without_progress >= s.patience) return FinishEnd::Stalled;
     if (must_stop()) return FinishEnd::Interrupted;
 
-    // Damped least squares, dq = J^T (J J^T + lambda^2 I)^-1 e, over the joints that can
-    // move that way: a joint pushed against its limit leaves the step, the others take it up.
-    free.setOnes();
-    for (int pass = 0; pass < 2; ++pass) {
-      const Eigen::Matrix3Xd jf = jacobian_ * free.asDiagonal();
-      const Eigen::Matrix3d jjt = jf * jf.transpose();
-      const double lambda2 = mu * std::max(jjt.trace() / 3.0, 1e-12);
-      dq = jf.transpose() * (jjt + lambda2 * Eigen::Matrix3d::Identity()).ldlt().solve(error);
-      bool blocked = false;
-      for (Eigen::Index k = 0; k < n; ++k) {
-        const int j = joints[static_cast<std::size_t>(k)];
-        if ((dq[k] > 0.0 && arm.q[j] >= robot.upper()[j]) || (dq[k] < 0.0 && arm.q[j] <= robot.lower()[j])) {
-          free[k] = 0.0;
-          blocked = true;
-        }
-      }
-      if (!blocked) break;
-    }
-    dq = dq.cwiseProduct(free);
-    const double largest = dq.cwiseAbs().maxCoeff();
-    if (!std::isfinite(largest)) return FinishEnd::Stalled;
-    if (largest > s.max_step) dq *= s.max_step / largest;
-    q_next = arm.q;
+    // Damped least squares over the joints that can move that way (damped_step.hpp); dq is
+    // the motion it makes, clamped to the limits.
+    q_next = detail::damped_step(robot, arm.q, jacobian_, error, mu, s.max_step);
     for (Eigen::Index k = 0; k < n; ++k) {
       const int j = joints[static_cast<std::size_t>(k)];
-      q_next[j] = std::clamp(arm.q[j] + dq[k], robot.lower()[j], robot.upper()[j]);
       dq[k] = q_next[j] - arm.q[j];
     }
     const double moved = dq.squaredNorm();

@@ -1,6 +1,7 @@
 #include "marl_ik/robot_spec.hpp"
 
 #include "marl_ik/models/continuum.hpp"
+#include "marl_ik/perturbation.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -28,7 +29,8 @@ using detail::fail;
 struct SpecField {
   const char* name;
   std::variant<int RobotSpec::*, double RobotSpec::*, std::string RobotSpec::*> member;
-  bool required;  // false: the member's default when the field is missing
+  bool required;        // false: the member's default when the field is missing
+  bool spec = false;    // a string member holding a robot spec's JSON: a nested object in JSON
 };
 
 /// One kind of robot. `word` spells it on the command line ("" = not spelt, e.g. a
@@ -119,6 +121,27 @@ Robot continuum_from_spec(const RobotSpec& s) {
   return Robot::continuum(p);
 }
 
+/// perturbed:E:SEED:ROBOT, ROBOT any --robot text (with the other flags: base and tip links, ...).
+void parse_perturbed(const std::string& text, const std::vector<std::string>& fields, const RobotArgs& args,
+                     RobotSpec& spec) {
+  if (fields.size() < 3 || fields[2].empty()) {
+    fail("robot '", text, "': a perturbed arm is perturbed:E:SEED:ROBOT (e.g. perturbed:0.05:0:baxter)");
+  }
+  spec.perturbation = parse_number("robot '" + text + "': E", fields[0]);
+  spec.seed = static_cast<int>(parse_integer("robot '" + text + "': SEED", fields[1]));
+  RobotArgs nominal = args;
+  nominal.locked.clear();  // the outer spec holds them
+  nominal.robot = fields[2];
+  for (std::size_t i = 3; i < fields.size(); ++i) nominal.robot += ":" + fields[i];
+  spec.nominal = parse_robot_spec(nominal).to_json();
+}
+
+Robot perturbed_from_spec(const RobotSpec& s) {
+  if (s.seed < 0) fail("robot spec: a perturbed arm's seed must be >= 0, got ", s.seed);
+  return perturbed_robot(robot_spec_from_json(s.nominal, "robot spec: nominal").build(), s.perturbation,
+                         static_cast<std::uint64_t>(s.seed));
+}
+
 void parse_no_fields(const std::string& text, const std::vector<std::string>& fields, const RobotArgs&,
                      RobotSpec&) {
   if (!fields.empty()) fail("robot '", text, "' takes no ':' fields");
@@ -141,6 +164,11 @@ const std::vector<RobotKind>& kinds() {
         {"actuation", &RobotSpec::actuation, false}, {"bend_max", &RobotSpec::bend_max, false},
         {"tendon_radius", &RobotSpec::tendon_radius, false}, {"stretch", &RobotSpec::stretch, false}},
        nullptr, continuum_from_spec},
+      {"perturbed", {"perturbed"}, "perturbed:E:SEED:ROBOT",
+       "ROBOT with its geometry off by a relative error E, drawn from SEED (a 'true' arm; perturbation.hpp)",
+       {{"nominal", &RobotSpec::nominal, true, true}, {"perturbation", &RobotSpec::perturbation, true},
+        {"seed", &RobotSpec::seed, true}},
+       parse_perturbed, perturbed_from_spec},
       {"urdf", {}, "PATH", "a URDF file; needs base_link and tip_link",
        {{"path", &RobotSpec::path, true}, {"base_link", &RobotSpec::base_link, true},
         {"tip_link", &RobotSpec::tip_link, true}},
@@ -224,6 +252,10 @@ RobotSpec parse_robot_spec(const RobotArgs& args) {
     spec.base_link = args.base_link;
     spec.tip_link = args.tip_link;
   }
+  if (spec.kind == "perturbed") {  // its nominal spec took the other flags
+    spec.locked = args.locked;
+    return spec;
+  }
   if (spec.kind != "planar") {
     if (args.n_joints) fail("n_joints (--joints) applies only to planar robots, not to '", text, "'");
     if (args.length) fail("length (--length) applies only to planar robots, not to '", text, "'");
@@ -250,7 +282,7 @@ std::string RobotSpec::to_json() const {
           using T = std::decay_t<decltype(v)>;
           if constexpr (std::is_same_v<T, int>) out += std::to_string(v);
           if constexpr (std::is_same_v<T, double>) out += detail::json::number(v);
-          if constexpr (std::is_same_v<T, std::string>) out += detail::json::quote(v);
+          if constexpr (std::is_same_v<T, std::string>) out += f.spec ? v : detail::json::quote(v);
         },
         f.member);
   }
@@ -263,9 +295,10 @@ std::string RobotSpec::to_json() const {
   return out + "}";
 }
 
-RobotSpec robot_spec_from_json(const std::string& text, const std::string& source) {
+namespace {
+
+RobotSpec spec_from_value(const detail::json::Value& doc, const std::string& source) {
   using detail::json::Value;
-  const Value doc = detail::json::parse(text, source);
   if (doc.type != Value::Type::Object) fail(source, " must be a JSON object, got ", detail::json::type_name(doc.type));
   const Value* kind_value = doc.find("kind");
   if (!kind_value || kind_value->type != Value::Type::String) fail(source, " needs \"kind\", a string");
@@ -293,6 +326,10 @@ RobotSpec robot_spec_from_json(const std::string& text, const std::string& sourc
           auto& out = spec.*member;
           using T = std::decay_t<decltype(out)>;
           if constexpr (std::is_same_v<T, std::string>) {
+            if (f.spec) {  // a nested spec, kept as its canonical JSON
+              out = spec_from_value(*v, source + ": \"" + f.name + "\"").to_json();
+              return;
+            }
             if (v->type != Value::Type::String) {
               fail(source, ": \"", f.name, "\" must be a string, got ", detail::json::type_name(v->type));
             }
@@ -325,6 +362,12 @@ RobotSpec robot_spec_from_json(const std::string& text, const std::string& sourc
     spec.fingerprint = v->string;
   }
   return spec;
+}
+
+}  // namespace
+
+RobotSpec robot_spec_from_json(const std::string& text, const std::string& source) {
+  return spec_from_value(detail::json::parse(text, source), source);
 }
 
 std::vector<std::string> robot_kind_names() {
@@ -369,6 +412,7 @@ RobotSpec RobotSpec::pinned() const {
   RobotSpec copy = *this;
   const Robot robot = build();
   if (kind == "urdf") copy.fingerprint = robot.fingerprint();
+  if (kind == "perturbed") copy.nominal = robot_spec_from_json(nominal, "robot spec: nominal").pinned().to_json();
   return copy;
 }
 
@@ -392,8 +436,18 @@ RobotState robot_state(const Robot& robot) {
 namespace {
 
 /// The robot of a KdlChainModel's content (models/kdl_chain.cpp writes it):
-/// "urdf\nBASE\nTIP\nXML" or "planar N LENGTH".
+/// "urdf\nBASE\nTIP\nXML" or "planar N LENGTH", or (perturbation.cpp)
+/// "perturbed E SEED\n" and the nominal chain's content.
 Robot kdl_robot_from_content(const std::string& content, const std::string& name) {
+  if (content.rfind("perturbed ", 0) == 0) {
+    const std::string::size_type line_end = content.find('\n');
+    std::istringstream head(content.substr(0, line_end));
+    std::string word;
+    double e = 0.0;
+    std::uint64_t seed = 0;
+    if (line_end == std::string::npos || !(head >> word >> e >> seed)) fail("robot state: malformed perturbed content");
+    return perturbed_robot(kdl_robot_from_content(content.substr(line_end + 1), name), e, seed);
+  }
   if (content.rfind("urdf\n", 0) == 0) {
     const std::string::size_type base_end = content.find('\n', 5);
     const std::string::size_type tip_end =
@@ -411,7 +465,8 @@ Robot kdl_robot_from_content(const std::string& content, const std::string& name
 }
 
 /// The robot of a ContinuumModel's content (models/continuum.cpp writes it):
-/// "continuum ACTUATION sections N lengths L1 .. LN [tendon_radius D]". The limits,
+/// "continuum ACTUATION sections N lengths L1 .. LN [tendon_radius D] [length_scale S1 .. SN]
+/// [phi_offset P1 .. PN]". The limits,
 /// which bend_max and stretch set, come from the state.
 Robot continuum_robot_from_content(const std::string& content, const std::string& name) {
   std::istringstream in(content);
@@ -426,8 +481,18 @@ Robot continuum_robot_from_content(const std::string& content, const std::string
   for (double& l : p.lengths) {
     if (!(in >> l)) fail("robot state: malformed continuum content");
   }
-  if (in >> key) {
-    if (key != "tendon_radius" || !(in >> p.tendon_radius)) fail("robot state: malformed continuum content");
+  while (in >> key) {  // optional: tendon_radius D, length_scale S1 .. SN, phi_offset P1 .. PN
+    if (key == "tendon_radius") {
+      if (!(in >> p.tendon_radius)) fail("robot state: malformed continuum content");
+    } else if (key == "length_scale" || key == "phi_offset") {
+      std::vector<double>& values = key == "length_scale" ? p.length_scale : p.phi_offset;
+      values.resize(static_cast<std::size_t>(p.sections));
+      for (double& v : values) {
+        if (!(in >> v)) fail("robot state: malformed continuum content");
+      }
+    } else {
+      fail("robot state: malformed continuum content");
+    }
   }
   p.section_length = p.lengths.front();
   p.name = name;

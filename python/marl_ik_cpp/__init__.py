@@ -25,6 +25,17 @@ from ._core import (
     TraceMode,
     __version__,
 )
+from ._core import (  # the model-based reference (model_ik.hpp) and perturbed arms (perturbation.hpp)
+    CorrectionSettings,
+    ModelIkResult,
+    ModelIkSettings,
+    ModelIkStatus,
+    dls_solve,
+    kdl_lma_solve,
+    model_ik_corrected,
+    model_ik_solve,
+    perturbed_robot,
+)
 from . import targets
 
 # The core's library messages (URDF loading warnings) go to this logger; they are
@@ -32,6 +43,10 @@ from . import targets
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
 __all__ = [
+    "CorrectionSettings",
+    "ModelIkResult",
+    "ModelIkSettings",
+    "ModelIkStatus",
     "OffsetMode",
     "RangeMode",
     "Reward",
@@ -44,5 +59,10 @@ __all__ = [
     "TileCoder",
     "TraceMode",
     "__version__",
+    "dls_solve",
+    "kdl_lma_solve",
+    "model_ik_corrected",
+    "model_ik_solve",
+    "perturbed_robot",
     "targets",
 ]

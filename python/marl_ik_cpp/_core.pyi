@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['OffsetMode', 'RangeMode', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'parse_targets', 'read_targets', 'status_name']
+__all__: list[str] = ['CorrectionSettings', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'read_targets', 'status_name']
 class Status:
     """
     Outcome of a solve.
@@ -227,13 +227,14 @@ class Robot:
         The shipped Baxter left arm URDF text.
         """
     @staticmethod
-    def continuum(*, sections: typing.SupportsInt | typing.SupportsIndex = 3, section_length: typing.SupportsFloat | typing.SupportsIndex = 0.04, actuation: str = 'bend', bend_max: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, tendon_radius: typing.SupportsFloat | typing.SupportsIndex = 0.01, stretch: typing.SupportsFloat | typing.SupportsIndex = 0.2, lengths: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, name: str = '') -> Robot:
+    def continuum(*, sections: typing.SupportsInt | typing.SupportsIndex = 3, section_length: typing.SupportsFloat | typing.SupportsIndex = 0.04, actuation: str = 'bend', bend_max: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, tendon_radius: typing.SupportsFloat | typing.SupportsIndex = 0.01, stretch: typing.SupportsFloat | typing.SupportsIndex = 0.2, lengths: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, name: str = '', length_scale: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None, phi_offset: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] | None = None) -> Robot:
         """
         Constant-curvature continuum arm (Webster & Jones 2010), base at the origin along +z.
         actuation='bend': per section (theta in [0, bend_max], phi in [-pi, pi]) [rad];
         actuation='tendons': per section three tendon lengths [m] at tendon_radius [m] from the axis, in
         section_length x [1 - stretch, 1 + stretch]. lengths: per-section lengths [m] instead of
-        section_length. See docs/arms.md.
+        section_length. length_scale, phi_offset: per section, the arc scaled (same bend) and the bending plane
+        turned by phi_offset [rad] (calibration errors; perturbed_robot sets them). See docs/arms.md.
         """
     @staticmethod
     def continuum_preset(preset: str) -> Robot:
@@ -1037,9 +1038,233 @@ class RobotSpec:
     @property
     def tip_link(self) -> str:
         ...
+class ModelIkStatus:
+    """
+    How a model-based solve ended.
+    
+    Members:
+    
+      converged : on the model within tolerance (model_ik_corrected: the observed tip within radius)
+    
+      not_converged : every start ended farther, or the corrections stopped
+    """
+    __members__: typing.ClassVar[dict[str, ModelIkStatus]]
+    converged: typing.ClassVar[ModelIkStatus]
+    not_converged: typing.ClassVar[ModelIkStatus]
+    @typing.overload
+    def __eq__(self, other: ModelIkStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ModelIkStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ModelIkSettings:
+    """
+    Settings of the model-based solvers (model_ik.hpp).
+    """
+    def __init__(self, *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-05, max_iterations: typing.SupportsInt | typing.SupportsIndex = 500, restarts: typing.SupportsInt | typing.SupportsIndex = 20, seed: typing.SupportsInt | typing.SupportsIndex = 0, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0001, fd_step: typing.SupportsFloat | typing.SupportsIndex = 1e-06, max_step: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> None:
+        """
+        tolerance [m] on the model; max_iterations per start; restarts: random starts after the first (seeded by seed); damping (relative), fd_step [rad or m] and max_step [rad or m] of the damped least-squares steps. Raises ValueError naming a field out of range.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def damping(self) -> float:
+        """
+        first relative damping of the least-squares steps
+        """
+    @damping.setter
+    def damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fd_step(self) -> float:
+        """
+        [rad or m] central-difference step of the Jacobian
+        """
+    @fd_step.setter
+    def fd_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        ...
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step(self) -> float:
+        """
+        [rad or m] largest change of one joint per step
+        """
+    @max_step.setter
+    def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def restarts(self) -> int:
+        """
+        random starts after the first
+        """
+    @restarts.setter
+    def restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        of the random starts
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        [m] goal on the model
+        """
+    @tolerance.setter
+    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class CorrectionSettings:
+    """
+    Settings of model_ik_corrected's steps on the real arm.
+    """
+    def __init__(self, *, radius: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_observations: typing.SupportsInt | typing.SupportsIndex = 100, patience: typing.SupportsInt | typing.SupportsIndex = 6) -> None:
+        """
+        radius [m]: stop when the observed tip is within it; max_observations of the real arm; patience: observations without a new best before it stops. Raises ValueError naming a field out of range.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def max_observations(self) -> int:
+        ...
+    @max_observations.setter
+    def max_observations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def patience(self) -> int:
+        ...
+    @patience.setter
+    def patience(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        [m]
+        """
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ModelIkResult:
+    """
+    What a model-based solve returns.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def corrections(self) -> int:
+        """
+        Corrected steps on the real arm.
+        """
+    @property
+    def error(self) -> float:
+        """
+        |position - target| [m].
+        """
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def joint_travel(self) -> float:
+        """
+        Sum of |dq|_1 over the arm's motions from the start pose [rad or m].
+        """
+    @property
+    def model_evaluations(self) -> int:
+        """
+        FK evaluations of the model, Jacobians included.
+        """
+    @property
+    def observations(self) -> int:
+        """
+        Tip observations of the real arm (model_ik_corrected; else 0).
+        """
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Tip at q [m], shape (3,): on the model (model_ik_corrected: observed on the arm).
+        """
+    @property
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad or m], shape (n_joints,), within the limits.
+        """
+    @property
+    def seconds(self) -> float:
+        """
+        Wall time [s].
+        """
+    @property
+    def starts(self) -> int:
+        ...
+    @property
+    def status(self) -> ModelIkStatus:
+        ...
+def dls_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
+    """
+    Damped least squares within the limits, with a central-difference Jacobian of the model (any model; the continuum arm's solver); target [m], shape (3,) (or (2,) for a planar arm); start: shape (n_joints,), default rest.
+    """
+def kdl_lma_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
+    """
+    KDL's LMA (position only) on a KDL-chain model, the answer clipped to the limits; target [m], shape (3,) (or (2,) for a planar arm); start: shape (n_joints,), default rest.
+    """
+def model_ik_corrected(model: Robot, arm: Robot, target: typing.Any, settings: ModelIkSettings = ..., correction: CorrectionSettings = ...) -> ModelIkResult:
+    """
+    model_ik_solve on `model`, then steps on `arm` (the real one: observed, never modelled) with the model's Jacobian and the observed error until the tip is within correction.radius; returns the best observed pose (observations: the arm's samples; joint_travel: its motion from rest).
+    """
+def model_ik_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
+    """
+    kdl_lma_solve on a KDL chain without mimic joints, else dls_solve; target [m], shape (3,) (or (2,) for a planar arm); start: shape (n_joints,), default rest.
+    """
 def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') -> numpy.typing.NDArray[numpy.float64]:
     """
     Targets [m] of file content; format 'text', 'json' or 'npy'.
+    """
+def perturbed_robot(nominal: Robot, perturbation: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> Robot:
+    """
+    A 'true' arm: `nominal` with its geometry off by the relative error `perturbation` (lengths x (1 + e u), axes tilted, zero offsets and bending-plane offsets of e u rad, u uniform in [-1, 1) from `seed`); the same names, limits, rest and locks. KDL chains and continuum arms; see perturbation.hpp.
     """
 def read_targets(path: str) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -70,7 +70,8 @@ py::dict continuum_dict(const ContinuumParams& p) {
   return py::dict(py::arg("sections") = p.sections, py::arg("section_length") = p.section_length,
                   py::arg("lengths") = p.lengths, py::arg("actuation") = to_string(p.actuation),
                   py::arg("bend_max") = p.bend_max, py::arg("tendon_radius") = p.tendon_radius,
-                  py::arg("stretch") = p.stretch, py::arg("name") = p.name);
+                  py::arg("stretch") = p.stretch, py::arg("name") = p.name, py::arg("length_scale") = p.length_scale,
+                  py::arg("phi_offset") = p.phi_offset);
 }
 
 }  // namespace
@@ -98,7 +99,8 @@ void bind_robot(py::module_& m) {
           "continuum",
           [](int sections, double section_length, const std::string& actuation, double bend_max,
              double tendon_radius, double stretch, const std::optional<std::vector<double>>& lengths,
-             const std::string& name) {
+             const std::string& name, const std::optional<std::vector<double>>& length_scale,
+             const std::optional<std::vector<double>>& phi_offset) {
             ContinuumParams p;
             p.sections = sections;
             p.section_length = section_length;
@@ -108,16 +110,20 @@ void bind_robot(py::module_& m) {
             p.stretch = stretch;
             p.lengths = lengths.value_or(std::vector<double>{});
             p.name = name;
+            p.length_scale = length_scale.value_or(std::vector<double>{});
+            p.phi_offset = phi_offset.value_or(std::vector<double>{});
             return Robot::continuum(p);
           },
           py::kw_only(), py::arg("sections") = 3, py::arg("section_length") = 0.04, py::arg("actuation") = "bend",
           py::arg("bend_max") = M_PI / 2, py::arg("tendon_radius") = 0.01, py::arg("stretch") = 0.2,
-          py::arg("lengths") = py::none(), py::arg("name") = "",
+          py::arg("lengths") = py::none(), py::arg("name") = "", py::arg("length_scale") = py::none(),
+          py::arg("phi_offset") = py::none(),
           "Constant-curvature continuum arm (Webster & Jones 2010), base at the origin along +z.\n"
           "actuation='bend': per section (theta in [0, bend_max], phi in [-pi, pi]) [rad];\n"
           "actuation='tendons': per section three tendon lengths [m] at tendon_radius [m] from the axis, in\n"
           "section_length x [1 - stretch, 1 + stretch]. lengths: per-section lengths [m] instead of\n"
-          "section_length. See docs/arms.md.")
+          "section_length. length_scale, phi_offset: per section, the arc scaled (same bend) and the bending plane\n"
+          "turned by phi_offset [rad] (calibration errors; perturbed_robot sets them). See docs/arms.md.")
       .def_static("continuum_preset",
                   [](const std::string& preset) { return Robot::continuum(ContinuumParams::preset(preset)); },
                   py::arg("preset"),

@@ -84,5 +84,6 @@ void bind_robot(py::module_& m);
 void bind_config(py::module_& m);
 void bind_solver(py::module_& m);
 void bind_io(py::module_& m);
+void bind_model_ik(py::module_& m);
 
 }  // namespace marl_ik::bindings

@@ -1,7 +1,7 @@
 // Python bindings of marl_ik: names only. Validation lives in the C++ core;
 // these files convert NumPy arrays (checking their shape by argument name),
 // release the GIL around solves, and add docstrings and __repr__. One file per
-// area: bind_robot.cpp, bind_config.cpp, bind_solver.cpp, bind_io.cpp.
+// area: bind_robot.cpp, bind_config.cpp, bind_solver.cpp, bind_io.cpp, bind_model_ik.cpp.
 
 #include <pybind11/pybind11.h>
 
@@ -50,6 +50,7 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_config(m);
   bindings::bind_solver(m);
   bindings::bind_io(m);  // after the classes it adds pickle support to
+  bindings::bind_model_ik(m);
 
   m.def("status_name", [](Status s) { return to_string(s); }, py::arg("status"));
 }

@@ -151,7 +151,8 @@ TEST(RobotSpec, UrdfPathIsMadeAbsoluteAndNeedsBothLinks) {
 
 TEST(RobotSpec, UnknownRobotsMissingFilesAndFoldersAreRefused) {
   EXPECT_EQ(spec_error(args_of("puma")),
-            "robot must be planar[:N[:LENGTH]], baxter, continuum:PRESET or a URDF file, got 'puma'");
+            "robot must be planar[:N[:LENGTH]], baxter, continuum:PRESET, perturbed:E:SEED:ROBOT or a URDF file, "
+            "got 'puma'");
   EXPECT_EQ(error_message<marl_ik::FileNotFoundError>([] { parse("/no/such/arm.urdf", "a", "b"); }),
             "URDF file not found: '/no/such/arm.urdf'");
   EXPECT_EQ(error_message<marl_ik::FileNotFoundError>([] { parse("arm.xml", "a", "b"); }),
@@ -202,8 +203,8 @@ TEST(RobotSpec, JsonErrorsNameTheField) {
   EXPECT_EQ(error("[1]"), "row 3 robot must be a JSON object, got a list");
   EXPECT_EQ(error("{}"), "row 3 robot needs \"kind\", a string");
   EXPECT_EQ(error("{\"kind\":\"puma\"}"),
-            "row 3 robot: unknown kind 'puma'; kinds: planar, baxter_left_arm, continuum, continuum_params, urdf, "
-            "urdf_string");
+            "row 3 robot: unknown kind 'puma'; kinds: planar, baxter_left_arm, continuum, continuum_params, "
+            "perturbed, urdf, urdf_string");
   EXPECT_EQ(error("{\"kind\":\"planar\",\"joints\":3}"),
             "row 3 robot: kind 'planar' has no field 'joints'; fields: kind, n_joints, length, locked");
   EXPECT_EQ(error("{\"kind\":\"planar\",\"n_joints\":\"3\"}"), "row 3 robot: \"n_joints\" must be a number, got a string");

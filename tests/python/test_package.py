@@ -82,7 +82,7 @@ def test_package_ships_a_typing_stub_and_py_typed() -> None:
     text = stub.read_text()
     for name in mik.__all__:
         if name not in ("__version__", "targets"):  # targets is a Python module, not in _core
-            assert f"class {name}" in text, name
+            assert f"class {name}" in text or f"def {name}(" in text, name  # classes and functions
     assert "def status_name" in text
 
 

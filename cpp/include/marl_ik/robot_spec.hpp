@@ -2,8 +2,8 @@
 /// \file robot_spec.hpp
 /// One way to name a robot, shared by `marl_ik`, `python -m marl_ik_cpp` and the
 /// experiment rows: the text of --robot ("planar", "planar:N", "planar:N:LENGTH",
-/// "baxter", a URDF path) with its flags, and a canonical JSON form that rebuilds
-/// the same robot. The kinds are one table in robot_spec.cpp (kRobotKinds): a new
+/// "baxter", "continuum:PRESET", "perturbed:E:SEED:ROBOT", a URDF path) with its flags,
+/// and a canonical JSON form that rebuilds the same robot. The kinds are one table in robot_spec.cpp (kRobotKinds): a new
 /// kind of arm is one entry there.
 ///
 /// Also the state that rebuilds a Robot without any file (RobotState), behind
@@ -46,6 +46,9 @@ struct RobotSpec {
   double stretch = 0.2;             ///< continuum_params: tendon lengths in rest (1 -/+ stretch)
   std::string base_link;            ///< urdf, urdf_string
   std::string tip_link;             ///< urdf, urdf_string
+  std::string nominal;              ///< perturbed: the nominal robot's spec, its canonical JSON (a nested object in to_json)
+  double perturbation = 0.0;        ///< perturbed: the relative error e, in [0, kMaxPerturbation] (perturbation.hpp)
+  int seed = 0;                     ///< perturbed: the seed of the errors' draws, >= 0
   std::vector<std::string> locked;  ///< joints locked besides the robot's own
   std::string fingerprint;          ///< urdf: Robot::fingerprint() of the robot when the spec was pinned; "" = unchecked
 

@@ -83,6 +83,20 @@ void ContinuumParams::validate() const {
       if (!(std::isfinite(lengths[i]) && lengths[i] > 0.0)) fail("lengths[", i, "] must be finite and > 0, got ", lengths[i]);
     }
   }
+  if (!length_scale.empty()) {
+    detail::require_size("length_scale", static_cast<Eigen::Index>(length_scale.size()), sections);
+    for (std::size_t i = 0; i < length_scale.size(); ++i) {
+      if (!(std::isfinite(length_scale[i]) && length_scale[i] > 0.0)) {
+        fail("length_scale[", i, "] must be finite and > 0, got ", length_scale[i]);
+      }
+    }
+  }
+  if (!phi_offset.empty()) {
+    detail::require_size("phi_offset", static_cast<Eigen::Index>(phi_offset.size()), sections);
+    for (std::size_t i = 0; i < phi_offset.size(); ++i) {
+      detail::require_finite("phi_offset[" + std::to_string(i) + "]", phi_offset[i]);
+    }
+  }
   if (actuation == ContinuumActuation::Bend) {
     detail::require_finite("bend_max", bend_max);
     if (bend_max <= 0.0 || bend_max > 2.0 * M_PI) fail("bend_max must be in (0, 2 pi], got ", bend_max);
@@ -181,14 +195,16 @@ std::optional<ReachBound> ContinuumModel::reach_bound(const Eigen::VectorXd& low
   // A section's chord is never longer than its arc, so the sum of the arc lengths
   // bounds |tip - base|. A tendon section's arc length is the mean of its three
   // lengths, at most the mean of their upper limits.
+  // length_scale scales each arc, and so its share of the bound.
   ReachBound bound;
   for (int i = 0; i < params_.sections; ++i) {
+    const double scale = params_.length_scale.empty() ? 1.0 : params_.length_scale[static_cast<std::size_t>(i)];
     if (params_.actuation == ContinuumActuation::Bend) {
-      bound.reach += params_.length(i);
+      bound.reach += params_.length(i) * scale;
     } else {
       double sum = 0.0;
       for (int k = 0; k < 3; ++k) sum += std::max(std::abs(lower[3 * i + k]), std::abs(upper[3 * i + k]));
-      bound.reach += sum / 3.0;
+      bound.reach += sum / 3.0 * scale;
     }
   }
   return bound;
@@ -200,14 +216,24 @@ std::string ContinuumModel::content() const {
   out << "continuum " << to_string(params_.actuation) << " sections " << params_.sections << " lengths";
   for (int i = 0; i < params_.sections; ++i) out << " " << params_.length(i);
   if (params_.actuation == ContinuumActuation::Tendons) out << " tendon_radius " << params_.tendon_radius;
+  for (const auto& [key, values] : {std::pair{"length_scale", &params_.length_scale},
+                                    std::pair{"phi_offset", &params_.phi_offset}}) {
+    if (values->empty()) continue;  // without them the content is as before
+    out << " " << key;
+    for (double v : *values) out << " " << v;
+  }
   return out.str();
 }
 
 ArcParams ContinuumModel::arc(const Eigen::VectorXd& q, int i) const {
-  if (params_.actuation == ContinuumActuation::Bend) {
-    return {q[2 * i], q[2 * i + 1], params_.length(i)};
-  }
-  return arc_from_tendons(q[3 * i], q[3 * i + 1], q[3 * i + 2], params_.tendon_radius);
+  ArcParams a = params_.actuation == ContinuumActuation::Bend
+                    ? ArcParams{q[2 * i], q[2 * i + 1], params_.length(i)}
+                    : arc_from_tendons(q[3 * i], q[3 * i + 1], q[3 * i + 2], params_.tendon_radius);
+  // Only when given: without them the arithmetic, and so the FK, is bit for bit as before.
+  const auto k = static_cast<std::size_t>(i);
+  if (!params_.length_scale.empty()) a.length *= params_.length_scale[k];
+  if (!params_.phi_offset.empty()) a.phi += params_.phi_offset[k];
+  return a;
 }
 
 std::vector<Eigen::Isometry3d> ContinuumModel::section_frames(const Eigen::VectorXd& q) const {

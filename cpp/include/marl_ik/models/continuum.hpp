@@ -36,6 +36,14 @@ struct ContinuumParams {
   double bend_max = M_PI / 2;       ///< [rad] bend: theta in [0, bend_max], bend_max in (0, 2 pi]
   double tendon_radius = 0.01;      ///< d [m] tendons: distance of the tendons from the backbone, > 0
   double stretch = 0.2;             ///< tendons: lengths in rest (1 -/+ stretch) [m / m], in (0, 1)
+  /// Per-section scale of the arc the actuators set [m / m], size sections, each > 0;
+  /// empty: none. Section i keeps its bend angle and plane and is length_scale[i] times
+  /// as long (a length calibration error; perturbation.hpp). It scales the reach bound too.
+  std::vector<double> length_scale;
+  /// Per-section offset of the bending plane [rad], size sections, finite; empty: none.
+  /// Section i bends in the plane at phi + phi_offset[i] (a twist of its mounting, or of
+  /// its tendons' routing, that the actuators do not know of).
+  std::vector<double> phi_offset;
   std::string name;                 ///< robot name; empty: "continuum-<N>x<l in mm>" plus "-tendons"
 
   /// The most sections continuum() builds.
