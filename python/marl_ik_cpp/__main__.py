@@ -4,6 +4,7 @@
   python -m marl_ik_cpp reproduce [--quick] [--out DIR] [--backend threads|ray] [--ray-address ADDR]
                                   [--threads N] [--quiet] [--seed S] [--resume]
   python -m marl_ik_cpp experiment grid|sweep|repeat|ablation [options] [--resume]
+  python -m marl_ik_cpp experiment miscalibration [--quick] [--out DIR] [options] [--resume]
   python -m marl_ik_cpp plot RESULTS
 
 Bad arguments, and the errors of the solver (a missing URDF, an unknown link, a
@@ -236,6 +237,23 @@ def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     return 0
 
 
+def _miscalibration(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from .experiment.miscalibration import run_command, summary_lines
+
+    _check_run_options(parser, args)
+    try:
+        r = run_command(args)
+    finally:
+        if args.backend == "ray":
+            from . import backends
+
+            backends.ray_shutdown()
+    for line in summary_lines(r):
+        _say(args, line)
+    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}")
+    return 0
+
+
 # --------------------------------------------------------------------------- plot
 
 
@@ -323,6 +341,9 @@ def build_parser() -> argparse.ArgumentParser:
                            help="seeds per target")
         _add_run_options(e)
         e.set_defaults(run=_experiment, subparser=e)
+    from .experiment.miscalibration import add_subcommand  # issue 13: why model-free
+
+    add_subcommand(esub, _add_run_options, _miscalibration)
 
     plot = sub.add_parser("plot", help="draw the figures and report.md of a results directory")
     plot.add_argument("results", metavar="RESULTS", help="directory written by reproduce or experiment")

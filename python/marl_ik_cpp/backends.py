@@ -271,10 +271,10 @@ class _InOrder:
             self.next += 1
 
 
-def _run_threads(batches, threads, history, bar, sink: _InOrder) -> None:
+def _run_threads(batches, threads, history, bar, sink: _InOrder, work=solve_batch) -> None:
     for start, batch in batches:
         t0 = batch[0]
-        fields = solve_batch(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, threads, history)
+        fields = work(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, threads, history)
         for k, (t, f) in enumerate(zip(batch, fields)):
             sink.put(start + k, make_row(t, f))
         bar.update(len(batch))
@@ -313,11 +313,11 @@ def ray_shutdown() -> None:
         _RAY_STARTED_HERE = False
 
 
-def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder) -> None:
+def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder, work=solve_batch) -> None:
     import ray
 
     ray_init(address, num_cpus)
-    remote = ray.remote(num_cpus=1, max_retries=2)(solve_batch)
+    remote = ray.remote(num_cpus=1, max_retries=2)(work)
     # a bounded number of batches in flight: the driver's memory does not grow with the tasks
     window = max(4, 4 * int(ray.cluster_resources().get("CPU", 1)))
     pending: dict = {}
@@ -369,6 +369,7 @@ def run_tasks(
     history: bool = True,
     on_row: Callable[[int, dict], None] | None = None,
     keep_rows: bool = True,
+    work: Callable[..., list[dict]] | None = None,
 ) -> list[dict] | None:
     """Solves every task; returns, in task order, a row per task (:func:`make_row`):
     its labels, the seed, robot, config and target, then the result fields.
@@ -385,6 +386,10 @@ def run_tasks(
 
     keep_rows=False returns None instead of the rows: with on_row, the memory of a
     run then does not grow with the number of tasks (`tasks` may be a lazy sequence).
+
+    work(robot, config, targets, seed, threads, history) -> one result-field dict per
+    target is the unit of work of a batch (default :func:`solve_batch`); an experiment
+    that runs other solvers passes its own (a module-level function, for Ray).
     """
     check_run_arguments(backend, threads, ray_address)
     n_threads = threads or os.cpu_count() or 1
@@ -394,7 +399,7 @@ def run_tasks(
     sink = _InOrder(on_row, keep_rows)
     with make_progress(len(tasks), desc, progress) as bar:
         if backend == "threads":
-            _run_threads(batches, n_threads, history, bar, sink)
+            _run_threads(batches, n_threads, history, bar, sink, work or solve_batch)
         else:
-            _run_ray(batches, ray_address, threads, history, bar, sink)
+            _run_ray(batches, ray_address, threads, history, bar, sink, work or solve_batch)
     return sink.rows

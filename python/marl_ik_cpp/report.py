@@ -16,6 +16,7 @@ from typing import Mapping
 import numpy as np
 
 from . import __version__
+from .report_miscalibration import miscalibration_section
 
 __all__ = ["PAPER", "build_report", "continuum_section", "continuum_summary_rows", "write_report"]
 
@@ -330,6 +331,7 @@ def build_report(results_dir) -> str:
         w("")
 
     L.extend(continuum_section(src, timings))
+    L.extend(miscalibration_section(src, timings))  # why model-free (report_miscalibration.py)
 
     # ------------------------------------------------------------------ differences
     w("## What differs, and why")

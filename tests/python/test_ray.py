@@ -47,6 +47,17 @@ def test_ray_rows_equal_thread_rows_ablation_and_baxter(cluster):
             == ex.workspace_sweep("baxter", backend="threads", **kw).rows)
 
 
+def test_ray_rows_equal_thread_rows_miscalibration(cluster):
+    pytest.importorskip("cmaes")
+    from marl_ik_cpp.experiment import miscalibration as mc
+
+    kw = {"perturbations": (0.05,), "n": 2, "draws": 1, "progress": False}
+    threads = mc.miscalibration(**kw, threads=2)
+    on_ray = mc.miscalibration(**kw, backend="ray")
+    assert on_ray.rows == threads.rows  # every solver: ours, the model-based ones, CMA-ES
+    assert on_ray.summary == threads.summary
+
+
 def test_ray_uses_the_running_cluster_and_leaves_it_running(cluster):
     assert ray.is_initialized()
     backends.ray_init()  # already initialised: used as it is

@@ -13,6 +13,8 @@ reproduction, thin over the C++ solver.
 - :mod:`.stats`: the statistics, row by row (the definitions of "reached", "converged"
   and the means are there).
 - :mod:`.reproduce`: :func:`reproduce`, every experiment, the figures and report.md.
+- :mod:`.miscalibration`: ``miscalibration.miscalibration()``, ours against model-based IK
+  on miscalibrated ("true") arms (beyond the paper; issue 13).
 
 With ``keep_rows=False`` an experiment holds no row in memory: memory does not grow
 with the number of solves (the command line runs this way).

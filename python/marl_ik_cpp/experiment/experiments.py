@@ -146,15 +146,18 @@ class _Execution:
     """Solves an experiment's tasks: feeds every row, in task order, to `add` (and keeps
     it if opts.keep_rows); with opts.out_dir, the result files are written as the rows
     come (a resumed run first feeds the rows an earlier run left), and the directory
-    stays locked until finish()."""
+    stays locked until finish(). `work` and `fields`: an experiment's own unit of work and
+    result fields (run_tasks, ResultFile); by default the solver's."""
 
-    def __init__(self, tasks: TaskList, opts: _Run, name: str, kind: str, history: bool = True):
+    def __init__(self, tasks: TaskList, opts: _Run, name: str, kind: str, history: bool = True,
+                 work: Callable[..., list[dict]] | None = None, fields: Sequence[str] | None = None):
         check_run_arguments(opts.backend, opts.threads, opts.ray_address)
         if opts.out_dir is None and opts.resume:
             raise ValueError("resume=True needs out_dir (the directory of the run to carry on)")
         if not name or os.sep in name or "\n" in name or name in (".", ".."):
             raise ValueError(f"name must be a file name (no path separator), got {name!r}")
         self.tasks, self.opts, self.name, self.kind, self.history = tasks, opts, name, kind, history
+        self.work, self.fields = work, fields
         self.rows: list[dict] | None = [] if opts.keep_rows else None
         self.resumed = 0
         self.wall = 0.0
@@ -171,14 +174,16 @@ class _Execution:
         opts = self.opts
         kw: dict[str, Any] = {"backend": opts.backend, "threads": opts.threads, "ray_address": opts.ray_address,
                               "progress": opts.progress, "desc": self.name, "history": self.history,
-                              "keep_rows": False}
+                              "keep_rows": False, "work": self.work}
         if opts.out_dir is None:
             run_tasks(self.tasks, on_row=lambda i, row: take(row), **kw)
             self.wall = time.perf_counter() - t0
             return
         self._out = OutputDir(opts.out_dir).__enter__()
         try:
-            self._file = ResultFile(self._out, self.name, self.kind, self.tasks, self.history, opts.resume, take)
+            extra = {"fields": self.fields} if self.fields is not None else {}
+            self._file = ResultFile(self._out, self.name, self.kind, self.tasks, self.history, opts.resume, take,
+                                    **extra)
             self.resumed = self._file.done
             if self.resumed < len(self.tasks):
                 def write(i: int, row: dict) -> None:

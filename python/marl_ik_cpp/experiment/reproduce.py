@@ -32,7 +32,7 @@ __all__ = ["REPRODUCE_NAMES", "Reproduction", "reproduce"]
 #: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png (quick: not the Baxter grid
 #: and repeatability).
 REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
-                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40")
+                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40", "miscalibration")
 _FULL_ONLY = ("baxter_grid", "baxter_repeat")
 
 log = logging.getLogger("marl_ik_cpp.experiment")
@@ -112,6 +112,9 @@ def reproduce(
             run = {k: v for k, v in kw.items() if k != "out_dir"}
             for res in reproduce_continuum(out.path, quick=quick, seed=seed, run=run, say=echo):
                 results[res.name] = res
+            from .miscalibration import reproduce_miscalibration  # beyond the paper: why model-free
+
+            results["miscalibration"] = reproduce_miscalibration(out.path, quick=quick, seed=seed, run=run, say=echo)
             # --resume of a finished directory: nothing solved, so the timings (and the report) stay
             nothing_new = all(x.resumed == x.solves for x in results.values())
             keep = [k for k in ("planar_sweep_example", "baxter_sweep_example", "experiments_total",

@@ -29,7 +29,7 @@ import math
 import os
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
 from ..backends import RESULT_FIELDS, make_row
@@ -44,9 +44,15 @@ JOURNAL_SUFFIX = ".partial.jsonl"
 FSYNC_SECONDS = 1.0
 #: CSV column order (labels first); other label columns go after "experiment".
 _CSV_FIRST = ("experiment",)
-_CSV_LAST = ("run", "target_index", "seed", "target", "status", "reached", "converged", "error",
-             "episodes", "actions", "fk_evaluations", "goal_hits", "accumulated_abs_reward", "q",
-             "position", "robot", "config")
+
+
+def _csv_last(fields: Sequence[str]) -> tuple[str, ...]:
+    """The columns after the labels: the task's run, index, seed and target, the result
+    fields, then its robot and config."""
+    return ("run", "target_index", "seed", "target", *fields, "robot", "config")
+
+
+_CSV_LAST = _csv_last(RESULT_FIELDS)
 _SEP = (",", ":")
 # reused encoders: json.dumps with separators would make a new one for every value
 _encode = json.JSONEncoder(separators=_SEP).encode
@@ -85,14 +91,15 @@ def parse_value(s: str) -> Any:
         return s
 
 
-def _columns(rows) -> list[str]:
+def _columns(rows, fields: Sequence[str] = RESULT_FIELDS) -> list[str]:
+    last = _CSV_LAST if tuple(fields) == RESULT_FIELDS else _csv_last(fields)
     keys: list[str] = []
     for r in rows:
         for k in r:
             if k not in keys and k != "history":
                 keys.append(k)
-    middle = [k for k in keys if k not in _CSV_FIRST and k not in _CSV_LAST]
-    return [k for k in _CSV_FIRST if k in keys] + middle + [k for k in _CSV_LAST if k in keys]
+    middle = [k for k in keys if k not in _CSV_FIRST and k not in last]
+    return [k for k in _CSV_FIRST if k in keys] + middle + [k for k in last if k in keys]
 
 
 def _short(v: Any, width: int = 60) -> str:
@@ -232,10 +239,12 @@ class ResultFile:
     with resume=True, it keeps the rows that an earlier run left and both files confirm,
     after checking them against the tasks; each kept row (with its history) goes to
     on_row(row), in order, and `done` is their number. append() then adds the next row,
-    finish(summary) writes the JSON."""
+    finish(summary) writes the JSON. `fields`: the result fields of a row (those of
+    :func:`~marl_ik_cpp.backends.result_fields`, or an experiment's own; "status" is a
+    string, the others are JSON values)."""
 
     def __init__(self, out: OutputDir, name: str, kind: str, tasks: TaskList, history: bool, resume: bool,
-                 on_row: Callable[[dict], None]):
+                 on_row: Callable[[dict], None], fields: Sequence[str] = RESULT_FIELDS):
         self.out = out
         self.name, self.kind = name, kind
         self.csv_path = out.path / f"{name}.csv"
@@ -244,8 +253,9 @@ class ResultFile:
         self._names = [self.csv_path.name, self.json_path.name, self.journal_path.name]
         self.tasks = tasks
         self.history = history
-        self.columns = _columns(tasks.sample_rows(dict.fromkeys(RESULT_FIELDS)))
-        self._ident = [c for c in self.columns if c not in RESULT_FIELDS]
+        self.fields = tuple(fields)
+        self.columns = _columns(tasks.sample_rows(dict.fromkeys(self.fields)), self.fields)
+        self._ident = [c for c in self.columns if c not in self.fields]
         self._cells = _Cells(self.columns)
         digest = hashlib.sha256(json.dumps([kind, self.columns]).encode())
         for b in tasks.blocks:
@@ -392,7 +402,7 @@ class ResultFile:
             cells = dict(zip(self.columns, rec))
             self._check_identity(k, cells)
             try:
-                fields = {c: cells[c] if c == "status" else json.loads(cells[c]) for c in RESULT_FIELDS}
+                fields = {c: cells[c] if c == "status" else json.loads(cells[c]) for c in self.fields}
             except json.JSONDecodeError:
                 return
             row = make_row(self.tasks[k], fields)

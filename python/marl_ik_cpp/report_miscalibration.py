@@ -1,0 +1,198 @@
+"""The report's section "why model-free": miscalibrated arms against model-based IK
+(:mod:`marl_ik_cpp.experiment.miscalibration`), and the soft rod of :mod:`marl_ik_cpp.soft`.
+
+:func:`miscalibration_section` reads only ``miscalibration.json`` (and the figure beside it),
+as the rest of :mod:`marl_ik_cpp.report` does; :func:`report.build_report` calls it. The
+soft-rod numbers are measurements quoted with their command (:data:`SOFT_ROD`): a PyElastica
+solve takes minutes, so no reproduction runs one.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Mapping, Sequence
+
+__all__ = ["SOFT_ROD", "leaves_radius", "miscalibration_section", "soft_rod_section"]
+
+#: The PyElastica soft rod (marl_ik_cpp.soft.ElasticaArm: 20 cm, 2 segments, 4 bending-moment
+#: actuators) solved by ours, measured with the command below (docs/arms.md).
+SOFT_ROD = {
+    "command": "nice python examples/04_soft_rod_pyelastica.py",
+    "setting": "3 random reachable targets (tips of the settled rod at random moments), seed 0, "
+               "SolverConfig.for_robot(robot) with episodes 60, goal 8 mm, on the shared 2-core machine under load",
+    "solves": [  # target [m], status, error [mm], episodes, fk calls (rod steps), wall time [s]
+        ((-0.089, 0.027, 0.143), "converged", 3.8, 18, 1416, "1.36 M", 109.4),
+        ((0.106, -0.072, 0.129), "converged", 7.5, 7, 309, "0.30 M", 25.6),
+        ((0.031, -0.044, 0.176), "converged", 7.1, 6, 293, "0.29 M", 24.4),
+    ],
+}
+
+_NAMES = {"marl_ik": "ours", "model_based": "model-based", "model_based_corrected": "model-based, corrected",
+          "cmaes": "CMA-ES"}
+_ARMS = {"baxter": "the Baxter", "continuum": "the continuum arm"}
+_MODEL = {"baxter": "the Baxter left arm; model-based: KDL LMA on the nominal chain",
+          "continuum": "the STIFF-FLOP-like arm, 3 x 50 mm, 9 chamber lengths; model-based: damped least squares "
+                       "on the nominal constant-curvature model"}
+
+
+def _case(cases: Sequence[Mapping], arm: str, e: float, solver: str) -> Mapping | None:
+    for c in cases:
+        if c["arm"] == arm and c["perturbation"] == e and c["solver"] == solver:
+            return c
+    return None
+
+
+def _f(v, spec=".1f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def leaves_radius(cases: Sequence[Mapping], arm: str, perturbations: Sequence[float], key: str) -> float | None:
+    """The smallest e at which fewer than half of the model-based answers are within the
+    radius (`key`: "within_8mm" or "within_1mm"), or None if none."""
+    for e in perturbations:
+        c = _case(cases, arm, e, "model_based")
+        if c is not None and 2 * c[key] < c["n"]:
+            return e
+    return None
+
+
+def _share(c: Mapping | None, key: str) -> str:
+    return "-" if c is None else f"{c[key]}/{c['n']}"
+
+
+def _cost(c: Mapping | None) -> str:
+    if c is None:
+        return "-"
+    return (f"{_share(c, 'within_1mm')} within 1 mm in a median of {_f(c['samples_median'], '.0f')} samples "
+            f"(joint travel {_f(c['travel_median'], '.3g')})")
+
+
+def _sentence(cases, arm: str, es: Sequence[float], key: str, radius_text: str) -> str:
+    e = leaves_radius(cases, arm, es, key)
+    if e is None:
+        return (f"On {_ARMS.get(arm, arm)} the model-based answer keeps at least half of the targets within "
+                f"{radius_text} at every e up to {es[-1]:g}.")
+    mb = _case(cases, arm, e, "model_based")
+    k = list(es).index(e)
+    before = _case(cases, arm, es[k - 1], "model_based") if k else None
+    where = "already at the smallest e, e =" if k == 0 else "at e ="
+    text = (f"On {_ARMS.get(arm, arm)} the model-based answer leaves the {radius_text} radius {where} {e:g} "
+            f"({_share(mb, key)} within it, median {_f(mb['error_mm_median'], '.2f')} mm"
+            + (f"; at e = {es[k - 1]:g} {_share(before, key)}" if before else "")
+            + f"); there ours reaches {_cost(_case(cases, arm, e, 'marl_ik'))}")
+    extra = [f"{_NAMES[s]} {_cost(_case(cases, arm, e, s))}" for s in ("model_based_corrected", "cmaes")
+             if _case(cases, arm, e, s) is not None]
+    return text + ("; " + "; ".join(extra) if extra else "") + "."
+
+
+def _range(cases, arm: str, es: Sequence[float], solver: str, key: str, spec: str) -> str:
+    vals = [c[key] for e in es if (c := _case(cases, arm, e, solver)) is not None and c[key] is not None]
+    if not vals:
+        return "-"
+    lo, hi = min(vals), max(vals)
+    return format(lo, spec) if format(lo, spec) == format(hi, spec) else f"{format(lo, spec)} to {format(hi, spec)}"
+
+
+def _closing(cases, arms, es: Sequence[float], solvers: Sequence[str]) -> str:
+    """What the table says, per arm, from the cases: how the open-loop error grows, and the
+    cost of each solver that reaches the goal."""
+    parts = []
+    for arm in arms:
+        text = f"On {_ARMS.get(arm, arm)}"
+        if "model_based" in solvers:
+            first, last = _case(cases, arm, es[0], "model_based"), _case(cases, arm, es[-1], "model_based")
+            text += (f" the open-loop model-based error grows from a median {_f(first['error_mm_median'], '.2f')} mm "
+                     f"at e = {es[0]:g} to {_f(last['error_mm_median'], '.1f')} mm at e = {es[-1]:g}, while")
+        n_ours = sum(c["within_1mm"] for e in es if (c := _case(cases, arm, e, "marl_ik")) is not None)
+        n_all = sum(c["n"] for e in es if (c := _case(cases, arm, e, "marl_ik")) is not None)
+        if n_all:
+            text += (f" ours reaches {n_ours}/{n_all} targets within 1 mm over all e, in a median of "
+                     f"{_range(cases, arm, es, 'marl_ik', 'samples_median', '.0f')} samples per e")
+        others = [f"{_NAMES[x]} {_range(cases, arm, es, x, 'samples_median', '.0f')}"
+                  for x in ("cmaes", "model_based_corrected") if x in solvers]
+        parts.append(text + ("; " + ", ".join(others) + " samples" if others else "") + ".")
+    return (" ".join(parts) + " Ours never uses the model: e changes only the arm it learns on. A model-based solver "
+            "that may observe the tip and correct needs far fewer samples while its model is roughly right: where "
+            "a model exists and the tip can be measured, that is the solver to beat; ours is for the arm without "
+            "one, such as the soft rod below.")
+
+
+def miscalibration_section(src, timings: Mapping) -> list[str]:
+    """The section on miscalibration.json in `src` and the soft rod; [] if the experiment did not run."""
+    src = Path(src)
+    p = src / "miscalibration.json"
+    if not p.is_file():
+        return []
+    doc = json.loads(p.read_text())
+    s, cases = doc["summary"], doc["summary"]["cases"]
+    es, solvers = s["perturbations"], s["solvers"]
+    radius_mm = 1000 * s["radius"]
+    wall = (timings.get("miscalibration") or {}).get("wall_s")
+    L = ["## Beyond the paper: why model-free (miscalibrated arms, a soft rod)", "",
+         "A model-based solver is exact on its model; a real arm is not its model. Each *true* arm here is the "
+         "nominal arm with its geometry off by a relative error e (`marl_ik_cpp.perturbed_robot`; every error is e "
+         "times a uniform draw in [-1, 1)): on the Baxter the joint origins (link lengths and offsets, x (1 + e u) "
+         "per component), the axis directions (tilted by e u rad) and the joint zero offsets (e u rad); on the "
+         "STIFF-FLOP-like continuum arm the section lengths (x (1 + e u)), the tendon radius and the offset of each "
+         "bending plane (e u rad). Targets: random reachable targets of the true arm (uniform actuator values "
+         f"within the limits -> its FK), {s['n']} per true arm, {s['draws']} true arm(s) per arm and e (seeds "
+         f"{s['seed']} .. {s['seed'] + s['draws'] - 1}, the same draws at every e). Solvers: **ours** learns on the "
+         f"true arm, seeing only its tip (`SolverConfig.for_robot(nominal)`, goal {radius_mm:g} mm: the precise "
+         "pipeline; the tile coder's ranges come from the nominal model); **model-based** solves on the nominal "
+         "model (KDL LMA, position only, for the Baxter; damped least squares on the constant-curvature model for "
+         "the continuum arm; 20 random restarts on the model) and its answer is sent to the true arm without "
+         "looking, 0 samples; **model-based, corrected** is the strongest fair peer: the same answer, then it "
+         f"observes the true tip and steps with the nominal Jacobian until within {radius_mm:g} mm; **CMA-ES** "
+         "(PyPI `cmaes`) searches the true arm, model-free. Samples are tip observations of the true arm; joint "
+         "travel is the sum of |dq|_1 of its motions (rad on the Baxter, m of tendon length on the continuum arm). "
+         f"We aim at {radius_mm:g} mm because a precise answer is also an 8 mm one, so one run gives both shares "
+         "(at the paper's 8 mm the 1 mm share would need a second run)." + (f" [{wall:.1f} s]" if wall else ""),
+         ""]
+    for arm in s["arms"]:
+        L.append(f"**{arm}** ({_MODEL.get(arm, arm)}). Each cell: median tip error on the true arm [mm] "
+                 "(90th percentile) · targets within 8 mm · within 1 mm · median samples of the true arm "
+                 "(median joint travel)")
+        L.append("")
+        head = ["e"] + [_NAMES.get(x, x) for x in solvers]
+        L.append("| " + " | ".join(head) + " |")
+        L.append("|" + "---|" * len(head))
+        for e in es:
+            cells = [f"{e:g}"]
+            for x in solvers:
+                c = _case(cases, arm, e, x)
+                cells.append("-" if c is None else
+                             f"{_f(c['error_mm_median'], '.2f')} ({_f(c['error_mm_p90'], '.2f')}) · "
+                             f"{_share(c, 'within_8mm')} · {_share(c, 'within_1mm')} · "
+                             f"{_f(c['samples_median'], '.0f')} ({_f(c['travel_median'], '.3g')})")
+            L.append("| " + " | ".join(cells) + " |")
+        L.append("")
+        if "model_based" in solvers:
+            L.append(_sentence(cases, arm, es, "within_8mm", "8 mm"))
+            L.append("")
+            L.append(_sentence(cases, arm, es, "within_1mm", "1 mm"))
+            L.append("")
+    fig = src / "miscalibration_error.png"
+    L.append(f"![tip error and samples against e]({fig.name})" if fig.is_file() else f"*({fig.name} not drawn)*")
+    L.append("")
+    L.append(_closing(cases, s["arms"], es, solvers))
+    L.append("")
+    L.extend(soft_rod_section())
+    return L
+
+
+def soft_rod_section() -> list[str]:
+    """The PyElastica soft rod: what ours reaches, in how many samples and how long (quoted, see SOFT_ROD)."""
+    L = ["### A soft rod without a model: PyElastica", "",
+         "`marl_ik_cpp.soft.ElasticaArm` is a Cosserat rod simulated by PyElastica (20 cm, radius 1 cm, 1 MPa, two "
+         "segments with two bending-moment actuators each; docs/arms.md), driven through `Robot.from_function`: "
+         "there is no kinematic model to give a model-based solver, and every sample integrates the rod until it "
+         f"settles (50 to 80 ms). Measured with `{SOFT_ROD['command']}` ({SOFT_ROD['setting']}); the reproduction "
+         "does not run it (a solve takes 25 to 110 s):", "",
+         "| target [m] | status | error | episodes | samples (fk calls) | rod steps | wall time |",
+         "|---|---|---|---|---|---|---|"]
+    for target, status, error, episodes, calls, steps, wall in SOFT_ROD["solves"]:
+        L.append(f"| ({', '.join(f'{v:.3f}' for v in target)}) | {status} | {error:.1f} mm | {episodes} | {calls} | "
+                 f"{steps} | {wall:.1f} s |")
+    L.append("")
+    return L
