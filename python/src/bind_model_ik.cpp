@@ -141,7 +141,8 @@ void bind_model_ik(py::module_& m) {
         py::gil_scoped_release release;
         return model_ik_corrected(model, arm, t, settings, correction);
       },
-      py::arg("model"), py::arg("arm"), py::arg("target"), py::arg_v("settings", ModelIkSettings{}, "ModelIkSettings()"),
+      py::arg("model"), py::arg("arm"), py::arg("target"),
+      py::arg_v("settings", ModelIkSettings{}, "ModelIkSettings()"),
       py::arg_v("correction", CorrectionSettings{}, "CorrectionSettings()"),
       "model_ik_solve on `model`, then steps on `arm` (the real one: observed, never modelled) with the model's "
       "Jacobian and the observed error until the tip is within correction.radius; returns the best observed pose "

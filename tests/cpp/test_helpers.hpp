@@ -32,7 +32,9 @@ inline ::testing::AssertionResult contains(const std::string& text, const std::s
 /// A uniform random pose within the limits, locked joints at rest.
 inline Eigen::VectorXd random_pose(const Robot& robot, std::mt19937_64& rng) {
   Eigen::VectorXd q = robot.rest();
-  for (int j : robot.active_joints()) q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  for (int j : robot.active_joints()) {
+    q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  }
   return q;
 }
 

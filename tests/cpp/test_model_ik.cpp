@@ -244,7 +244,8 @@ TEST(ModelIk, TargetAndStartAreCheckedByName) {
   const Robot baxter = Robot::baxter_left_arm();
   const Robot planar = Robot::planar(6, 1.0);
   for (const auto& solve : {marl_ik::kdl_lma_solve, marl_ik::dls_solve, marl_ik::model_ik_solve}) {
-    EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { solve(baxter, Eigen::Vector2d(0.1, 0.2), {}, {}); }),
+    EXPECT_TRUE(contains(error_message<std::invalid_argument>(
+                             [&] { solve(baxter, Eigen::Vector2d(0.1, 0.2), {}, {}); }),
                          "target must have size 3, got 2"));
     EXPECT_TRUE(contains(error_message<std::invalid_argument>(
                              [&] { solve(baxter, Eigen::Vector3d(0.1, NAN, 0.2), {}, {}); }),

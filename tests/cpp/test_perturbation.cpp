@@ -130,7 +130,8 @@ TEST(PerturbedRobot, RebuildsFromItsState) {
     const Robot arm = marl_ik::perturbed_robot(nominal, 0.07, 8);
     const Robot again = marl_ik::robot_from_state(marl_ik::robot_state(arm));
     EXPECT_EQ(again.fingerprint(), arm.fingerprint()) << nominal.name();
-    const Eigen::VectorXd q = Eigen::VectorXd::Constant(arm.n_joints(), 0.3).cwiseMin(arm.upper()).cwiseMax(arm.lower());
+    const Eigen::VectorXd q =
+        Eigen::VectorXd::Constant(arm.n_joints(), 0.3).cwiseMin(arm.upper()).cwiseMax(arm.lower());
     EXPECT_EQ(again.fk(q), arm.fk(q));
   }
 }
@@ -150,9 +151,8 @@ TEST(PerturbedRobot, RefusesABadErrorOrAFunctionModel) {
   desc.origin = Eigen::Vector3d::Zero();
   desc.reach = 1.0;
   desc.name = "f";
-  const Robot f = Robot::from_model(
-      std::make_shared<marl_ik::FunctionModel>(1, [](const Eigen::VectorXd& q) { return Eigen::Vector3d(q[0], 0, 0).eval(); }),
-      desc);
+  const auto fk = [](const Eigen::VectorXd& q) { return Eigen::Vector3d(q[0], 0, 0).eval(); };
+  const Robot f = Robot::from_model(std::make_shared<marl_ik::FunctionModel>(1, fk), desc);
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { marl_ik::perturbed_robot(f, 0.1, 0); }),
                        "robot 'f' has a 'function' model: perturbed_robot perturbs KDL chains"));
 }
@@ -267,12 +267,13 @@ TEST(PerturbedSpec, ErrorsNameTheFieldOrTheSyntax) {
                        }),
                        "kind 'perturbed' needs \"nominal\""));
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
-                         marl_ik::robot_spec_from_json(
-                             R"({"kind":"perturbed","nominal":{"kind":"baxter_left_arm","x":1},"perturbation":0.1,"seed":0})");
+                         marl_ik::robot_spec_from_json(R"({"kind":"perturbed","nominal":{"kind":"baxter_left_arm",)"
+                                                       R"("x":1},"perturbation":0.1,"seed":0})");
                        }),
                        "robot spec: \"nominal\": kind 'baxter_left_arm' has no field 'x'"));
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
-                         marl_ik::robot_spec_from_json(R"({"kind":"perturbed","nominal":"baxter","perturbation":0.1,"seed":0})");
+                         marl_ik::robot_spec_from_json(
+                             R"({"kind":"perturbed","nominal":"baxter","perturbation":0.1,"seed":0})");
                        }),
                        "robot spec: \"nominal\" must be a JSON object, got a string"));
 }

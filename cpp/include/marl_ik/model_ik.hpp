@@ -57,7 +57,7 @@ struct ModelIkSettings {
 struct ModelIkResult {
   ModelIkStatus status = ModelIkStatus::NotConverged;
   Eigen::VectorXd q;                                  ///< [rad or m], size n_joints, within the limits
-  Eigen::Vector3d position = Eigen::Vector3d::Zero(); ///< tip at q [m]: on the model, or observed on the arm (corrected)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< tip at q [m]: on the model (corrected: observed on the arm)
   double error = 0.0;              ///< |position - target| [m]
   int iterations = 0;              ///< solver iterations over all starts (corrected: of the first solve)
   int starts = 0;                  ///< starts tried (corrected: of the first solve)

@@ -267,7 +267,8 @@ def summary_lines(res: MiscalibrationResult) -> list[str]:
     for a in res.summary["arms"]:
         for e in res.summary["perturbations"]:
             parts = [f"{c['solver']} {c['within_1mm']}/{c['n']} within 1 mm, median {c['error_mm_median']:.2f} mm, "
-                     f"{c['samples_median']:.0f} samples" for c in res.cases if c["arm"] == a and c["perturbation"] == e]
+                     f"{c['samples_median']:.0f} samples"
+                     for c in res.cases if c["arm"] == a and c["perturbation"] == e]
             lines.append(f"{res.name} {a} e={e:g}: " + "; ".join(parts))
     lines.append(f"{res.name}: {res.solves} solves  [{res.wall_time:.1f} s]"
                  + (f" (resumed: {res.resumed}/{res.solves} rows were done)" if res.resumed else ""))
