@@ -98,6 +98,26 @@ TEST(KdlLma, RefusesAModelThatIsNotAKdlChain) {
   EXPECT_TRUE(contains(msg, "model 'continuum-3x40mm' has a 'continuum' model: kdl_lma_solve needs a KDL chain"));
 }
 
+TEST(KdlLma, RefusesMimicJointsWhichModelIkSolveHandsToDls) {
+  // base -j1 (z)-> a -j2 (y)-> b -mm (y, mimics j2)-> tip: 2 actuators, 3 chain joints.
+  const std::string xml = R"(<robot name="m"><link name="base"/><link name="a"/><link name="b"/><link name="tip"/>
+    <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.1"/>
+      <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.3 0 0"/>
+      <axis xyz="0 1 0"/><limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>
+    <joint name="mm" type="revolute"><parent link="b"/><child link="tip"/><origin xyz="0.2 0 0"/>
+      <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/><mimic joint="j2"/></joint>
+    </robot>)";
+  const Robot arm = Robot::from_urdf_string(xml, "base", "tip", "mimic.urdf");
+  ASSERT_EQ(arm.n_joints(), 2);
+  const Eigen::Vector3d target = arm.fk(Eigen::Vector2d(0.4, 0.3));
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { marl_ik::kdl_lma_solve(arm, target); }),
+                       "model 'm' has mimic joints: kdl_lma_solve needs a chain whose joints are its actuators"));
+  const ModelIkResult r = marl_ik::model_ik_solve(arm, target);
+  EXPECT_EQ(r.status, ModelIkStatus::Converged);
+  EXPECT_EQ(r.q, marl_ik::dls_solve(arm, target).q);
+}
+
 // --- damped least squares ---------------------------------------------------------------
 
 TEST(Dls, ReachesRandomReachableTargetsOfTheStiffFlopArm) {

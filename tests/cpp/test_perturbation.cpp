@@ -136,6 +136,17 @@ TEST(PerturbedRobot, RebuildsFromItsState) {
   }
 }
 
+TEST(PerturbedRobot, AMalformedStateIsRefused) {
+  marl_ik::RobotState state = marl_ik::robot_state(marl_ik::perturbed_robot(Robot::baxter_left_arm(), 0.1, 1));
+  state.content = "perturbed x 1\n" + state.content.substr(state.content.find('\n') + 1);
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { marl_ik::robot_from_state(state); }),
+                       "robot state: malformed perturbed content"));
+  state = marl_ik::robot_state(marl_ik::perturbed_robot(Robot::continuum(ContinuumParams::bend_40mm(2)), 0.1, 1));
+  state.content = state.content.substr(0, state.content.rfind(' '));  // phi_offset cut short
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { marl_ik::robot_from_state(state); }),
+                       "robot state: malformed continuum content"));
+}
+
 TEST(PerturbedRobot, RefusesABadErrorOrAFunctionModel) {
   const Robot baxter = Robot::baxter_left_arm();
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { marl_ik::perturbed_robot(baxter, -0.1, 0); }),

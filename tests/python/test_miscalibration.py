@@ -151,6 +151,10 @@ def test_the_experiment_checks_its_arguments():
         mc.miscalibration(**{**SMALL, "perturbations": (0.6,)})
     with pytest.raises(ValueError, match="n must be >= 1, got 0"):
         mc.miscalibration(**{**SMALL, "n": 0})
+    with pytest.raises(ValueError, match="draws must be >= 1, got 0"):
+        mc.miscalibration(**{**SMALL, "draws": 0})
+    with pytest.raises(ValueError, match="radius must be > 0, got 0"):
+        mc.miscalibration(**SMALL, radius=0.0)
     with pytest.raises(ValueError, match="solvers must be some of marl_ik, model_based"):
         mc.miscalibration(**SMALL, solvers=["lma"])
     with pytest.raises(ValueError, match="unknown solver 'lma'"):
