@@ -32,9 +32,9 @@ __all__ = ["REPRODUCE_NAMES", "Reproduction", "reproduce"]
 #: The experiments that reproduce writes, <name>.csv / <name>.json / <name>_*.png (quick: not the Baxter grid
 #: and repeatability).
 REPRODUCE_NAMES = ("planar_grid", "planar_sweep", "planar_repeat", "planar_ablation", "baxter_grid",
-                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40", "baxter_trajectory",
-                   "baxter_trajectory_1mm", "baxter_sequence", "baxter_sequence_1mm", "planar_sequence",
-                   "many_joints")
+                   "baxter_sweep", "baxter_repeat", "continuum_stiff_flop", "continuum_3x40", "miscalibration",
+                   "baxter_trajectory", "baxter_trajectory_1mm", "baxter_sequence", "baxter_sequence_1mm",
+                   "planar_sequence", "many_joints")
 _FULL_ONLY = ("baxter_grid", "baxter_repeat", "baxter_trajectory_1mm", "baxter_sequence_1mm", "many_joints")
 
 log = logging.getLogger("marl_ik_cpp.experiment")
@@ -114,6 +114,9 @@ def reproduce(
             run = {k: v for k, v in kw.items() if k != "out_dir"}
             for res in reproduce_continuum(out.path, quick=quick, seed=seed, run=run, say=echo):
                 results[res.name] = res
+            from .miscalibration import reproduce_miscalibration  # beyond the paper: why model-free
+
+            results["miscalibration"] = reproduce_miscalibration(out.path, quick=quick, seed=seed, run=run, say=echo)
             _run_carryover(out.path, quick, seed, resume, echo)  # beyond the paper: learning carried over
             # --resume of a finished directory: nothing solved, so the timings (and the report) stay
             nothing_new = all(x.resumed == x.solves for x in results.values())
