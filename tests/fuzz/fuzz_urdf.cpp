@@ -10,10 +10,11 @@
 /// (FileNotFoundError derives from it); they are caught here. Anything else
 /// escaping, a crash, a hang or a sanitizer report is a finding.
 ///
-/// Each input also checks the core's nesting scan (models/xml_nesting.hpp), which
-/// refuses URDFs nested deeper than Robot::kMaxUrdfNesting before TinyXML's
-/// recursive parse sees them: where the scan lets a text through, TinyXML must
-/// nest it exactly as deep as the scan says (tinyxml_depth.hpp); else it aborts.
+/// Each input without a NUL byte also checks the core's nesting scan
+/// (models/xml_nesting.hpp), which refuses URDFs nested deeper than
+/// Robot::kMaxUrdfNesting before TinyXML's recursive parse sees them: where the
+/// scan lets a text through, TinyXML must nest it exactly as deep as the scan says
+/// (tinyxml_depth.hpp); else it aborts.
 ///
 /// Built two ways (tests/fuzz/CMakeLists.txt): with libFuzzer (clang,
 /// .ci/fuzz.sh), and with replay_main.cpp as a plain program that replays the
@@ -77,8 +78,11 @@ void try_chain(const std::string& xml, const std::string& base, const std::strin
 }
 
 /// Aborts if TinyXML nests `xml` differently from the scan (only where the scan
-/// found it shallow enough to parse without overflowing the stack).
+/// found it shallow enough to parse without overflowing the stack). Text with a NUL
+/// byte is skipped: the core refuses it before the scan runs, and TinyXML can step
+/// over a NUL inside a UTF-8 sequence into the rest, which the scan does not follow.
 void check_nesting_scan(const std::string& xml) {
+  if (xml.find('\0') != std::string::npos) return;
   const int scanned = marl_ik::detail::xml_nesting_depth(xml, marl_ik::Robot::kMaxUrdfNesting);
   if (scanned > marl_ik::Robot::kMaxUrdfNesting) return;
   const int parsed = marl_ik::testing::tinyxml_depth(xml);
