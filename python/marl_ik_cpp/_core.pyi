@@ -242,15 +242,16 @@ class Robot:
         A named continuum arm: 'stiff_flop' (3 x 50 mm, 9 chamber lengths), '2x40' or '3x40' (40 mm sections, theta in [0, pi/2]).
         """
     @staticmethod
-    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None) -> Robot:
+    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None, dim: typing.SupportsInt | typing.SupportsIndex | None = None) -> Robot:
         """
         An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when
-        dims = 2); q is a float64 array of shape (n_joints,) with n_joints = len(lower). fk may run a
-        simulator or move real hardware. Solves call it with the GIL held only around the call; its
-        exceptions end the solve and reach the caller. Solves on it run one at a time (concurrent is
-        False), also in solve_many. Without origin / reach they are estimated from 1025 fk calls
-        (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the farthest tip); pass them for
-        hardware. names default to q0, q1, ...; rest to 0 where the limits allow, else mid-range.
+        dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with
+        n_joints = len(lower). fk may run a simulator or move real hardware. Solves call it with the
+        GIL held only around the call; its exceptions end the solve and reach the caller. Solves on it
+        run one at a time (concurrent is False), also in solve_many. Without origin / reach they are
+        estimated from 1025 fk calls (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the
+        farthest tip); pass them for hardware. names default to q0, q1, ...; rest to 0 where the
+        limits allow, else mid-range.
         """
     @staticmethod
     def from_urdf(path: os.PathLike | str | bytes, *, base_link: str, tip_link: str) -> Robot:

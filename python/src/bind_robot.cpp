@@ -133,7 +133,8 @@ void bind_robot(py::module_& m) {
           "from_function",
           [](const py::object& fk, const py::object& lower, const py::object& upper, const py::object& rest,
              const std::optional<std::vector<std::string>>& names, int dims, const py::object& origin,
-             const std::optional<double>& reach, const std::optional<std::string>& name) {
+             const std::optional<double>& reach, const std::optional<std::string>& name,
+             const std::optional<int>& dim) {
             if (!PyCallable_Check(fk.ptr())) {
               throw py::type_error("fk must be callable (q -> tip position), got " +
                                    std::string(py::str(py::type::of(fk).attr("__name__"))));
@@ -155,6 +156,11 @@ void bind_robot(py::module_& m) {
               for (int i = 0; i < n; ++i) arm.joint_names.push_back("q" + std::to_string(i));
             }
             const std::string fn_name = callable_name(fk);
+            if (dim && dims != 3 && *dim != dims) {
+              throw py::value_error("dim and dims name the same setting; got dim = " + std::to_string(*dim) +
+                                    " and dims = " + std::to_string(dims));
+            }
+            dims = dim.value_or(dims);
             arm.dims = dims;
             arm.name = name.value_or(fn_name);
             auto model = std::make_shared<FunctionModel>(
@@ -163,14 +169,15 @@ void bind_robot(py::module_& m) {
           },
           py::arg("fk"), py::arg("lower"), py::arg("upper"), py::kw_only(), py::arg("rest") = py::none(),
           py::arg("names") = py::none(), py::arg("dims") = 3, py::arg("origin") = py::none(),
-          py::arg("reach") = py::none(), py::arg("name") = py::none(),
+          py::arg("reach") = py::none(), py::arg("name") = py::none(), py::arg("dim") = py::none(),
           "An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when\n"
-          "dims = 2); q is a float64 array of shape (n_joints,) with n_joints = len(lower). fk may run a\n"
-          "simulator or move real hardware. Solves call it with the GIL held only around the call; its\n"
-          "exceptions end the solve and reach the caller. Solves on it run one at a time (concurrent is\n"
-          "False), also in solve_many. Without origin / reach they are estimated from 1025 fk calls\n"
-          "(rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the farthest tip); pass them for\n"
-          "hardware. names default to q0, q1, ...; rest to 0 where the limits allow, else mid-range.")
+          "dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with\n"
+          "n_joints = len(lower). fk may run a simulator or move real hardware. Solves call it with the\n"
+          "GIL held only around the call; its exceptions end the solve and reach the caller. Solves on it\n"
+          "run one at a time (concurrent is False), also in solve_many. Without origin / reach they are\n"
+          "estimated from 1025 fk calls (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the\n"
+          "farthest tip); pass them for hardware. names default to q0, q1, ...; rest to 0 where the\n"
+          "limits allow, else mid-range.")
       .def_property_readonly("continuum_params",
                              [](const Robot& r) -> py::object {
                                const ContinuumParams* p = continuum_params(r);

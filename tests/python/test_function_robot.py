@@ -54,6 +54,11 @@ def test_planar_function_returns_two_values() -> None:
     assert res.reached
 
 
+def test_dim_is_another_name_for_dims() -> None:
+    arm = mik.Robot.from_function(lambda q: (np.cos(q[0]), np.sin(q[0])), [-np.pi], [np.pi], dim=2)
+    assert arm.dims == 2 and arm.is_planar
+
+
 def test_origin_and_reach_are_estimated_from_fk_samples_when_not_given() -> None:
     calls = []
 
@@ -113,6 +118,8 @@ def test_bad_returns_are_errors_naming_the_function(ret, message: str) -> None:
         ({"lower": [], "upper": []}, ValueError, r"n_joints \(the size of lower and upper\) must be >= 1, got 0"),
         ({"upper": [-1.0]}, ValueError, r"lower\[0\] \(q0\) = 0 is above upper\[0\] = -1"),
         ({"dims": 4}, ValueError, r"dims must be 2 or 3, got 4"),
+        ({"dim": 4}, ValueError, r"dims must be 2 or 3, got 4"),
+        ({"dim": 3, "dims": 2}, ValueError, r"dim and dims name the same setting; got dim = 3 and dims = 2"),
         ({"rest": [5.0]}, ValueError, r"rest\[0\] \(q0\) = 5 is outside the joint limits"),
         ({"names": ["a", "b"]}, ValueError, r"joint_names must have size 1"),
         ({"origin": [0.0, 0.0]}, ValueError, r"origin must have size 3, got 2"),
