@@ -334,7 +334,9 @@ std::string robot_help() {
          "                   own locks (baxter locks left_w2)\n"
          "  --verbose        print the warnings of URDF loading (urdfdom, kdl_parser) on stderr\n"
          "The config is SolverConfig::for_robot: paper_planar() (Table 1) with r_max = the\n"
-         "arm's reach for planar arms, paper_baxter() (Table 3) for 3-D chains.\n";
+         "arm's reach for planar arms, paper_baxter() (Table 3) for 3-D chains, and\n"
+         "paper_baxter() with increments scaled to the actuator ranges for continuum arms\n"
+         "(docs/arms.md).\n";
 }
 
 const char* const kConfigHelp =
@@ -349,7 +351,8 @@ const char* const kConfigHelp =
     "  --epsilon E      --set epsilon=E\n"
     "  --lambda L       --set lambda_=L\n"
     "  --gamma G        --set gamma=G\n"
-    "  --radius R       --set target_radius=R [m]\n"
+    "  --radius R       --set target_radius=R [m]; below refine_below (8 mm) the precise\n"
+    "                   pipeline runs: learners approach, a model-free finish ends (docs/algorithm.md)\n"
     "  --traces accumulating|replacing   --set trace_mode=...\n"
     "  --no-reward-guided   --set reward_guided=false: every episode starts at the rest pose\n"
     "  --attempts N     --set attempts=N: beyond the paper, fresh learners (new seeds)\n"

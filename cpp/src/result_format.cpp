@@ -63,13 +63,13 @@ std::string to_string(const SolveResult& r, TextLayout layout) {
   if (layout == TextLayout::OneLine) {
     items.push_back({"episodes", std::to_string(r.episodes)});
     items.push_back({"actions", std::to_string(r.actions)});
-    items.push_back({"q", "[" + spaced(r.q, ", ") + "] rad"});
+    items.push_back({"q", "[" + spaced(r.q, ", ") + "] rad or m"});
     items.push_back({"position", "[" + spaced(r.position, ", ") + "] m"});
     std::string out;
     for (const auto& [name, value] : items) out += (out.empty() ? "" : ", ") + std::string(name) + "=" + value;
     return out;
   }
-  items.push_back({"q", spaced(r.q, " ") + " [rad]"});
+  items.push_back({"q", spaced(r.q, " ") + " [rad or m]"});
   items.push_back({"position", spaced(r.position, " ") + " [m]"});
   items.push_back({"target", spaced(r.target, " ") + " [m]"});
   items.push_back({"episodes", std::to_string(r.episodes)});
