@@ -5,7 +5,11 @@ along +z, in two segments with two muscle-like bending moments each: 4 actuators
 4 agents. The solver sees only the tip of the settled rod, as it would on a real
 soft arm. Needs the soft extra: pip install 'marl_ik_cpp[soft]'.
 
-    python examples/04_soft_rod_pyelastica.py [--targets 3] [--episodes 60]
+    python examples/04_soft_rod_pyelastica.py [--targets 3] [--episodes 60] [--radius 0.001]
+
+With --radius below 8 mm the solver runs its precise pipeline (docs/algorithm.md):
+the learners approach, a model-free finish estimates how the tip moves from the
+rod's own responses and ends the solve.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--targets", type=int, default=3, help="random reachable targets (default 3)")
     p.add_argument("--episodes", type=int, default=60, help="episode budget per target (default 60)")
+    p.add_argument("--radius", type=float, default=None, help="goal radius [m] (default: for_robot's 8 mm)")
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
     if not elastica_available():
@@ -37,13 +42,15 @@ def main() -> int:
     rng = np.random.default_rng(args.seed)
     targets = [robot.fk(rng.uniform(robot.lower, robot.upper)) for _ in range(args.targets)]
     cfg = mik.SolverConfig.for_robot(robot).replace(episodes=args.episodes)
+    if args.radius is not None:
+        cfg.target_radius = args.radius
     solver = mik.Solver(robot, cfg)
     for i, target in enumerate(targets):
         steps0 = sim.steps
         res = solver.solve(target, seed=args.seed + i)
         print(f"target {i} {np.round(target, 3)} m: {res.status.name}, error {1000 * res.error:.1f} mm, "
               f"{res.episodes} episodes, {res.fk_evaluations} fk calls ({sim.steps - steps0} rod steps), "
-              f"{res.seconds:.1f} s")
+              f"joint travel {res.joint_travel:.3f} N m, {res.seconds:.1f} s")
     return 0
 
 
