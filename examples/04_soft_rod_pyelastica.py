@@ -47,7 +47,11 @@ def main() -> int:
     solver = mik.Solver(robot, cfg)
     for i, target in enumerate(targets):
         steps0 = sim.steps
-        res = solver.solve(target, seed=args.seed + i)
+        try:
+            res = solver.solve(target, seed=args.seed + i)
+        except RuntimeError as e:  # fk's error ends the solve; at some moments the rod never settles
+            print(f"target {i} {np.round(target, 3)} m: the solve ended on the simulator's error: {e}")
+            continue
         print(f"target {i} {np.round(target, 3)} m: {res.status.name}, error {1000 * res.error:.1f} mm, "
               f"{res.episodes} episodes, {res.fk_evaluations} fk calls ({sim.steps - steps0} rod steps), "
               f"joint travel {res.joint_travel:.3f} N m, {res.seconds:.1f} s")

@@ -13,19 +13,42 @@ import json
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import numpy as np
+
 __all__ = ["SOFT_ROD", "leaves_radius", "miscalibration_section", "soft_rod_section"]
 
 #: The PyElastica soft rod (marl_ik_cpp.soft.ElasticaArm: 20 cm, 2 segments, 4 bending-moment
-#: actuators) solved by ours, measured with the command below (docs/arms.md).
+#: actuators) solved by ours, measured with the commands below (docs/arms.md), one after the other
+#: on the same 8 targets; the rod keeps its state between calls, so a run depends on its history.
 SOFT_ROD = {
-    "command": "nice python examples/04_soft_rod_pyelastica.py",
-    "setting": "3 random reachable targets (tips of the settled rod at random moments), seed 0, "
-               "SolverConfig.for_robot(robot) with episodes 60, goal 8 mm, on the shared 2-core machine under load",
-    "solves": [  # target [m], status, error [mm], episodes, fk calls (rod steps), wall time [s]
-        ((-0.089, 0.027, 0.143), "converged", 3.8, 18, 1416, "1.36 M", 109.4),
-        ((0.106, -0.072, 0.129), "converged", 7.5, 7, 309, "0.30 M", 25.6),
-        ((0.031, -0.044, 0.176), "converged", 7.1, 6, 293, "0.29 M", 24.4),
-    ],
+    "commands": {"8 mm": "nice python examples/04_soft_rod_pyelastica.py --targets 8",
+                 "1 mm": "nice python examples/04_soft_rod_pyelastica.py --targets 8 --radius 0.001"},
+    "setting": "8 random reachable targets (tips of the settled rod at random moments), seed 0, "
+               "SolverConfig.for_robot(robot) with episodes 60, on the shared 2-core machine",
+    # goal -> per target: target [m], status, error [mm], episodes, fk calls, rod steps, joint travel [N m],
+    # wall time [s]; None where the solve ended on the simulator's error
+    "solves": {
+        "8 mm": [
+            ((-0.089, 0.027, 0.143), "converged", 5.8, 21, 1776, "1.68 M", 16.84, 84.3),
+            ((0.106, -0.072, 0.129), "converged", 7.5, 7, 309, "0.30 M", 3.47, 13.9),
+            ((0.031, -0.044, 0.176), "converged", 7.1, 6, 293, "0.29 M", 3.41, 10.3),
+            ((-0.111, -0.083, 0.097), "converged", 6.2, 7, 345, "0.34 M", 3.85, 13.2),
+            ((-0.0, -0.057, 0.188), "converged", 3.6, 6, 224, "0.22 M", 2.40, 8.1),
+            ((-0.063, 0.081, 0.162), "converged", 4.3, 8, 418, "0.40 M", 4.20, 13.9),
+            ((0.031, -0.071, 0.153), "converged", 7.8, 29, 2550, "2.41 M", 23.87, 78.1),
+            ((0.019, -0.065, 0.182), "converged", 6.0, 7, 307, "0.30 M", 3.40, 10.7),
+        ],
+        "1 mm": [
+            ((-0.089, 0.027, 0.143), "reached", 0.8, 2, 31, "0.03 M", 0.95, 1.0),
+            ((0.106, -0.072, 0.129), "reached", 0.7, 6, 68, "0.08 M", 3.11, 2.4),
+            ((0.031, -0.044, 0.176), "reached", 0.6, 5, 64, "0.08 M", 2.65, 2.3),
+            ((-0.111, -0.083, 0.097), None, None, None, None, None, None, None),
+            ((-0.0, -0.057, 0.188), "reached", 0.1, 3, 33, "0.04 M", 1.53, 1.4),
+            ((-0.063, 0.081, 0.162), "reached", 0.3, 2, 30, "0.03 M", 0.77, 1.1),
+            ((0.031, -0.071, 0.153), "reached", 0.1, 4, 60, "0.07 M", 2.02, 3.0),
+            ((0.019, -0.065, 0.182), "reached", 0.8, 1, 18, "0.02 M", 0.35, 0.8),
+        ],
+    },
 }
 
 _NAMES = {"marl_ik": "ours", "model_based": "model-based", "model_based_corrected": "model-based, corrected",
@@ -183,16 +206,31 @@ def miscalibration_section(src, timings: Mapping) -> list[str]:
 
 def soft_rod_section() -> list[str]:
     """The PyElastica soft rod: what ours reaches, in how many samples and how long (quoted, see SOFT_ROD)."""
+    commands = "; ".join(f"{goal}: `{cmd}`" for goal, cmd in SOFT_ROD["commands"].items())
     L = ["### A soft rod without a model: PyElastica", "",
          "`marl_ik_cpp.soft.ElasticaArm` is a Cosserat rod simulated by PyElastica (20 cm, radius 1 cm, 1 MPa, two "
          "segments with two bending-moment actuators each; docs/arms.md), driven through `Robot.from_function`: "
          "there is no kinematic model to give a model-based solver, and every sample integrates the rod until it "
-         f"settles (50 to 80 ms). Measured with `{SOFT_ROD['command']}` ({SOFT_ROD['setting']}); the reproduction "
-         "does not run it (a solve takes 25 to 110 s):", "",
-         "| target [m] | status | error | episodes | samples (fk calls) | rod steps | wall time |",
-         "|---|---|---|---|---|---|---|"]
-    for target, status, error, episodes, calls, steps, wall in SOFT_ROD["solves"]:
-        L.append(f"| ({', '.join(f'{v:.3f}' for v in target)}) | {status} | {error:.1f} mm | {episodes} | {calls} | "
-                 f"{steps} | {wall:.1f} s |")
-    L.append("")
+         f"settles (30 to 50 ms). Measured with {commands} ({SOFT_ROD['setting']}); the reproduction does not "
+         "run it. At 8 mm the solver runs the paper's mode, at 1 mm the precise pipeline (docs/algorithm.md):", "",
+         "| goal | target [m] | status | error | episodes | samples (fk calls) | rod steps | joint travel | "
+         "wall time |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    for goal, solves in SOFT_ROD["solves"].items():
+        for target, status, error, episodes, calls, steps, travel, wall in solves:
+            where = f"| {goal} | ({', '.join(f'{v:.3f}' for v in target)}) |"
+            if status is None:
+                L.append(f"{where} fk raised: the rod did not settle (below) | - | - | - | - | - | - |")
+                continue
+            L.append(f"{where} {status} | {error:.1f} mm | {episodes} | {calls} | {steps} | {travel:.2f} N m | "
+                     f"{wall:.1f} s |")
+    def medians(goal: str) -> str:
+        done = [x for x in SOFT_ROD["solves"][goal] if x[1] is not None]
+        return (f"{len(done)}/{len(SOFT_ROD['solves'][goal])} reached, median {np.median([x[4] for x in done]):g} "
+                f"samples and {np.median([x[7] for x in done]):.1f} s")
+
+    L += ["", f"At 1 mm: {medians('1 mm')} per target; at 8 mm in the paper's mode: {medians('8 mm')}. One 1 mm solve ended on the simulator's error: the solve moved the moments to a corner "
+          "of their limits where the rod, under follower moments, has no rest state (it keeps moving at any time "
+          "step), and `fk` raises instead of returning a tip that is not settled; the error ends the solve "
+          "(`Robot.from_function`).", ""]
     return L
