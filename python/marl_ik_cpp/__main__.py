@@ -363,8 +363,9 @@ def build_parser() -> argparse.ArgumentParser:
     for which, text in helps.items():
         e = esub.add_parser(which, help=text, description=text)
         e.add_argument("--robot", default="planar",
-                       help="planar, planar:N, planar:N:LENGTH, baxter, or a URDF file (default: planar); the "
-                            "same spellings as marl_ik --robot")
+                       help="planar[:N[:LENGTH]], baxter, continuum:PRESET, perturbed:E:SEED:ROBOT, or a URDF "
+                            "file (default: planar); the same spellings as marl_ik --robot (marl_ik --help lists "
+                            "them)")
         e.add_argument("--base-link", "--base", dest="base_link", default=None, metavar="LINK",
                        help="base link of a URDF robot")
         e.add_argument("--tip-link", "--tip", dest="tip_link", default=None, metavar="LINK",
