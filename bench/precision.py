@@ -172,18 +172,29 @@ def plot(results: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     names = sorted({n for n, _ in results}, key=list(arms()).index)
+    xs = [r * 1000 for r in RADII]
     fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 6.5), squeeze=False)
     for col, name in enumerate(names):
-        solvers = [s for s in results[(name, RADII[-1])] if s != "ours (precise)"]
-        for solver in solvers:
-            xs = [r * 1000 for r in RADII]
-            share = [100 * results[(name, r)][solver]["share"] for r in RADII]
-            fk = [results[(name, r)][solver]["fk"] for r in RADII]
-            axes[0][col].plot(xs, share, "o-", label=solver)
+        # "ours" is the precise pipeline at every radius (at 8 mm: "ours (precise)"); the paper's
+        # mode at 8 mm is its own marker.
+        series = {"ours (precise pipeline)": ["ours (precise)"] + ["ours"] * (len(RADII) - 1)}
+        for solver in results[(name, RADII[-1])]:
+            if solver != "ours":
+                series[solver] = [solver] * len(RADII)
+        for label, keys in series.items():
+            cells = [results[(name, r)][k] for r, k in zip(RADII, keys)]
+            line, = axes[0][col].plot(xs, [100 * c["share"] for c in cells], "o-", label=label)
+            fk = [c["fk"] for c in cells]
             if all(v is not None for v in fk):
-                axes[1][col].plot(xs, fk, "o-", label=solver)
+                axes[1][col].plot(xs, fk, "o-", color=line.get_color(), label=label)
+        paper = results[(name, RADII[0])]["ours"]
+        axes[0][col].plot([xs[0]], [100 * paper["share"]], "x", color="k", ms=9, label="ours, paper's mode")
+        axes[1][col].plot([xs[0]], [paper["fk"]], "x", color="k", ms=9, label="ours, paper's mode")
         for ax in axes[:, col]:
             ax.set_xscale("log")
+            ax.set_xticks(xs)
+            ax.set_xticklabels([f"{x:g}" for x in xs])
+            ax.minorticks_off()
             ax.invert_xaxis()
             ax.set_xlabel("target radius [mm]")
         axes[0][col].set_title(name)
