@@ -1,7 +1,7 @@
 #pragma once
 // The damped least-squares step shared by the model-free finish (finish.cpp) and the
 // model-based solvers (model_ik.cpp): the same step, with a Jacobian estimated from
-// observed motions or one of the model.
+// observed motions or one of the model, and what an arm that moves does after it.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
 
 namespace marl_ik::detail {
@@ -50,6 +51,21 @@ inline Eigen::VectorXd damped_step(const Robot& robot, const Eigen::VectorXd& q,
     out[j] = std::clamp(q[j] + dq[k], robot.lower()[j], robot.upper()[j]);
   }
   return out;
+}
+
+/// After a step has moved `arm` to a new pose: if it is the closest to `target` yet, it
+/// becomes `best` and the damping `mu` falls (x 0.3, down to mu_min); else the arm goes
+/// back to the best pose (a motion whose tip is known) and `mu` rises (x 10, up to
+/// mu_max). Returns true if the step made progress.
+inline bool keep_or_go_back(ArmState& arm, BestPose& best, const Eigen::Vector3d& target, double& mu,
+                            double mu_min, double mu_max) {
+  if (best.offer(arm.q, arm.p, (arm.p - target).norm())) {
+    mu = std::max(mu * 0.3, mu_min);
+    return true;
+  }
+  arm.move(best.q, best.p);
+  mu = std::min(mu * 10.0, mu_max);
+  return false;
 }
 
 }  // namespace marl_ik::detail

@@ -87,14 +87,7 @@ FinishEnd ModelFreeFinish::run(const Robot& robot, ForwardKinematics& fk, ArmSta
     // Broyden's update: the estimate now predicts the motion just observed.
     jacobian_ += (p_next - arm.p - jacobian_ * dq) * dq.transpose() / moved;
     arm.move(q_next, p_next);
-    if (best.offer(q_next, p_next, (p_next - target).norm())) {
-      mu = std::max(mu * 0.3, kMuMin);
-      without_progress = 0;
-    } else {
-      arm.move(best.q, best.p);  // back to the best pose: a motion whose tip is known
-      mu = std::min(mu * 10.0, kMuMax);
-      ++without_progress;
-    }
+    without_progress = detail::keep_or_go_back(arm, best, target, mu, kMuMin, kMuMax) ? 0 : without_progress + 1;
   }
 }
 

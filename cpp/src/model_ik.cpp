@@ -272,14 +272,7 @@ ModelIkResult model_ik_corrected(const Robot& model, const Robot& arm, const Eig
     if (q_next == state.q) break;
     state.move(q_next, observe.position(q_next));
     ++out.corrections;
-    if (best.offer(state.q, state.p, (state.p - goal).norm())) {
-      mu = std::max(mu * 0.3, kMuMin);
-      without_progress = 0;
-    } else {
-      state.move(best.q, best.p);  // back to the best pose: a motion whose tip is known
-      mu = std::min(mu * 10.0, kMuMax);
-      ++without_progress;
-    }
+    without_progress = detail::keep_or_go_back(state, best, goal, mu, kMuMin, kMuMax) ? 0 : without_progress + 1;
   }
   out.status = best.distance <= c.radius ? ModelIkStatus::Converged : ModelIkStatus::NotConverged;
   out.q = best.q;
