@@ -5,9 +5,9 @@ Solvers, on 100 planar + 100 Baxter random reachable targets (fixed seed):
 
 - ``ours``: marl_ik_cpp with ``SolverConfig.paper_planar()`` / ``paper_baxter()``,
   one target at a time on one thread, seed = target index.
-- ``nelder_mead``: ``scipy.optimize.minimize(method="Nelder-Mead")`` on the tip
-  distance, from the rest pose, within the joint limits, FK evaluations counted by a
-  wrapper (xatol = fatol = 1e-6, maxiter = 200 * n_active, scipy's default).
+- ``nelder_mead``: ``marl_ik_cpp.peers.nelder_mead_solve`` (scipy's Nelder-Mead) on the
+  tip distance, from the rest pose, within the joint limits, FK evaluations counted, run
+  to scipy's convergence (xatol = fatol = 1e-6, maxiter = 200 * n_active, scipy's default).
 - ``kdl_lma`` / ``kdl_nr_jl``: the C++ program ``marl_ik_kdl_ik`` (bench/kdl_ik.cpp).
 - ``trac_ik``: PyPI ``pytracik`` (6-D, epsilon 1e-5, timeout 5 ms, Speed), goal =
   target position + rest-pose orientation, seeded at the rest pose.
@@ -105,29 +105,18 @@ def run_ours(robot_name: str, targets: np.ndarray, attempts: int = 1) -> list[di
 
 
 def run_nelder_mead(robot_name: str, targets: np.ndarray) -> list[dict]:
-    from scipy.optimize import minimize
+    """marl_ik_cpp.peers.nelder_mead_solve with the benchmark's rule: to scipy's convergence
+    (xatol = fatol = 1e-6, maxiter = 200 x active joints), not stopping within a radius."""
+    from marl_ik_cpp.peers import nelder_mead_solve
 
     robot = make_robot(robot_name)
-    active = np.asarray(robot.active_joints, dtype=int)
-    rest = np.asarray(robot.rest, dtype=float)
-    bounds = list(zip(np.asarray(robot.lower)[active], np.asarray(robot.upper)[active]))
     rows = []
     for i, t in enumerate(targets):
-        count = [0]
-
-        def distance(x, t=t, count=count):
-            count[0] += 1
-            q = rest.copy()
-            q[active] = x
-            return float(np.linalg.norm(robot.fk(q) - t))
-
         start = time.perf_counter()
-        res = minimize(distance, rest[active], method="Nelder-Mead", bounds=bounds,
-                       options=dict(xatol=1e-6, fatol=1e-6, maxiter=200 * len(active)))
+        r = nelder_mead_solve(robot, t, 0.0, stop_within_radius=False, tolerance=1e-6, max_evaluations=None,
+                              max_iterations=200 * robot.n_active)
         seconds = time.perf_counter() - start
-        q = rest.copy()
-        q[active] = res.x
-        rows.append(dict(index=i, error=float(np.linalg.norm(robot.fk(q) - t)), seconds=seconds, fk=count[0]))
+        rows.append(dict(index=i, error=float(r.error), seconds=seconds, fk=r.fk_evaluations))
     return rows
 
 
@@ -209,7 +198,7 @@ def worker(solver: str, robot_name: str, targets_csv: Path) -> None:
     if solver in ("ours", "ours_attempts3"):
         import marl_ik_cpp  # noqa: F401
     elif solver == "nelder_mead":
-        import marl_ik_cpp  # noqa: F401
+        import marl_ik_cpp.peers  # noqa: F401
         import scipy.optimize  # noqa: F401
     else:
         import trac_ik  # noqa: F401
@@ -451,9 +440,10 @@ def write_doc(args, command, info, micro, micro_load, summaries, trac_note, comp
           "in Python around the call.",
           "- **ours_attempts3**: the same with `attempts=3` (beyond the paper): a fresh learner with a new seed, "
           "up to three in all, while the goal is missed.",
-          "- **nelder_mead**: `scipy.optimize.minimize(method=\"Nelder-Mead\")` on |fk(q) - target| from the rest "
-          "pose, joint-limit bounds, xatol = fatol = 1e-6, maxiter = 200 x active joints; FK calls counted by a "
-          "wrapper around `Robot.fk` (Python).",
+          "- **nelder_mead**: `marl_ik_cpp.peers.nelder_mead_solve` (`scipy.optimize.minimize(method=\"Nelder-Mead\")`) "
+          "on |fk(q) - target| from the rest pose, joint-limit bounds, run to scipy's convergence "
+          "(`stop_within_radius=False`): xatol = fatol = 1e-6, maxiter = 200 x active joints; FK calls counted "
+          "around `Robot.fk` (Python).",
           "- **kdl_lma**: KDL `ChainIkSolverPos_LMA`, weights L = [1,1,1,0,0,0] (position only), eps 1e-5, "
           "500 iterations, from the rest pose, in C++ (`bench/kdl_ik.cpp`). It ignores joint limits. "
           "\"FK evals\" is its iteration count.",

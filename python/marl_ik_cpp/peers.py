@@ -10,9 +10,12 @@ poses, from the start), wall time.
 - :func:`cmaes_solve`: PyPI ``cmaes`` (``CMA``, sigma 0.3 rad by default, bounded by
   the limits, seeded).
 - :func:`nelder_mead_solve`: ``scipy.optimize.minimize(method="Nelder-Mead")`` with
-  bounds (xatol = fatol = 1e-7).
+  bounds (xatol = fatol = 1e-7). With ``stop_within_radius=False`` it runs to scipy's
+  own convergence instead, the rule of the benchmark ``bench/compare.py``
+  (xatol = fatol = 1e-6, maxiter = 200 x active joints, no budget).
 
-They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
+This module is the one home of the peers: the experiments and the benchmarks (bench/)
+import them from here. They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
 """
 
 from __future__ import annotations
@@ -42,10 +45,12 @@ class _Reached(Exception):
 
 
 class _Objective:
-    """Counts evaluations and travel; raises _Reached at the first one within the radius."""
+    """Counts evaluations and travel; raises _Reached at the first one within the radius (if
+    stop_within_radius) or when max_evaluations (None: no budget) are spent."""
 
-    def __init__(self, robot, target, radius, start, max_evaluations):
+    def __init__(self, robot, target, radius, start, max_evaluations, stop_within_radius: bool = True):
         self.robot, self.target, self.radius = robot, np.asarray(target, dtype=float), float(radius)
+        self.stop_within_radius = stop_within_radius
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.q = np.array(start, dtype=float)
         self.prev = self.q[self.active].copy()
@@ -54,7 +59,7 @@ class _Objective:
         self.max_evaluations = max_evaluations
 
     def __call__(self, x) -> float:
-        if self.evaluations >= self.max_evaluations:
+        if self.max_evaluations is not None and self.evaluations >= self.max_evaluations:
             raise _Reached  # out of budget: stop the optimiser the same way
         x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
         self.q[self.active] = x
@@ -64,7 +69,7 @@ class _Objective:
         self.prev = x
         if d < self.best_d:
             self.best_d, self.best_q = d, self.q.copy()
-        if d <= self.radius:
+        if d <= self.radius and self.stop_within_radius:
             raise _Reached
         return d
 
@@ -103,21 +108,31 @@ def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0
     return f.result(t0)
 
 
-def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluations: int = 20000,
-                      seed: int = 0) -> PeerResult:
+def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluations: int | None = 20000,
+                      seed: int = 0, stop_within_radius: bool = True, tolerance: float = 1e-7,
+                      max_iterations: int | None = None) -> PeerResult:
     """scipy's Nelder-Mead on the tip distance from the rest pose (or `start`), bounded
-    by the joint limits; stops within `radius` [m], at convergence (xatol = fatol =
-    1e-7) or after `max_evaluations`. `seed` is unused (it is deterministic)."""
+    by the joint limits; stops within `radius` [m] (unless stop_within_radius=False), at
+    convergence (xatol = fatol = `tolerance`), after `max_evaluations` (None: no budget) or
+    after `max_iterations` simplex iterations (None: max_evaluations). The result is the
+    best pose evaluated (with stop_within_radius=False that is scipy's answer). `seed` is
+    unused (it is deterministic).
+
+    The benchmark's rule (bench/compare.py): ``stop_within_radius=False, tolerance=1e-6,
+    max_evaluations=None, max_iterations=200 * robot.n_active``."""
     from scipy.optimize import minimize
 
     del seed
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, target, radius, q0, max_evaluations)
+    f = _Objective(robot, target, radius, q0, max_evaluations, stop_within_radius)
     lo, hi = robot.lower[f.active], robot.upper[f.active]
+    options = {"xatol": tolerance, "fatol": tolerance,
+               "maxiter": max_evaluations if max_iterations is None else max_iterations}
+    if max_evaluations is not None:
+        options["maxfev"] = max_evaluations
     try:
-        minimize(f, q0[f.active], method="Nelder-Mead", bounds=list(zip(lo, hi)),
-                 options={"xatol": 1e-7, "fatol": 1e-7, "maxfev": max_evaluations, "maxiter": max_evaluations})
+        minimize(f, q0[f.active], method="Nelder-Mead", bounds=list(zip(lo, hi)), options=options)
     except _Reached:
         pass
     return f.result(t0)
