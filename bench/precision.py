@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import marl_ik_cpp as mik
+from marl_ik_cpp.display import fmt
 from marl_ik_cpp.peers import cmaes_solve, nelder_mead_solve
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -99,10 +100,6 @@ def cell(rows: list[dict], ours: list[dict] | None = None) -> dict:
         out["both"] = dict(n=len(both), ours_fk=med(pick(ours), "fk"), fk=med(pick(rows), "fk"),
                            ours_travel=med(pick(ours), "travel"), travel=med(pick(rows), "travel"))
     return out
-
-
-def fmt(x, spec):
-    return "-" if x is None else format(x, spec)
 
 
 def main() -> None:

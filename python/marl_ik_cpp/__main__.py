@@ -146,7 +146,7 @@ def _robot_and_config(parser, args):
     import logging
 
     from . import SolverConfig
-    from .backends import robot_from_spec, robot_spec
+    from .specs import robot_from_spec, robot_spec
 
     if args.verbose:  # the warnings of URDF loading (urdfdom, kdl_parser) on stderr
         handler = logging.StreamHandler(sys.stderr)
@@ -173,7 +173,7 @@ def _robot_and_config(parser, args):
 
 def _targets_arg(parser, args, spec):
     from .targets import load_targets, planar_workspace, random_reachable
-    from .backends import robot_from_spec
+    from .specs import robot_from_spec
 
     text = args.targets
     if text is None:

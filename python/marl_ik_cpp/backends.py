@@ -4,14 +4,21 @@ An experiment is a list of :class:`Task` s, each one solve with its own explicit
 seed. A solve depends on nothing but (robot, config, target, seed), so the rows
 are the same whatever backend, thread count or chunking runs them:
 
-- ``"threads"`` (default): consecutive tasks that share robot and config and have
-  consecutive seeds are grouped into batches (of max(32, 4 x threads) tasks)
-  and handed, one batch after the other, to ``Solver.solve_many`` (which solves
-  row i with seed + i on a C++ thread pool, the GIL released).
-- ``"ray"``: the same batches become Ray tasks (one CPU each, ``solve_many``
-  with one thread inside). By default a local Ray cluster is started; pass
-  ``ray_address`` (e.g. ``"auto"`` or ``"ray://head:10001"``) to use an existing
-  one. Every node needs ``marl_ik_cpp`` installed.
+- ``"threads"`` (default): consecutive tasks that share robot, config and unit of
+  work and have consecutive seeds are grouped into batches (of max(32, 4 x threads)
+  tasks) and handed, one batch after the other, to the unit of work: by default
+  ``Solver.solve_many`` (which solves row i with seed + i on a C++ thread pool, the
+  GIL released).
+- ``"ray"``: the same batches become Ray tasks (one CPU each, the unit of work with
+  one thread inside); the results come back as the pickled objects. By default a
+  local Ray cluster is started; pass ``ray_address`` (e.g. ``"auto"`` or
+  ``"ray://head:10001"``) to use an existing one. Every node needs ``marl_ik_cpp``
+  installed.
+
+A unit of work is ``work(robot, config, targets, seed, threads, history)`` returning one
+result per target: a ``SolveResult`` (its row fields are :func:`~marl_ik_cpp.rows.result_fields`)
+or a dict of result fields. A task names its own (``Task.work``; an experiment with other
+solvers) or takes the run's; tasks of one ``Task.unit`` (a sequence) form one batch.
 
 Both backends hand each finished row to an optional ``on_row`` callback, in
 task order (a reorder buffer holds rows that finish before an earlier one), as
@@ -25,147 +32,65 @@ import json
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Iterator, Sequence
+from typing import Any, Callable, Hashable, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from ._core import Robot, RobotSpec, SolveResult, Solver, SolverConfig
+from ._core import SolveResult, Solver
+from .rows import SOLVER_ROWS, RowSchema, result_fields
+from .specs import config_from_dict, robot_from_spec
 
 __all__ = [
     "BACKENDS",
-    "RESULT_FIELDS",
     "Task",
+    "cached_solver",
     "check_run_arguments",
-    "config_dict",
-    "config_from_dict",
     "make_progress",
     "make_row",
-    "robot_from_spec",
-    "robot_spec",
+    "ray_init",
+    "ray_shutdown",
     "run_tasks",
     "solve_batch",
 ]
 
 BACKENDS = ("threads", "ray")
 
-# --------------------------------------------------------------------------- robots, configs
-
-
-def robot_spec(robot: str | dict, *, base_link: str | None = None, tip_link: str | None = None,
-               n_joints: int | None = None, length: float | None = None, locked: Sequence[str] = ()) -> dict:
-    """A plain, JSON-able description of a robot, from which :func:`robot_from_spec` rebuilds it.
-
-    The core's robot spec (``robot_spec.hpp``), the same as ``marl_ik --robot``:
-    a string ``"planar"`` (6 joints, 1 m), ``"planar:N"`` or ``"planar:N:LENGTH"``
-    (or ``n_joints`` / ``length``), ``"baxter"`` (the shipped left arm), or the path
-    of a URDF file (then ``base_link`` and ``tip_link`` are needed); ``locked``
-    joints are held at rest besides the robot's own. A URDF spec records the file's
-    content fingerprint, so a file changed since is refused when rebuilt. A spec
-    dict is returned in its canonical form (pinned, if it was not).
-    """
-    if isinstance(robot, Robot):
-        raise TypeError("pass a robot spec (a string or dict, see robot_spec), not a Robot: rows must "
-                        "record how to rebuild the robot")
-    if isinstance(robot, dict):
-        if base_link or tip_link or n_joints is not None or length is not None or locked:
-            raise ValueError("robot_spec: a spec dict takes no base_link, tip_link, n_joints, length or locked")
-        spec = RobotSpec.from_json(json.dumps(robot))
-    elif isinstance(robot, (str, os.PathLike)) and os.fspath(robot):
-        spec = RobotSpec.parse(os.fspath(robot), base_link=base_link, tip_link=tip_link, n_joints=n_joints,
-                               length=length, locked=list(locked))
-    else:
-        raise ValueError(f"robot must be 'planar[:N[:LENGTH]]', 'baxter' or a URDF path, got {robot!r}")
-    return json.loads(spec.pinned().to_json())
-
-
-def robot_from_spec(spec: dict) -> Robot:
-    """The robot a :func:`robot_spec` dict describes (ValueError if its URDF file changed since)."""
-    return RobotSpec.from_json(json.dumps(spec)).build()
-
-
-def config_from_dict(d: dict) -> SolverConfig:
-    """The SolverConfig of a ``SolverConfig.to_dict()`` dict (enum fields may be names): every
-    field is set first, then the whole config is validated once."""
-    return SolverConfig.from_dict(dict(d))
-
-
-def config_dict(config: SolverConfig) -> dict:
-    """config.to_dict() with JSON types only (tuples as lists), as rows store it."""
-    return json.loads(json.dumps(config.to_dict()))
-
-
-def _key(obj: Any) -> str:
-    return json.dumps(obj, sort_keys=True)
-
-
 # --------------------------------------------------------------------------- tasks and rows
 
 
 @dataclass
 class Task:
-    """One solve: robot spec, config dict, target [m] (3,), its seed, and labels for the row."""
+    """One solve: robot spec, config dict, target [m] (3,), its seed, and labels for the row.
+
+    work: the unit of work that solves it (None: the run's, by default :func:`solve_batch`);
+    unit: tasks with the same unit (not None) are one unit of work, solved in one call in
+    order (a sequence, where target i depends on the targets before it)."""
 
     robot: dict
     config: dict
     target: Sequence[float]
     seed: int
     labels: dict = field(default_factory=dict)
+    work: Callable[..., list] | None = None
+    unit: Hashable | None = None
 
 
-def _num(v) -> float | int:
-    """A float, or an int when it is integral (rewards are whole levels): shorter JSON, equal value."""
-    f = float(v)
-    return int(f) if f.is_integer() and abs(f) < 2**53 else f
-
-
-#: The result fields of a row, in the order :func:`result_fields` gives them
-#: ("history" follows them when the row has it).
-RESULT_FIELDS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations", "goal_hits",
-                 "accumulated_abs_reward", "joint_travel", "stages", "q", "position")
-
-
-def _float(v) -> float:
-    """A float of the core's JSON, where null stands for a non-finite number."""
-    return float("nan") if v is None else float(v)
-
-
-def result_fields(res: SolveResult, history: bool = True) -> dict:
-    """The plain-value fields of a row, from the core's JSON of the result
-    (``SolveResult.to_json``); the per-episode history too unless history=False
-    (its lists of the core's JSON but "attempt")."""
-    d = json.loads(res.to_json(history=True))
-    h = d["history"]
-    hist = {
-        "accumulated_reward": [_num(v) for v in h["accumulated_reward"]],
-        "best_reward": [_num(v) for v in h["best_reward"]],
-        "steps": [int(v) for v in h["steps"]],
-        "epsilon": [_float(v) for v in h["epsilon"]],
-        "reached_goal": [bool(v) for v in h["reached_goal"]],
-    }
-    out = {
-        "status": d["status"],
-        "reached": bool(d["reached"]),
-        "converged": d["status"] == "converged",
-        "error": _float(d["error"]),
-        "episodes": int(d["episodes"]),
-        "actions": int(d["actions"]),
-        "fk_evaluations": int(d["fk_evaluations"]),
-        "goal_hits": int(d["goal_hits"]),
-        "accumulated_abs_reward": float(sum(abs(v) for v in hist["accumulated_reward"])),
-        "joint_travel": _float(d["joint_travel"]),
-        "stages": int(d["stages"]),
-        "q": [_float(v) for v in d["q"]],
-        "position": [_float(v) for v in d["position"]],
-    }
-    if history:
-        out["history"] = hist
-    return out
+def make_row(task: Task, fields: dict, schema: RowSchema = SOLVER_ROWS) -> dict:
+    """The row of a task (:meth:`RowSchema.row`): its labels, the seed, target, robot and
+    config, and `fields` (the result fields)."""
+    return schema.row(task, fields)
 
 
 _SOLVERS: dict = {}
 
 
-def _solver(robot: dict, config: dict) -> Solver:
+def _key(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True)
+
+
+def cached_solver(robot: dict, config: dict) -> Solver:
+    """The Solver of a robot spec and config dict, built once per process (per worker on Ray).
+    For solves that keep no experience (``solve``, ``solve_many``), not ``solve_sequence``."""
     key = (_key(robot), _key(config))
     s = _SOLVERS.get(key)
     if s is None:
@@ -175,38 +100,39 @@ def _solver(robot: dict, config: dict) -> Solver:
     return s
 
 
-def make_row(task: Task, fields: dict) -> dict:
-    """The row of a task: its labels, the seed, target, robot and config, then `fields`
-    (the result fields, as :func:`result_fields` returns them)."""
-    row = dict(task.labels)
-    row.update({"seed": int(task.seed), "target": [float(v) for v in task.target], "robot": task.robot,
-                "config": task.config})
-    row.update(fields)
-    return row
-
-
 def solve_batch(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
-                history: bool = True) -> list[dict]:
-    """Solves targets[i] with seed + i; returns one result-field dict per target.
+                history: bool = True) -> list[SolveResult]:
+    """Solves targets[i] with seed + i; returns one SolveResult per target.
 
-    This is the unit of work of both backends (a Ray task runs exactly this)."""
-    solver = _solver(robot, config)
-    results = solver.solve_many(np.asarray(targets, dtype=float), seed=int(seed), threads=int(threads))
-    return [result_fields(r, history) for r in results]
+    This is the default unit of work of both backends (a Ray task runs exactly this and
+    sends the results back pickled); :func:`result_fields` makes the rows' fields of them.
+    `history` is unused (the result carries it; the row takes it or not)."""
+    del history
+    solver = cached_solver(robot, config)
+    return list(solver.solve_many(np.asarray(targets, dtype=float), seed=int(seed), threads=int(threads)))
+
+
+def _fields(result, history: bool) -> dict:
+    """The result fields of one result of a unit of work: a dict is taken as it is, a
+    SolveResult goes through :func:`result_fields`."""
+    return result if isinstance(result, dict) else result_fields(result, history)
 
 
 def _same_solver(a: Task, b: Task) -> bool:
-    return ((a.robot is b.robot or _key(a.robot) == _key(b.robot))
+    return (a.work is b.work and a.unit == b.unit
+            and (a.robot is b.robot or _key(a.robot) == _key(b.robot))
             and (a.config is b.config or _key(a.config) == _key(b.config)))
 
 
 def _batches(tasks: Iterable[Task], max_size: int) -> Iterator[tuple[int, list[Task]]]:
-    """Groups consecutive tasks that share robot and config and have consecutive seeds into
-    batches of at most max_size; yields (index of the batch's first task, its tasks)."""
+    """Groups consecutive tasks that share robot, config and unit of work and have consecutive
+    seeds into batches of at most max_size (a unit, whatever its size, is one batch); yields
+    (index of the batch's first task, its tasks)."""
     batch: list[Task] = []
     start = 0
     for i, t in enumerate(tasks):
-        if batch and len(batch) < max_size and t.seed == batch[-1].seed + 1 and _same_solver(t, batch[-1]):
+        if (batch and (t.unit is not None or len(batch) < max_size) and t.seed == batch[-1].seed + 1
+                and _same_solver(t, batch[-1])):
             batch.append(t)
             continue
         if batch:
@@ -273,13 +199,27 @@ class _InOrder:
             self.next += 1
 
 
-def _run_threads(batches, threads, history, bar, sink: _InOrder, work=solve_batch) -> None:
+def _work_of(batch: list[Task], default: Callable) -> tuple[Callable, tuple]:
+    """The unit of work of a batch and its arguments but threads and history."""
+    t0 = batch[0]
+    return t0.work or default, (t0.robot, t0.config, [list(t.target) for t in batch], t0.seed)
+
+
+def _put(sink: _InOrder, start: int, batch: list[Task], results, history: bool, schema: RowSchema) -> None:
+    for k, (t, r) in enumerate(zip(batch, results)):
+        sink.put(start + k, schema.row(t, _fields(r, history)))
+
+
+def _run_threads(batches, threads, history, bar, sink: _InOrder, work, schema: RowSchema) -> None:
     for start, batch in batches:
-        t0 = batch[0]
-        fields = work(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, threads, history)
-        for k, (t, f) in enumerate(zip(batch, fields)):
-            sink.put(start + k, make_row(t, f))
+        fn, args = _work_of(batch, work)
+        _put(sink, start, batch, fn(*args, threads, history), history, schema)
         bar.update(len(batch))
+
+
+def _call(work: Callable, robot: dict, config: dict, targets: list, seed: int, threads: int, history: bool) -> list:
+    """What a Ray task runs: one batch of a unit of work (itself pickled with its arguments)."""
+    return work(robot, config, targets, seed, threads, history)
 
 
 _RAY_STARTED_HERE = False
@@ -315,11 +255,11 @@ def ray_shutdown() -> None:
         _RAY_STARTED_HERE = False
 
 
-def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder, work=solve_batch) -> None:
+def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder, work, schema: RowSchema) -> None:
     import ray
 
     ray_init(address, num_cpus)
-    remote = ray.remote(num_cpus=1, max_retries=2)(work)
+    remote = ray.remote(num_cpus=1, max_retries=2)(_call)
     # a bounded number of batches in flight: the driver's memory does not grow with the tasks
     window = max(4, 4 * int(ray.cluster_resources().get("CPU", 1)))
     pending: dict = {}
@@ -327,9 +267,8 @@ def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder, work=solv
     try:
         while True:
             for start, batch in todo:
-                t0 = batch[0]
-                ref = remote.remote(t0.robot, t0.config, [list(t.target) for t in batch], t0.seed, 1, history)
-                pending[ref] = (start, batch)
+                fn, args = _work_of(batch, work)
+                pending[remote.remote(fn, *args, 1, history)] = (start, batch)
                 if len(pending) >= window:
                     break
             if not pending:
@@ -337,8 +276,7 @@ def _run_ray(batches, address, num_cpus, history, bar, sink: _InOrder, work=solv
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
                 start, batch = pending.pop(ref)
-                for k, (t, f) in enumerate(zip(batch, ray.get(ref))):
-                    sink.put(start + k, make_row(t, f))
+                _put(sink, start, batch, ray.get(ref), history, schema)
                 bar.update(len(batch))
     except BaseException:  # Ctrl-C or a failed task: drop the tasks not yet done
         for ref in pending:
@@ -371,10 +309,11 @@ def run_tasks(
     history: bool = True,
     on_row: Callable[[int, dict], None] | None = None,
     keep_rows: bool = True,
-    work: Callable[..., list[dict]] | None = None,
+    work: Callable[..., list] | None = None,
+    schema: RowSchema = SOLVER_ROWS,
 ) -> list[dict] | None:
-    """Solves every task; returns, in task order, a row per task (:func:`make_row`):
-    its labels, the seed, robot, config and target, then the result fields.
+    """Solves every task; returns, in task order, a row per task (``schema.row``):
+    its labels, the seed, target, robot and config, and the result fields.
 
     threads: C++ threads for the thread backend (None: all cores); for a local
     Ray cluster, its CPU count. The rows do not depend on backend, threads or
@@ -389,9 +328,10 @@ def run_tasks(
     keep_rows=False returns None instead of the rows: with on_row, the memory of a
     run then does not grow with the number of tasks (`tasks` may be a lazy sequence).
 
-    work(robot, config, targets, seed, threads, history) -> one result-field dict per
-    target is the unit of work of a batch (default :func:`solve_batch`); an experiment
-    that runs other solvers passes its own (a module-level function, for Ray).
+    work(robot, config, targets, seed, threads, history) -> one result per target is
+    the unit of work of the tasks that name none (default :func:`solve_batch`); an
+    experiment that runs other solvers passes its own or gives its tasks theirs
+    (module-level functions or partials of them, for Ray). schema: the rows' layout.
     """
     check_run_arguments(backend, threads, ray_address)
     n_threads = threads or os.cpu_count() or 1
@@ -401,7 +341,7 @@ def run_tasks(
     sink = _InOrder(on_row, keep_rows)
     with make_progress(len(tasks), desc, progress) as bar:
         if backend == "threads":
-            _run_threads(batches, n_threads, history, bar, sink, work or solve_batch)
+            _run_threads(batches, n_threads, history, bar, sink, work or solve_batch, schema)
         else:
-            _run_ray(batches, ray_address, threads, history, bar, sink, work or solve_batch)
+            _run_ray(batches, ray_address, threads, history, bar, sink, work or solve_batch, schema)
     return sink.rows

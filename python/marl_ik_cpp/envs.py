@@ -59,11 +59,11 @@ ACTION_MODES = ("discrete", "continuous")
 
 
 def _robot(robot: Union[Robot, str, dict]) -> Robot:
-    """A Robot, or the robot of a spec string or dict (marl_ik_cpp.backends.robot_spec)."""
+    """A Robot, or the robot of a spec string or dict (marl_ik_cpp.specs.robot_spec)."""
     if isinstance(robot, Robot):
         return robot
     if isinstance(robot, (str, dict)):
-        from .backends import robot_from_spec, robot_spec
+        from .specs import robot_from_spec, robot_spec
 
         return robot_from_spec(robot_spec(robot))
     raise TypeError(f"robot must be a Robot, a robot spec string ('planar', 'baxter', 'continuum:3x40', a URDF "
@@ -154,7 +154,7 @@ class ReachEnv(_OneTask, gymnasium.Env):
 
     robot: any :class:`marl_ik_cpp.Robot` (KDL chain, planar, continuum, ``from_function``), or
     a robot spec (``"planar"``, ``"baxter"``, ``"continuum:3x40"``, a dict of
-    ``marl_ik_cpp.backends.robot_spec``).
+    ``marl_ik_cpp.specs.robot_spec``).
     config: the solver config whose ``actions``, ``target_radius``, ``reward_quantum`` and
     ``steps`` (the step limit) define the task; None: ``SolverConfig.for_robot(robot)``.
     targets: shape (N, 3) (or (N, 2) planar) [m] to draw reset targets from; None: random

@@ -39,8 +39,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ._core import Robot  # noqa: E402
-from .backends import robot_from_spec  # noqa: E402
-from .experiment.stats import example_row  # noqa: E402
+from .rows import example_row  # noqa: E402
+from .specs import robot_from_spec  # noqa: E402
 
 __all__ = [
     "arm_points",

@@ -358,7 +358,7 @@ def _per_run(counts) -> str:
 
 
 def _example(rows):
-    from .experiment.stats import example_row
+    from .rows import example_row
 
     return example_row(rows)
 

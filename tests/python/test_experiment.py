@@ -13,7 +13,8 @@ import marl_ik_cpp as mik
 from marl_ik_cpp import experiment as ex
 from marl_ik_cpp import plots, report
 from marl_ik_cpp.experiment.resultfile import iter_json_rows
-from marl_ik_cpp.backends import Task, config_from_dict, robot_from_spec, robot_spec, run_tasks
+from marl_ik_cpp.backends import Task, run_tasks
+from marl_ik_cpp.specs import config_from_dict, robot_from_spec, robot_spec
 from marl_ik_cpp.targets import load_targets, planar_workspace, random_reachable, save_targets
 
 # A short budget keeps every solve in the millisecond range.

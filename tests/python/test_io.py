@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import marl_ik_cpp as mik
-from marl_ik_cpp.backends import result_fields, robot_from_spec, robot_spec
+from marl_ik_cpp.rows import result_fields
+from marl_ik_cpp.specs import robot_from_spec, robot_spec
 from marl_ik_cpp.targets import load_targets
 
 from conftest import DATA_DIR

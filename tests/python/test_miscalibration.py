@@ -15,7 +15,7 @@ import pytest
 import marl_ik_cpp as mik
 from _cli import cli, script
 from marl_ik_cpp import experiment as ex
-from marl_ik_cpp.backends import robot_from_spec, robot_spec
+from marl_ik_cpp.specs import robot_from_spec, robot_spec
 from marl_ik_cpp.experiment import miscalibration as mc
 from marl_ik_cpp.report_miscalibration import leaves_radius, miscalibration_section
 

@@ -127,7 +127,8 @@ for name in ("matplotlib", "tqdm", "ray"):
     sys.modules[name] = None
 import marl_ik_cpp, marl_ik_cpp.experiment, marl_ik_cpp.report
 from marl_ik_cpp.__main__ import main
-from marl_ik_cpp.backends import Task, robot_spec, run_tasks
+from marl_ik_cpp.backends import Task, run_tasks
+from marl_ik_cpp.specs import robot_spec
 spec, cfg = robot_spec("planar"), marl_ik_cpp.SolverConfig.paper_planar().replace(episodes=5).to_dict()
 rows = run_tasks([Task(spec, cfg, [0.4, 0.2, 0.0], 1)], progress=True)  # no tqdm: no bar, no error
 assert rows[0]["seed"] == 1

@@ -22,10 +22,10 @@ with the number of solves (the command line runs this way).
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
+from ..rows import read_rows
 from .experiments import (
     BUDGETS,
     DEFAULT_VARIANTS,
@@ -47,7 +47,7 @@ from .experiments import (
 )
 from .output import LOCK_NAME, MANIFEST_NAME, ForeignFile, OutputBusy, OutputDir, has_time, record_time
 from .reproduce import REPRODUCE_NAMES, Reproduction, reproduce
-from .resultfile import FSYNC_SECONDS, JOURNAL_SUFFIX, ResumeMismatch, parse_value
+from .resultfile import FSYNC_SECONDS, JOURNAL_SUFFIX, ResumeMismatch
 from .stats import budget_curve, example_row, summarize
 from .tasks import SEED_STRIDE, TaskBlock, TaskList, row_seed
 
@@ -92,15 +92,6 @@ __all__ = [
     "summarize",
     "workspace_sweep",
 ]
-
-
-def read_rows(path) -> list[dict]:
-    """The rows of a result file written by an experiment (.csv or .json)."""
-    p = Path(path)
-    if p.suffix == ".json":
-        return json.loads(p.read_text())["rows"]
-    with open(p, newline="") as f:
-        return [{k: parse_value(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
 def load_experiment(path) -> dict:

@@ -34,7 +34,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from .. import SolverConfig
-from ..backends import config_dict, robot_from_spec, robot_spec
+from ..specs import config_dict, robot_from_spec, robot_spec, solver_config
 from ..targets import random_reachable
 from .output import OutputDir, replace_atomically
 
@@ -116,15 +116,7 @@ def _centre(spec: Mapping, robot) -> np.ndarray:
 
 
 def _config(spec: Mapping, robot, radius: float, config) -> SolverConfig:
-    if config is None:
-        cfg = SolverConfig.for_robot(robot)
-    elif isinstance(config, Mapping):
-        cfg = SolverConfig.from_dict(dict(config))
-    else:
-        cfg = config.replace()
-    cfg.target_radius = float(radius)
-    cfg.validate()
-    return cfg
+    return solver_config(robot, config, radius=radius)
 
 
 def _row(labels: Mapping, spec: Mapping, cfg: Mapping, target, seed: int, r) -> dict:

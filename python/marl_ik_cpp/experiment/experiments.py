@@ -28,15 +28,9 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .._core import SolverConfig
-from ..backends import (
-    check_run_arguments,
-    config_dict,
-    config_from_dict,
-    result_fields,
-    robot_from_spec,
-    robot_spec,
-    run_tasks,
-)
+from ..backends import cached_solver, check_run_arguments, run_tasks
+from ..rows import RESULT_KEYS, result_fields
+from ..specs import config_dict, config_from_dict, default_config, robot_from_spec, spec_and_config
 from ..targets import load_targets, planar_workspace, random_reachable
 from .output import OutputDir
 from .resultfile import ResultFile, parse_value
@@ -67,17 +61,6 @@ PAPER_TILINGS = (2, 4, 8, 16, 32)
 PAPER_ALPHAS = (0.25, 0.16, 0.08, 0.05, 0.025)
 DEFAULT_VARIANTS = {"reward_guided": {"reward_guided": True}, "no_reward_guided": {"reward_guided": False}}
 BUDGETS = (10, 25, 50, 75, 100, 150, 200, 250, 300)
-
-#: Row fields that a re-run must reproduce exactly.
-RESULT_KEYS = ("status", "reached", "converged", "error", "episodes", "actions", "fk_evaluations",
-               "goal_hits", "accumulated_abs_reward", "q", "position", "history")
-
-
-def default_config(spec: dict) -> SolverConfig:
-    """The default config of a robot spec's robot: ``SolverConfig.for_robot`` (the paper's
-    presets for its two arms), as every surface uses when no preset is named."""
-    return SolverConfig.for_robot(robot_from_spec(spec))
-
 
 # --------------------------------------------------------------------------- results
 
@@ -242,14 +225,7 @@ def _goals(spec: dict, goals: int, targets, goal_seed: int) -> np.ndarray:
     return random_reachable(robot_from_spec(spec), goals, seed=goal_seed)
 
 
-def _base(robot, config, base_link=None, tip_link=None) -> tuple[dict, dict]:
-    spec = robot_spec(robot, base_link=base_link, tip_link=tip_link)
-    if config is None:
-        config = default_config(spec)
-    elif isinstance(config, Mapping):
-        config = config_from_dict(config)
-    config.validate()
-    return spec, config_dict(config)
+_base = spec_and_config
 
 
 # --------------------------------------------------------------------------- experiments
@@ -532,9 +508,7 @@ def rerun_row(row: Mapping) -> dict:
     config = _as_obj(row["config"])
     target = [float(v) for v in _as_obj(row["target"])]
     seed = int(_as_obj(row["seed"]))
-    from ..backends import _solver  # the same cached construction the backends use
-
-    res = _solver(robot, config).solve(np.asarray(target), seed=seed)
+    res = cached_solver(robot, config).solve(np.asarray(target), seed=seed)  # as the backends build it
     out = {k: _as_obj(v) for k, v in row.items() if k not in RESULT_KEYS}
     out.update(result_fields(res))
     return out

@@ -42,7 +42,8 @@ import numpy as np
 
 from .. import CorrectionSettings, ModelIkSettings, RangeMode, Solver, SolverConfig, model_ik_corrected, model_ik_solve
 from .._core import status_name
-from ..backends import _solver, config_dict, robot_from_spec, robot_spec
+from ..backends import cached_solver
+from ..specs import config_dict, robot_from_spec, robot_spec
 from ..targets import random_reachable
 from .experiments import ExperimentResult, _Execution, _Run
 from .tasks import TaskBlock, TaskList
@@ -138,7 +139,7 @@ def solve_rows(robot: dict, config: dict, targets: list, seed: int, threads: int
     arm = robot_from_spec(robot)
     if name == "marl_ik":
         radius = config["settings"]["target_radius"]
-        results = _solver(robot, config["settings"]).solve_many(np.asarray(targets, dtype=float), seed=int(seed),
+        results = cached_solver(robot, config["settings"]).solve_many(np.asarray(targets, dtype=float), seed=int(seed),
                                                                 threads=int(threads))
         return [_fields(status_name(r.status), r.error, radius, r.fk_evaluations, 0, r.joint_travel, r.q)
                 for r in results]

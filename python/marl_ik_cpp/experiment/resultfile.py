@@ -32,7 +32,8 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
-from ..backends import RESULT_FIELDS, make_row
+from ..backends import make_row
+from ..rows import RESULT_FIELDS, parse_value
 from .output import OutputDir, replace_atomically, say_replaced, temporary_path
 from .tasks import TaskList
 
@@ -81,14 +82,6 @@ def csv_value(v: Any) -> str:
     if t is list and all(map(_finite_float, v)):
         return "[" + ",".join(map(float.__repr__, v)) + "]"
     return _encode_sorted(v) if isinstance(v, dict) else _encode(v)
-
-
-def parse_value(s: str) -> Any:
-    """The value of a CSV cell (JSON where it parses, else the string)."""
-    try:
-        return json.loads(s)
-    except (json.JSONDecodeError, TypeError):
-        return s
 
 
 def _columns(rows, fields: Sequence[str] = RESULT_FIELDS) -> list[str]:
@@ -240,7 +233,7 @@ class ResultFile:
     after checking them against the tasks; each kept row (with its history) goes to
     on_row(row), in order, and `done` is their number. append() then adds the next row,
     finish(summary) writes the JSON. `fields`: the result fields of a row (those of
-    :func:`~marl_ik_cpp.backends.result_fields`, or an experiment's own; "status" is a
+    :func:`~marl_ik_cpp.rows.result_fields`, or an experiment's own; "status" is a
     string, the others are JSON values)."""
 
     def __init__(self, out: OutputDir, name: str, kind: str, tasks: TaskList, history: bool, resume: bool,

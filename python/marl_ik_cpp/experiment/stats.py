@@ -24,6 +24,8 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from ..rows import example_row
+
 __all__ = ["BudgetCurve", "Series", "Summary", "budget_curve", "example_row", "first_goal_episode", "summarize"]
 
 #: Every finite double is an integer multiple of 2**-1074; with this many fraction bits
@@ -200,11 +202,3 @@ def budget_curve(rows: Iterable[Mapping], budgets: Sequence[int]) -> dict:
     for r in rows:
         c.add(r)
     return c.result()
-
-
-def example_row(rows: Sequence[Mapping]) -> Mapping:
-    """A typical solve: among the converged rows of run 0, the one with the median
-    number of episodes (ties: the lowest target index); else the first row."""
-    cand = [r for r in rows if r.get("run", 0) == 0 and r["converged"]] or list(rows)
-    cand = sorted(cand, key=lambda r: (r["episodes"], r["target_index"]))
-    return cand[len(cand) // 2]

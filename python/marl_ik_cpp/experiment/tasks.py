@@ -21,7 +21,8 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from ..backends import Task, make_row, robot_from_spec
+from ..backends import Task, make_row
+from ..specs import robot_from_spec
 
 __all__ = ["SEED_STRIDE", "TaskBlock", "TaskList", "row_seed"]
 
