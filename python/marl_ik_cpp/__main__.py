@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from . import Robot, Solver, SolverConfig, __version__
+from .experiment.arguments import positive_int
 
 
 # --------------------------------------------------------------------------- demo
@@ -44,37 +45,7 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-# --------------------------------------------------------------------------- argument types
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _int_list(text: str) -> list[int]:
-    try:
-        vals = [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
-    if not vals or min(vals) < 1:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers >= 1, got {text!r}")
-    return vals
-
-
-def _float_list(text: str) -> list[float]:
-    try:
-        vals = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-    if not vals:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
-    return vals
+# --------------------------------------------------------------------------- run options
 
 
 def _setting(text: str) -> tuple[str, str]:
@@ -92,7 +63,7 @@ def _add_run_options(p: argparse.ArgumentParser, *, out_default: str = "results"
     p.add_argument("--ray-address", metavar="ADDR", default=None,
                    help="address of an existing Ray cluster (e.g. auto, or ray://HOST:10001); "
                         "default: start a local cluster")
-    p.add_argument("--threads", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--threads", type=positive_int, default=None, metavar="N",
                    help="threads (or local Ray CPUs); default: all cores")
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bars, no summary lines")
@@ -114,11 +85,6 @@ def _check_run_options(parser: argparse.ArgumentParser, args: argparse.Namespace
         parser.error("--backend ray needs Ray: pip install 'marl_ik_cpp[ray]'")
 
 
-def _run_kwargs(args) -> dict:
-    return {"backend": args.backend, "threads": args.threads, "ray_address": args.ray_address,
-            "progress": False if args.quiet else None, "resume": args.resume}
-
-
 def _say(args, text: str) -> None:
     if not args.quiet:
         print(text, flush=True)
@@ -128,7 +94,7 @@ def _say(args, text: str) -> None:
 
 
 def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from .experiment import reproduce
+    from .reproduce import reproduce
 
     _check_run_options(parser, args)
     reproduce(args.out, quick=args.quick, backend=args.backend, threads=args.threads, ray_address=args.ray_address,
@@ -140,12 +106,11 @@ def _reproduce(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
 # --------------------------------------------------------------------------- experiment
 
 
-def _robot_and_config(parser, args):
+def _robot_and_config(args):
     """The robot spec and config of --robot, --base-link, --tip-link, --joints, --length, --lock and --set:
     the core's robot spec, SolverConfig.for_robot, then each --set in order (checked as a whole at the end)."""
     import logging
 
-    from . import SolverConfig
     from .specs import robot_from_spec, robot_spec
 
     if args.verbose:  # the warnings of URDF loading (urdfdom, kdl_parser) on stderr
@@ -172,8 +137,8 @@ def _robot_and_config(parser, args):
 
 
 def _targets_arg(parser, args, spec):
-    from .targets import load_targets, planar_workspace, random_reachable
     from .specs import robot_from_spec
+    from .targets import load_targets, planar_workspace, random_reachable
 
     text = args.targets
     if text is None:
@@ -196,117 +161,77 @@ def _targets_arg(parser, args, spec):
         raise ValueError(f"--targets: {e}") from None
 
 
+class _Cli:
+    """What an experiment's command gets from the command line (see registry.Command)."""
+
+    def __init__(self, args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+        from .experiment import RunOptions
+
+        self.args, self.parser = args, parser
+        # no rows kept: the rows go to the files as they come, memory does not grow with the targets
+        self.options = RunOptions(args.backend, args.threads, args.ray_address, False if args.quiet else None,
+                                  Path(args.out), args.resume, keep_rows=False)
+
+    def say(self, text: str) -> None:
+        _say(self.args, text)
+
+    def error(self, text: str):
+        self.parser.error(text)
+
+    def robot_and_config(self):
+        return _robot_and_config(self.args)
+
+    def targets(self, spec):
+        return _targets_arg(self.parser, self.args, spec)
+
+
 def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from . import experiment as ex
-    from .experiment.reproduce import resumed_note, summary_line as _line
-
     _check_run_options(parser, args)
-    spec, cfg = _robot_and_config(parser, args)
-    # no rows kept: the rows go to the files as they come, memory does not grow with the targets
-    kw = {**_run_kwargs(args), "out_dir": Path(args.out), "config": cfg, "seed": args.seed, "keep_rows": False}
     try:
-        if args.which == "grid":
-            r = ex.model_selection(spec, tilings=args.tilings, alphas=args.alphas, goals=args.goals, runs=args.runs,
-                                   name=args.name or "model_selection", **kw)
-            for c in r.cells:
-                _say(args, _line(f"T={c['tilings']} alpha={c['alpha']:g}", c))
-            b = r.best
-            _say(args, f"best: T={b['tilings']} alpha={b['alpha']:g}")
-        elif args.which in ("sweep", "repeat"):
-            targets = _targets_arg(parser, args, spec)
-            if args.which == "sweep":
-                r = ex.workspace_sweep(spec, targets=targets, n=args.n, name=args.name or "workspace_sweep", **kw)
-            else:
-                r = ex.repeatability(spec, targets=targets, n=args.n, runs=args.runs,
-                                     name=args.name or "repeatability", **kw)
-            _say(args, _line(r.name, r.summary))
-            if args.which == "repeat":
-                _say(args, f"reached in all {args.runs} runs: {r.summary['reached_all_runs']}/{r.summary['targets']}, "
-                           f"same targets every run: {r.summary['same_targets_every_run']}")
-        else:
-            r = ex.ablation(spec, goals=args.goals, runs=args.runs, name=args.name or "ablation", **kw)
-            for vname, v in r.variants.items():
-                _say(args, _line(vname, v) + f"; reached per run {v['reached_per_run']}, repeatable {v['repeatable']}, "
-                           f"median accumulated |reward| {v['accumulated_abs_reward_median']:.3g}")
+        r = args.command_record.run(args, _Cli(args, parser))
     finally:
         if args.backend == "ray":
             from . import backends
 
             backends.ray_shutdown()
-    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]{resumed_note(r)}")
-    return 0
-
-
-# --------------------------------------------------------------------------- carried-over learning
-
-_CARRYOVER_HELP = {
-    "trajectory": "learning carried over along a line, a circle and a figure eight (solve_sequence)",
-    "sequence": "random reachable targets in sequence, against CMA-ES and Nelder-Mead on each alone",
-    "joints": "planar arms of 6 to 96 joints: per-target, precise and sequence modes against the peers",
-}
-
-
-def _add_carryover_commands(esub) -> None:
-    for which, text in _CARRYOVER_HELP.items():
-        e = esub.add_parser(which, help=text, description=text)
-        if which != "joints":
-            e.add_argument("--robot", default="baxter", help="a robot spec as for the other experiments "
-                                                            "(default: baxter)")
-        e.add_argument("--radius", type=float, default=0.008, help="goal radius [m] (default 0.008)")
-        if which == "trajectory":
-            e.add_argument("--shapes", default="line,circle,figure8", help="comma-separated: line, circle, figure8")
-            e.add_argument("--spacings", type=_float_list, default=[0.005, 0.02],
-                           help="distances between targets [m] (default 0.005,0.02)")
-        else:
-            e.add_argument("--n", type=_positive_int, default=300 if which == "sequence" else 40,
-                           help="targets (per arm)")
-            e.add_argument("--peers", default="cmaes,nelder_mead",
-                           help="comma-separated peers (cmaes, nelder_mead; '' for none; the peers extra)")
-        if which == "joints":
-            e.add_argument("--joints", type=_int_list, default=[6, 12, 24, 48, 96], help="e.g. 6,12,24,48,96")
-        e.add_argument("--name", default=None, help="base name of the output files")
-        e.add_argument("--out", default="results", metavar="DIR", help="output directory (default: results)")
-        e.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
-        e.add_argument("--quiet", action="store_true", help="no summary lines")
-        e.set_defaults(run=_carryover, subparser=e)
-
-
-def _carryover(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from .experiment import carryover as co
-
-    if args.seed < 0:
-        parser.error(f"--seed must be >= 0, got {args.seed}")
-    say = None if args.quiet else (lambda text: print(text, flush=True))
-    kw = {"radius": args.radius, "seed": args.seed, "out_dir": Path(args.out), "say": say}
-    peers = tuple(p for p in getattr(args, "peers", "").split(",") if p)
-    if peers and importlib.util.find_spec("cmaes") is None:
-        parser.error("--peers needs the peers extra: pip install 'marl_ik_cpp[peers]' (or --peers '')")
-    if args.which == "trajectory":
-        r = co.trajectory(args.robot, shapes=[s for s in args.shapes.split(",") if s], spacings=args.spacings,
-                          name=args.name or "trajectory", **kw)
-    elif args.which == "sequence":
-        r = co.many_targets(args.robot, n=args.n, peers=peers, name=args.name or "many_targets", **kw)
-    else:
-        r = co.many_joints(args.joints, n=args.n, peers=peers, name=args.name or "many_joints", **kw)
-    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}  [{r.wall_time:.1f} s]")
-    return 0
-
-
-def _miscalibration(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from .experiment.miscalibration import run_command, summary_lines
-
-    _check_run_options(parser, args)
-    try:
-        r = run_command(args)
-    finally:
-        if args.backend == "ray":
-            from . import backends
-
-            backends.ray_shutdown()
-    for line in summary_lines(r):
+    for line in args.command_record.lines(r, args):
         _say(args, line)
-    _say(args, f"wrote {r.paths['csv']} and {r.paths['json']}")
     return 0
+
+
+def _add_robot_options(e: argparse.ArgumentParser) -> None:
+    e.add_argument("--robot", default="planar",
+                   help="planar[:N[:LENGTH]], baxter, continuum:PRESET, perturbed:E:SEED:ROBOT, or a URDF "
+                        "file (default: planar); the same spellings as marl_ik --robot (marl_ik --help lists "
+                        "them)")
+    e.add_argument("--base-link", "--base", dest="base_link", default=None, metavar="LINK",
+                   help="base link of a URDF robot")
+    e.add_argument("--tip-link", "--tip", dest="tip_link", default=None, metavar="LINK",
+                   help="tip link of a URDF robot")
+    e.add_argument("--joints", type=int, default=None, metavar="N", help="planar only: as planar:N")
+    e.add_argument("--length", type=float, default=None, metavar="L", help="planar only: as planar:N:L [m]")
+    e.add_argument("--lock", action="append", default=[], metavar="JOINT",
+                   help="hold JOINT at its rest value; repeatable; adds to the robot's own locks")
+    e.add_argument("--set", action="append", type=_setting, default=[], metavar="KEY=VALUE",
+                   help="set a SolverConfig field as marl_ik --set does, e.g. --set alpha=0.05 "
+                        "--set tiles=40,24,1 --set trace_mode=accumulating; applied in order to "
+                        "SolverConfig.for_robot(robot)")
+    e.add_argument("--verbose", action="store_true",
+                   help="print the warnings of URDF loading (urdfdom, kdl_parser) on stderr")
+
+
+def _add_experiment_commands(esub) -> None:
+    """One sub-command per command that a registered experiment declares, in their order."""
+    from .experiment import registry
+
+    for experiment in registry.experiments():
+        for command in experiment.commands:
+            e = esub.add_parser(command.name, help=command.help, description=command.help)
+            if command.robot:
+                _add_robot_options(e)
+            command.arguments(e)
+            _add_run_options(e)
+            e.set_defaults(run=_experiment, subparser=e, command_record=command)
 
 
 # --------------------------------------------------------------------------- plot
@@ -355,52 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(run=_reproduce, subparser=rep)
 
     exp = sub.add_parser("experiment", help="run one experiment")
-    esub = exp.add_subparsers(dest="which", required=True)
-    helps = {"grid": "Table 1: grid search over tilings x alpha on random goals",
-             "sweep": "one run over a target set (planar workspace, random reachable, or a file)",
-             "repeat": "the same targets over several seeds",
-             "ablation": "Table 2: with and without the reward-guided mechanism"}
-    for which, text in helps.items():
-        e = esub.add_parser(which, help=text, description=text)
-        e.add_argument("--robot", default="planar",
-                       help="planar[:N[:LENGTH]], baxter, continuum:PRESET, perturbed:E:SEED:ROBOT, or a URDF "
-                            "file (default: planar); the same spellings as marl_ik --robot (marl_ik --help lists "
-                            "them)")
-        e.add_argument("--base-link", "--base", dest="base_link", default=None, metavar="LINK",
-                       help="base link of a URDF robot")
-        e.add_argument("--tip-link", "--tip", dest="tip_link", default=None, metavar="LINK",
-                       help="tip link of a URDF robot")
-        e.add_argument("--joints", type=int, default=None, metavar="N", help="planar only: as planar:N")
-        e.add_argument("--length", type=float, default=None, metavar="L", help="planar only: as planar:N:L [m]")
-        e.add_argument("--lock", action="append", default=[], metavar="JOINT",
-                       help="hold JOINT at its rest value; repeatable; adds to the robot's own locks")
-        e.add_argument("--set", action="append", type=_setting, default=[], metavar="KEY=VALUE",
-                       help="set a SolverConfig field as marl_ik --set does, e.g. --set alpha=0.05 "
-                            "--set tiles=40,24,1 --set trace_mode=accumulating; applied in order to "
-                            "SolverConfig.for_robot(robot)")
-        e.add_argument("--verbose", action="store_true",
-                       help="print the warnings of URDF loading (urdfdom, kdl_parser) on stderr")
-        e.add_argument("--name", default=None, help="base name of the output files")
-        if which == "grid":
-            e.add_argument("--tilings", type=_int_list, default=[2, 4, 8, 16, 32], help="e.g. 2,4,8,16,32")
-            e.add_argument("--alphas", type=_float_list, default=[0.25, 0.16, 0.08, 0.05, 0.025],
-                           help="e.g. 0.25,0.16,0.08,0.05,0.025")
-        if which in ("grid", "ablation"):
-            e.add_argument("--goals", type=_positive_int, default=20, help="random reachable goals (default 20)")
-        if which in ("sweep", "repeat"):
-            e.add_argument("--targets", default=None,
-                           help="workspace (planar), random:N, or a file (.csv/.txt/.npy/.json); default: "
-                                "the 142-point workspace for planar arms, random:150 otherwise")
-            e.add_argument("--n", type=_positive_int, default=None, help="number of generated targets")
-        if which in ("grid", "repeat", "ablation"):
-            e.add_argument("--runs", type=_positive_int, default=1 if which == "grid" else 5,
-                           help="seeds per target")
-        _add_run_options(e)
-        e.set_defaults(run=_experiment, subparser=e)
-    _add_carryover_commands(esub)
-    from .experiment.miscalibration import add_subcommand  # issue 13: why model-free
-
-    add_subcommand(esub, _add_run_options, _miscalibration)
+    _add_experiment_commands(exp.add_subparsers(dest="which", required=True))
 
     plot = sub.add_parser("plot", help="draw the figures and report.md of a results directory")
     plot.add_argument("results", metavar="RESULTS", help="directory written by reproduce or experiment")

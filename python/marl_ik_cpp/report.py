@@ -569,7 +569,7 @@ _CONTINUUM_TEXT = {
 
 
 def _continuum_docs(src: Path) -> list[tuple[str, dict]]:
-    from .continuum import CONTINUUM_ARMS, continuum_name
+    from .experiment.continuum import CONTINUUM_ARMS, continuum_name
 
     return [(preset, doc) for preset in CONTINUUM_ARMS if (doc := _load(src, continuum_name(preset)))]
 
@@ -601,7 +601,7 @@ def continuum_section(src, timings: Mapping) -> list[str]:
          "target is reachable; goal radius 8 mm, position only, as in the paper.", "",
          "| arm | actuators | targets | reached | converged | error (reached) | mean episodes | mean actions | "
          "typical solve |", "|---|---|---|---|---|---|---|---|---|"]
-    from .continuum import continuum_name
+    from .experiment.continuum import continuum_name
 
     for preset, doc in docs:
         s = doc["summary"]

@@ -1,12 +1,14 @@
 """The carry-over experiments: trajectories, many targets in sequence, many joints."""
 
 import json
+import signal
 
 import numpy as np
 import pytest
 
+from _cli import script
 from marl_ik_cpp.__main__ import main
-from marl_ik_cpp.experiment import carryover as co
+from marl_ik_cpp import experiment as co
 
 
 @pytest.mark.parametrize("shape", co.SHAPES)
@@ -66,3 +68,42 @@ def test_a_peer_in_the_sequence_experiment_is_counted_like_ours():
     peer = [row for row in r.rows if row["solver"] == "cmaes"]
     assert len(peer) == 4 and all(row["fk_evaluations"] > 0 and row["joint_travel"] > 0 for row in peer)
     assert [row["target"] for row in peer] == [row["target"] for row in r.rows if row["solver"] == "marl_ik_sequence"]
+
+
+_SEQUENCE = """
+import sys
+from marl_ik_cpp import experiment as ex
+run = dict(threads=2, progress=False, out_dir=sys.argv[1], resume=sys.argv[2] == "resume")
+ex.many_targets("planar", n=12, peers=(), **run)
+ex.many_joints((6,), n=4, peers=(), **run)
+"""
+
+
+def _rows_on_disk(path) -> int:
+    return len(path.read_bytes().splitlines()) - 1
+
+
+@pytest.mark.parametrize("killed_at", [5, 22])  # in the sequence of many_targets; in that of many_joints
+def test_a_carryover_run_killed_within_a_sequence_resumes_to_the_same_files(tmp_path, killed_at):
+    r = script(_SEQUENCE, tmp_path / "ref", "fresh")
+    assert r.returncode == 0, r.stderr
+    r = script(_SEQUENCE, tmp_path / "out", "fresh", crash_after=killed_at)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    name = "many_targets" if killed_at <= 12 else "many_joints"
+    assert _rows_on_disk(tmp_path / "out" / f"{name}.csv") == killed_at - (12 if name == "many_joints" else 0)
+    r = script(_SEQUENCE, tmp_path / "out", "resume")
+    assert r.returncode == 0, r.stderr
+    for name in ("many_targets", "many_joints"):
+        for suffix in (".csv", ".json"):
+            ref = (tmp_path / "ref" / f"{name}{suffix}").read_bytes()
+            assert (tmp_path / "out" / f"{name}{suffix}").read_bytes() == ref
+
+
+def test_a_resumed_sequence_starts_again_where_its_sequence_began(tmp_path):
+    out = tmp_path / "out"
+    r = script(_SEQUENCE.replace("ex.many_joints", "pass  # ex.many_joints"), out, "fresh", crash_after=5)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    res = co.many_targets("planar", n=12, peers=(), threads=2, progress=False, out_dir=out, resume=True)
+    assert res.resumed == 0 and res.solves == 12  # 5 of the 12 rows were on disk: the sequence is solved again
+    again = co.many_targets("planar", n=12, peers=(), threads=2, progress=False, out_dir=out, resume=True)
+    assert again.resumed == 12 and again.rows == res.rows

@@ -158,7 +158,8 @@ def test_with_rest_and_with_locked_work_on_a_continuum_arm() -> None:
 
 
 def test_continuum_sweep_writes_rows_figures_and_a_report_section(tmp_path) -> None:
-    from marl_ik_cpp import continuum, experiment, plots, report
+    from marl_ik_cpp import experiment, plots, report
+    from marl_ik_cpp.experiment import continuum
 
     results = continuum.continuum_sweep(("3x40",), n=4, seed=0, out_dir=tmp_path, threads=2, progress=False)
     res = results["3x40"]

@@ -174,7 +174,7 @@ def test_out_of_range_config_overrides_exit_two(tmp_path, setting, message):
                                  FileNotFoundError("URDF file not found: 'x.urdf'")])
 def test_errors_raised_while_running_print_error_and_exit_two(monkeypatch, capsys, tmp_path, exc):
     from marl_ik_cpp import __main__ as cli
-    from marl_ik_cpp import experiment as ex
+    from marl_ik_cpp.experiment import sweep as ex
 
     def fail(*a, **k):
         raise exc
@@ -187,7 +187,7 @@ def test_errors_raised_while_running_print_error_and_exit_two(monkeypatch, capsy
 
 def test_ctrl_c_exits_130_with_a_resume_hint(monkeypatch, capsys, tmp_path):
     from marl_ik_cpp import __main__ as cli
-    from marl_ik_cpp import experiment as ex
+    from marl_ik_cpp.experiment import sweep as ex
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt

@@ -15,6 +15,7 @@ import pytest
 import marl_ik_cpp as mik
 from _cli import cli, script
 from marl_ik_cpp import experiment as ex
+from marl_ik_cpp import reproduce as rp
 from marl_ik_cpp.specs import robot_from_spec, robot_spec
 from marl_ik_cpp.experiment import miscalibration as mc
 from marl_ik_cpp.report_miscalibration import leaves_radius, miscalibration_section
@@ -217,4 +218,4 @@ def test_the_reproduction_runs_the_quick_version(tmp_path):
                                       say=lambda text: None)
     assert res.solves == 2 * len(mc.PERTURBATIONS) * len(mc.SOLVERS) * mc.QUICK["n"] * mc.QUICK["draws"]
     assert (tmp_path / "miscalibration.json").is_file()
-    assert "miscalibration" in ex.REPRODUCE_NAMES
+    assert "miscalibration" in rp.REPRODUCE_NAMES

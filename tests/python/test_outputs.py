@@ -18,6 +18,7 @@ import pytest
 import marl_ik_cpp as mik
 from _cli import cli, files
 from marl_ik_cpp import experiment as ex
+from marl_ik_cpp import reproduce as rp
 from marl_ik_cpp.experiment import output, resultfile
 
 FAST = ["--set", "episodes=20", "--quiet", "--threads", "2"]
@@ -49,7 +50,7 @@ def test_reproduce_keeps_user_files_that_share_a_name_prefix_with_its_own(tmp_pa
     for name, data in user.items():
         (tmp_path / name).write_bytes(data)
     with pytest.raises(_Stop):
-        ex.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
+        rp.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
     for name, data in user.items():
         assert (tmp_path / name).read_bytes() == data, name
     manifest = json.loads((tmp_path / ex.MANIFEST_NAME).read_text())
@@ -62,7 +63,7 @@ def test_reproduce_refuses_a_report_md_it_did_not_write(tmp_path):
     (tmp_path / "report.md").write_text("# my own report\n")
     before = files(tmp_path)
     with pytest.raises(ex.ForeignFile, match=r"report\.md exists and was not written by marl_ik_cpp"):
-        ex.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
+        rp.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
     after = files(tmp_path)
     assert after.pop(ex.LOCK_NAME) == b""  # only the (empty) lock file is new
     assert after == before
@@ -75,13 +76,13 @@ def test_reproduce_deletes_and_says_it_replaces_only_an_earlier_reproductions_fi
                        out_dir=tmp_path, name="mine")  # another experiment's files
     stop_after_first_row(monkeypatch)
     with pytest.raises(_Stop):
-        ex.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
+        rp.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
     with ex.OutputDir(tmp_path, run="reproduce") as out:  # a full run's file, which a quick run does not write
         out.claim(["baxter_grid.csv"])
     (tmp_path / "baxter_grid.csv").write_text("stale\n")
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="marl_ik_cpp.experiment"), pytest.raises(_Stop):
-        ex.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
+        rp.reproduce(tmp_path, quick=True, threads=2, progress=False, say=None)
     said = " ".join(r.getMessage() for r in caplog.records)
     assert "replacing" in said and "of an earlier run" in said and "planar_grid.csv" in said, said
     assert not (tmp_path / "baxter_grid.csv").exists()  # an earlier reproduction's, not written again

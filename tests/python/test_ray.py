@@ -58,6 +58,15 @@ def test_ray_rows_equal_thread_rows_miscalibration(cluster):
     assert on_ray.summary == threads.summary
 
 
+def test_ray_rows_equal_thread_rows_carryover(cluster):
+    # a sequence is one Ray task; the per-target solves and the peers are batched as usual
+    peers = ("nelder_mead",) if __import__("importlib").util.find_spec("scipy") else ()
+    kw = {"n": 9, "peers": peers, "progress": False}
+    assert ex.many_targets("planar", backend="ray", **kw).rows == ex.many_targets("planar", threads=2, **kw).rows
+    kw = {"n": 3, "peers": (), "progress": False}
+    assert ex.many_joints((6,), backend="ray", **kw).rows == ex.many_joints((6,), threads=2, **kw).rows
+
+
 def test_ray_uses_the_running_cluster_and_leaves_it_running(cluster):
     assert ray.is_initialized()
     backends.ray_init()  # already initialised: used as it is

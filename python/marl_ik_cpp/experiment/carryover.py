@@ -1,65 +1,60 @@
-"""Learning carried over (issue 12): trajectories, many targets, many joints.
-
-Each experiment runs :meth:`marl_ik_cpp.Solver.solve_sequence` (one arm, targets in
+"""What the carry-over experiments share (issue 12): :mod:`.trajectory`, :mod:`.many_targets`
+and :mod:`.many_joints` run :meth:`marl_ik_cpp.Solver.solve_sequence` (one arm, targets in
 order, what was learnt kept) beside per-target solves and the model-free peers of
-:mod:`marl_ik_cpp.peers` (CMA-ES, Nelder-Mead; the ``peers`` extra), on the same
-targets with the same FK, and writes ``<name>.csv`` and ``<name>.json`` (one row per
-(case, solver, target)). A row holds the robot spec, the config, the target, its seed
-and the result: ``reached``, ``error`` [m], ``fk_evaluations`` and ``joint_travel``.
+:mod:`marl_ik_cpp.peers` (CMA-ES, Nelder-Mead; the ``peers`` extra), on the same targets
+with the same FK.
 
-- :func:`trajectory`: targets along a line, a circle and a figure eight, 5 mm and
-  2 cm apart; samples and joint travel per target, the tip error along the path.
-- :func:`many_targets`: random reachable targets in sequence: samples per target
-  against its index (a learning curve); CMA-ES and Nelder-Mead solve each target
-  alone (they have no memory), their medians are flat lines.
-- :func:`many_joints`: planar arms of 6 to 96 joints (1 m): per-target (paper's mode
-  and the precise pipeline) and carried-over modes against CMA-ES and Nelder-Mead.
-
-A sequence is one unit of work (target i depends on targets 0..i-1), so these
-experiments run their sequences one after the other; the files are written at the
-end, atomically, in the locked output directory. Seeds: target i of a sequence uses
-``seed + i``; per-target solves and peers use the same seed per target.
+Their rows (:data:`ROWS`, one per (case, solver, target)) hold the labels, the target's
+``index`` in its sequence, its seed, the target, ``reached``, ``error`` [m],
+``fk_evaluations`` and ``joint_travel``, then the robot spec and the config. They run on
+the execution layer of every experiment (threads or Ray, rows written as they come,
+``resume``): a sequence is one unit of work (target i depends on targets 0..i-1), solved
+by one call; the peers and the per-target solves are batched as usual. Seeds: target i of
+a sequence uses ``seed + i``; per-target solves and peers use the same seed per target.
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import json
-import time
-from dataclasses import dataclass, field
-from pathlib import Path
+import functools
+import importlib.util
+import logging
+from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .. import SolverConfig
-from ..specs import config_dict, robot_from_spec, robot_spec, solver_config
+from .._core import Solver
+from ..backends import cached_solver
+from ..peers import PEERS
+from ..rows import RowSchema
+from ..specs import config_from_dict, robot_from_spec
 from ..targets import random_reachable
-from .output import OutputDir, replace_atomically
+from .arguments import positive_int
+from .registry import Plan
+from .run import Execution, ExperimentResult, RunOptions, resumed_note
+from .tasks import TaskBlock, TaskList
 
-__all__ = ["CarryOverResult", "SHAPES", "path_targets", "trajectory", "many_targets", "many_joints"]
+__all__ = ["CarryOverResult", "PATH_LENGTH", "ROWS", "SHAPES", "path_targets", "peer_blocks", "per_target_block",
+           "sequence_block"]
 
-#: The path shapes of :func:`trajectory`.
+#: The path shapes of :func:`~.trajectory.trajectory`.
 SHAPES = ("line", "circle", "figure8")
 #: The length of every path [m] (100 targets 5 mm apart; 25 targets 2 cm apart).
 PATH_LENGTH = 0.495
 #: The pose whose tip is the centre of the paths, per robot kind.
 _CENTRE_POSE = {"baxter_left_arm": [0.0, -0.3, 0.0, 1.2, 0.0, 0.8, 0.0]}
-
 _PEER_BUDGET = 20000  # FK evaluations a peer may spend on one target
+
+#: The rows of the carry-over experiments.
+ROWS = RowSchema(("reached", "error", "fk_evaluations", "joint_travel"), place=(None, "index"),
+                 fields_before_robot=True)
+
+log = logging.getLogger("marl_ik_cpp.experiment")
 
 
 @dataclass
-class CarryOverResult:
+class CarryOverResult(ExperimentResult):
     """Rows (one per (case, solver, target)), a summary per case and solver, the files."""
-
-    name: str
-    kind: str
-    rows: list[dict]
-    summary: dict
-    paths: dict[str, str] = field(default_factory=dict)
-    wall_time: float = 0.0
 
 
 # --------------------------------------------------------------------------- paths
@@ -102,7 +97,10 @@ def path_targets(shape: str, centre, spacing: float, n: int, *, planar: bool = F
     return _resample(curve, spacing, n)
 
 
-def _centre(spec: Mapping, robot) -> np.ndarray:
+def path_centre(spec: Mapping, robot) -> np.ndarray:
+    """The centre of the paths [m] (3,) of an arm: the tip at :data:`_CENTRE_POSE` (the Baxter),
+    60 % of the reach off the x axis (a planar arm), or halfway between the rest tip and a
+    random reachable one."""
     q = _CENTRE_POSE.get(spec.get("kind"))
     if q is not None:
         return robot.fk(q)
@@ -112,209 +110,149 @@ def _centre(spec: Mapping, robot) -> np.ndarray:
     return 0.5 * (robot.fk(robot.rest) + random_reachable(robot, 1, seed=0)[0])
 
 
-# --------------------------------------------------------------------------- solving
+# --------------------------------------------------------------------------- the units of work
 
 
-def _config(spec: Mapping, robot, radius: float, config) -> SolverConfig:
-    return solver_config(robot, config, radius=radius)
+def _fields(r) -> dict:
+    return {"reached": bool(r.reached), "error": float(r.error), "fk_evaluations": int(r.fk_evaluations),
+            "joint_travel": float(r.joint_travel)}
 
 
-def _row(labels: Mapping, spec: Mapping, cfg: Mapping, target, seed: int, r) -> dict:
-    return {**labels, "seed": int(seed), "target": [float(v) for v in target], "reached": bool(r.reached),
-            "error": float(r.error), "fk_evaluations": int(r.fk_evaluations),
-            "joint_travel": float(r.joint_travel), "robot": dict(spec), "config": dict(cfg)}
+def in_sequence(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
+                history: bool = False) -> list[dict]:
+    """The targets in order by a fresh solver's ``solve_sequence`` (target i with seed + i)."""
+    del threads, history
+    solver = Solver(robot_from_spec(robot), config_from_dict(config))
+    return [_fields(r) for r in solver.solve_sequence(np.asarray(targets, dtype=float), seed=int(seed))]
 
 
-def _sequence_rows(labels, spec, robot, cfg, targets, seed) -> list[dict]:
-    from .. import Solver
-
-    results = Solver(robot, cfg).solve_sequence(np.asarray(targets), seed=seed)
-    c = config_dict(cfg)
-    return [_row({**labels, "solver": "marl_ik_sequence", "index": i}, spec, c, t, seed + i, r)
-            for i, (t, r) in enumerate(zip(targets, results))]
-
-
-def _per_target_rows(labels, spec, robot, cfg, targets, seed, solver_name) -> list[dict]:
-    from .. import Solver
-
-    results = Solver(robot, cfg).solve_many(np.asarray(targets), seed=seed, threads=1)
-    c = config_dict(cfg)
-    return [_row({**labels, "solver": solver_name, "index": i}, spec, c, t, seed + i, r)
-            for i, (t, r) in enumerate(zip(targets, results))]
+def per_target(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
+               history: bool = False) -> list[dict]:
+    """Each target alone (``solve_many``, target i with seed + i)."""
+    del history
+    results = cached_solver(robot, config).solve_many(np.asarray(targets, dtype=float), seed=int(seed),
+                                                      threads=int(threads))
+    return [_fields(r) for r in results]
 
 
-def _peer_rows(labels, spec, robot, cfg, targets, seed, peers) -> list[dict]:
-    from ..peers import PEERS
-
-    rows = []
-    c = config_dict(cfg)
-    for name in peers:
-        if name not in PEERS:
-            raise ValueError(f"peers: unknown peer {name!r}; known: {', '.join(PEERS)}")
-        for i, t in enumerate(targets):
-            r = PEERS[name](robot, t, cfg.target_radius, seed=seed + i, max_evaluations=_PEER_BUDGET)
-            rows.append(_row({**labels, "solver": name, "index": i}, spec, c, t, seed + i, r))
-    return rows
+def peer(name: str, robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
+         history: bool = False) -> list[dict]:
+    """Each target alone by the peer `name` of :data:`marl_ik_cpp.peers.PEERS` (seed + i), to the
+    config's target radius, within :data:`_PEER_BUDGET` FK evaluations."""
+    del threads, history
+    arm, solve = robot_from_spec(robot), PEERS[name]
+    return [_fields(solve(arm, np.asarray(t, dtype=float), config["target_radius"], seed=int(seed) + i,
+                          max_evaluations=_PEER_BUDGET)) for i, t in enumerate(targets)]
 
 
-# --------------------------------------------------------------------------- statistics and files
+def sequence_block(name: str, labels: Mapping, spec: dict, config: dict, targets, seed: int) -> TaskBlock:
+    """The targets in sequence (solver label ``marl_ik_sequence``)."""
+    return TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": "marl_ik_sequence"}, ROWS,
+                     in_sequence, sequence=True)
 
 
-def _summaries(rows: Sequence[Mapping], case_keys: Sequence[str], skip: int = 0) -> list[dict]:
-    """Per (case, solver): targets reached, and over the rows with index >= skip the median
-    samples and joint travel (all rows, and the reached ones), the largest error."""
-    groups: dict[tuple, list] = {}
-    for r in rows:
-        groups.setdefault(tuple(r[k] for k in case_keys) + (r["solver"],), []).append(r)
-    out = []
-    for key, rs in groups.items():
-        tail = [r for r in rs if r["index"] >= skip]
-        ok = [r for r in tail if r["reached"]]
-        med = lambda xs: float(np.median(xs)) if xs else None  # noqa: E731
-        out.append({**dict(zip(case_keys, key[:-1])), "solver": key[-1], "n": len(rs),
-                    "reached": sum(r["reached"] for r in rs), "from_index": skip,
-                    "median_samples": med([r["fk_evaluations"] for r in tail]),
-                    "median_samples_reached": med([r["fk_evaluations"] for r in ok]),
-                    "median_travel": med([r["joint_travel"] for r in tail]),
-                    "max_error_mm": 1000.0 * max(r["error"] for r in rs)})
-    return out
+def per_target_block(name: str, labels: Mapping, spec: dict, config: dict, targets, seed: int,
+                     solver: str) -> TaskBlock:
+    """Each target alone by ours, labelled `solver`."""
+    return TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": solver}, ROWS, per_target)
 
 
-_CSV_LAST = ("solver", "index", "seed", "target", "reached", "error", "fk_evaluations", "joint_travel", "robot",
-             "config")
+def peer_blocks(name: str, labels: Mapping, spec: dict, config: dict, targets, seed: int,
+                peers: Sequence[str]) -> list[TaskBlock]:
+    """One block per peer (ValueError naming an unknown one)."""
+    for p in peers:
+        if p not in PEERS:
+            raise ValueError(f"peers: unknown peer {p!r}; known: {', '.join(PEERS)}")
+    return [TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": p}, ROWS, functools.partial(peer, p))
+            for p in peers]
 
 
-def _csv_text(rows: Sequence[Mapping]) -> str:
-    keys: list[str] = []
-    for r in rows:
-        keys += [k for k in r if k not in keys]
-    cols = [k for k in keys if k not in _CSV_LAST] + [k for k in _CSV_LAST if k in keys]
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(cols)
-    for r in rows:
-        w.writerow([v if isinstance(v, str) else json.dumps(v, separators=(",", ":"), sort_keys=True)
-                    for v in (r.get(c, "") for c in cols)])
-    return buf.getvalue()
+# --------------------------------------------------------------------------- statistics
 
 
-def _finish(name: str, kind: str, rows: list[dict], summary: dict, out_dir, t0: float) -> CarryOverResult:
-    res = CarryOverResult(name, kind, rows, summary, wall_time=time.perf_counter() - t0)
-    if out_dir is not None:
-        with OutputDir(out_dir) as out:
-            files = [f"{name}.csv", f"{name}.json"]
-            out.claim(files)
-            from .. import __version__
+class Cases:
+    """Per (case, solver), row by row: targets reached, and over the rows with index >= skip
+    the median samples and joint travel (all rows, and the reached ones), the largest error."""
 
-            doc = {"experiment": name, "kind": kind, "marl_ik_cpp": __version__, "summary": summary, "rows": rows}
-            replace_atomically(out.path / files[0], lambda f: f.write(_csv_text(rows)))
-            replace_atomically(out.path / files[1], lambda f: json.dump(doc, f, separators=(",", ":")))
-            out.record_time(name, res.wall_time, solves=len(rows))
-            res.paths = {"csv": str(out.path / files[0]), "json": str(out.path / files[1])}
-    return res
+    def __init__(self, case_keys: Sequence[str], skip: int = 0) -> None:
+        self.case_keys, self.skip = tuple(case_keys), skip
+        self.groups: dict[tuple, dict] = {}
 
+    def add(self, r: Mapping) -> dict:
+        """Adds a row; returns its group's numbers so far."""
+        key = tuple(r[k] for k in self.case_keys) + (r["solver"],)
+        g = self.groups.get(key)
+        if g is None:
+            g = self.groups[key] = {"n": 0, "reached": 0, "fk": [], "fk_reached": [], "travel": [], "error": None}
+        g["n"] += 1
+        g["reached"] += r["reached"]
+        if g["error"] is None or r["error"] > g["error"]:  # as max() does
+            g["error"] = r["error"]
+        if r["index"] >= self.skip:
+            g["fk"].append(r["fk_evaluations"])
+            g["travel"].append(r["joint_travel"])
+            if r["reached"]:
+                g["fk_reached"].append(r["fk_evaluations"])
+        return g
 
-# --------------------------------------------------------------------------- experiments
+    def result(self) -> list[dict]:
+        def med(xs):
+            return float(np.median(xs)) if xs else None
 
-
-def trajectory(
-    robot: str | dict = "baxter",
-    *,
-    shapes: Sequence[str] = SHAPES,
-    spacings: Sequence[float] = (0.005, 0.02),
-    radius: float = 0.008,
-    config=None,
-    seed: int = 0,
-    out_dir=None,
-    name: str = "trajectory",
-    say: Callable[[str], None] | None = None,
-) -> CarryOverResult:
-    """Each shape at each spacing: one :meth:`~marl_ik_cpp.Solver.solve_sequence` along
-    ``path_targets(shape, centre, spacing, n)`` with n = PATH_LENGTH / spacing + 1
-    (100 targets 5 mm apart, 25 targets 2 cm apart), a fresh solver each, goal radius
-    `radius` [m]. The summary gives the medians from the 11th target on."""
-    t0 = time.perf_counter()
-    spec = robot_spec(robot)
-    arm = robot_from_spec(spec)
-    cfg = _config(spec, arm, radius, config)
-    centre = _centre(spec, arm)
-    rows: list[dict] = []
-    for shape in shapes:
-        for spacing in spacings:
-            n = int(np.floor(PATH_LENGTH / spacing + 1e-9)) + 1
-            targets = path_targets(shape, centre, spacing, n, planar=arm.is_planar)
-            rows += _sequence_rows({"experiment": name, "shape": shape, "spacing": float(spacing)}, spec, arm, cfg,
-                                   targets, seed)
-            if say:
-                tail = [r["fk_evaluations"] for r in rows[-n:]][10:]
-                say(f"{name} {shape} {1000 * spacing:g} mm: reached {sum(r['reached'] for r in rows[-n:])}/{n}, "
-                    f"median samples after 10: {np.median(tail) if tail else '-'}")
-    summary = {"robot": spec, "config": config_dict(cfg), "seed": seed, "centre": [float(v) for v in centre],
-               "cases": _summaries(rows, ("shape", "spacing"), skip=10)}
-    return _finish(name, "trajectory", rows, summary, out_dir, t0)
+        return [{**dict(zip(self.case_keys, key[:-1])), "solver": key[-1], "n": g["n"], "reached": g["reached"],
+                 "from_index": self.skip, "median_samples": med(g["fk"]),
+                 "median_samples_reached": med(g["fk_reached"]), "median_travel": med(g["travel"]), "max_error_mm": 1000.0 * g["error"]}
+                for key, g in self.groups.items()]
 
 
-def many_targets(
-    robot: str | dict = "baxter",
-    *,
-    n: int = 300,
-    radius: float = 0.008,
-    peers: Sequence[str] = ("cmaes", "nelder_mead"),
-    config=None,
-    seed: int = 0,
-    target_seed: int | None = None,
-    out_dir=None,
-    name: str = "many_targets",
-    say: Callable[[str], None] | None = None,
-) -> CarryOverResult:
-    """`n` random reachable targets (``random_reachable(robot, n, seed=target_seed)``,
-    target_seed defaulting to seed) solved in sequence by ours, and one by one by each
-    peer. The summary gives the medians over all targets and over the last third."""
-    t0 = time.perf_counter()
-    spec = robot_spec(robot)
-    arm = robot_from_spec(spec)
-    cfg = _config(spec, arm, radius, config)
-    targets = random_reachable(arm, n, seed=seed if target_seed is None else target_seed)
-    labels = {"experiment": name}
-    rows = _sequence_rows(labels, spec, arm, cfg, targets, seed)
-    rows += _peer_rows(labels, spec, arm, cfg, targets, seed, peers)
-    summary = {"robot": spec, "config": config_dict(cfg), "seed": seed, "n": n,
-               "all": _summaries(rows, ()), "last_third": _summaries(rows, (), skip=n - n // 3)}
-    if say:
-        for s in summary["last_third"]:
-            say(f"{name} {s['solver']}: reached {s['reached']}/{s['n']}, median samples over the last "
-                f"{n // 3}: {s['median_samples']}")
-    return _finish(name, "many_targets", rows, summary, out_dir, t0)
+# --------------------------------------------------------------------------- running
 
 
-def many_joints(
-    joints: Sequence[int] = (6, 12, 24, 48, 96),
-    *,
-    n: int = 40,
-    radius: float = 0.008,
-    peers: Sequence[str] = ("cmaes", "nelder_mead"),
-    seed: int = 0,
-    out_dir=None,
-    name: str = "many_joints",
-    say: Callable[[str], None] | None = None,
-) -> CarryOverResult:
-    """Planar arms of each joint count, total length 1 m, `n` random reachable targets
-    each: ours per target in the paper's mode (``marl_ik``, SolverConfig.for_robot) and
-    in the precise pipeline (``marl_ik_precise``), ours in sequence, and the peers."""
-    t0 = time.perf_counter()
-    rows: list[dict] = []
-    for k in joints:
-        spec = robot_spec(f"planar:{int(k)}:1.0")
-        arm = robot_from_spec(spec)
-        cfg = _config(spec, arm, radius, None)
-        targets = random_reachable(arm, n, seed=seed)
-        labels = {"experiment": name, "joints": int(k)}
-        rows += _per_target_rows(labels, spec, arm, cfg, targets, seed, "marl_ik")
-        precise = cfg.replace(refine_below=radius * 1.0001)
-        rows += _per_target_rows(labels, spec, arm, precise, targets, seed, "marl_ik_precise")
-        rows += _sequence_rows(labels, spec, arm, cfg, targets, seed)
-        rows += _peer_rows(labels, spec, arm, cfg, targets, seed, peers)
-        if say:
-            say(f"{name} {k} joints: done [{time.perf_counter() - t0:.1f} s]")
-    summary = {"seed": seed, "n": n, "joints": [int(k) for k in joints], "cases": _summaries(rows, ("joints",))}
-    return _finish(name, "many_joints", rows, summary, out_dir, t0)
+def run_carryover(name: str, kind: str, blocks: list[TaskBlock], add: Callable[[dict], None],
+                  summary: Callable[[], dict], opts: RunOptions) -> CarryOverResult:
+    """Runs the blocks of a carry-over experiment (each row to `add`), then its summary()."""
+    execution = Execution(TaskList(blocks, ROWS), opts, name, kind, history=False)
+    execution.run(add)
+    return execution.finish(CarryOverResult(name, kind, None, summary()))
+
+
+def reproduction_peers(plan: Plan) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The peers of the reproduction's carry-over steps (full mode, quick mode): CMA-ES and
+    Nelder-Mead where the peers extra is installed (else none, with a warning, once)."""
+    if "carryover_peers" not in plan.memo:
+        peers = ("cmaes", "nelder_mead") if importlib.util.find_spec("cmaes") else ()
+        if not peers:
+            log.warning("the carry-over experiments run without CMA-ES and Nelder-Mead: they need the peers extra "
+                        "(pip install 'marl_ik_cpp[peers]')")
+        plan.memo["carryover_peers"] = peers
+    peers = plan.memo["carryover_peers"]
+    return peers, peers[:1]
+
+
+def say_solves(plan: Plan, r: CarryOverResult) -> CarryOverResult:
+    """The reproduction's line of a carry-over step."""
+    plan.say(f"{r.name}: {r.solves} solves  [{r.wall_time:.1f} s]{resumed_note(r)}")
+    return r
+
+
+# --------------------------------------------------------------------------- the command line
+
+
+def add_arguments(p, *, robot: bool, peers: bool, n: int | None = None) -> None:
+    """The flags of the carry-over commands before their own: --robot, --radius (and --n, --peers)."""
+    if robot:
+        p.add_argument("--robot", default="baxter", help="a robot spec as for the other experiments "
+                                                        "(default: baxter)")
+    p.add_argument("--radius", type=float, default=0.008, help="goal radius [m] (default 0.008)")
+    if peers:
+        p.add_argument("--n", type=positive_int, default=n, help="targets (per arm)")
+        p.add_argument("--peers", default="cmaes,nelder_mead",
+                       help="comma-separated peers (cmaes, nelder_mead; '' for none; the peers extra)")
+
+
+def peers_arg(args, cli) -> tuple[str, ...]:
+    """The peers of --peers (a usage error if they need the peers extra and it is missing)."""
+    peers = tuple(p for p in args.peers.split(",") if p)
+    if peers and importlib.util.find_spec("cmaes") is None:
+        cli.error("--peers needs the peers extra: pip install 'marl_ik_cpp[peers]' (or --peers '')")
+    return peers

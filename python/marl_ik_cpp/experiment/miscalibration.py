@@ -34,23 +34,25 @@ d draws the same errors at every e, scaled by e, so the curves over e are smooth
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .. import CorrectionSettings, ModelIkSettings, RangeMode, Solver, SolverConfig, model_ik_corrected, model_ik_solve
-from .._core import status_name
+from .._core import CorrectionSettings, ModelIkSettings, model_ik_corrected, model_ik_solve, status_name
 from ..backends import cached_solver
-from ..specs import config_dict, robot_from_spec, robot_spec
+from ..rows import RowSchema
+from ..specs import config_dict, robot_from_spec, robot_spec, solver_config
 from ..targets import random_reachable
-from .experiments import ExperimentResult, _Execution, _Run
+from .arguments import comma_list
+from .registry import Command, Experiment, Figure, Plan, Step, register
+from .run import Execution, ExperimentResult, RunOptions, resumed_note, wrote_line
 from .tasks import TaskBlock, TaskList
 
-__all__ = ["ARMS", "FIELDS", "FULL", "MiscalibrationResult", "PERTURBATIONS", "QUICK", "RADIUS", "SOLVERS",
-           "add_subcommand", "miscalibration", "reproduce_miscalibration", "run_command", "solve_rows",
-           "solver_configs", "summary_lines", "true_arm_spec"]
+__all__ = ["ARMS", "EXPERIMENT", "FIELDS", "FULL", "MiscalibrationResult", "PERTURBATIONS", "QUICK", "RADIUS",
+           "ROWS", "SOLVERS", "STEP", "miscalibration", "reproduce_miscalibration", "solve_rows", "solver_configs",
+           "summary_lines", "true_arm_spec"]
 
 #: The nominal arms, by the row's ``arm`` label.
 ARMS = {"baxter": {"kind": "baxter_left_arm"}, "continuum": {"kind": "continuum", "preset": "stiff_flop"}}
@@ -60,6 +62,8 @@ SOLVERS = ("marl_ik", "model_based", "model_based_corrected", "cmaes")
 #: The result fields of a row.
 FIELDS = ("status", "reached", "error", "within_8mm", "within_1mm", "fk_evaluations", "model_evaluations",
           "joint_travel", "q")
+#: The rows of the experiment.
+ROWS = RowSchema(FIELDS)
 #: The goal radius [m] of ours, the corrected model-based peer and CMA-ES.
 RADIUS = 0.001
 #: The sizes of the full run and of ``quick`` (reproduce --quick, CI): targets per true arm, true arms.
@@ -88,19 +92,6 @@ def true_arm_spec(arm: str | Mapping, perturbation: float, seed: int) -> dict:
                        "seed": int(seed)})
 
 
-def _learner_config(nominal, radius: float) -> SolverConfig:
-    """for_robot(nominal) with the goal `radius`; estimated tile-coder ranges are estimated on
-    the nominal model once and given (the solver then never samples the true arm to find them)."""
-    cfg = SolverConfig.for_robot(nominal)
-    if cfg.ranges == RangeMode.estimate:
-        for key, value in Solver(nominal, cfg).tile_coder.ranges.items():
-            setattr(cfg, key, value)
-        cfg.ranges = RangeMode.given
-    cfg.target_radius = float(radius)
-    cfg.validate()
-    return cfg
-
-
 def solver_configs(nominal_spec: Mapping, radius: float = RADIUS, solvers: Sequence[str] = SOLVERS) -> dict:
     """The row config of each solver for arms of this nominal spec: {"solver": name, ...its
     settings}, all plain JSON (the rows record them; :func:`solve_rows` runs them)."""
@@ -114,7 +105,10 @@ def solver_configs(nominal_spec: Mapping, radius: float = RADIUS, solvers: Seque
     else:
         sigma = _RANGE_SIGMA * float(np.min(nominal.upper - nominal.lower))
     every = {
-        "marl_ik": {"solver": "marl_ik", "settings": config_dict(_learner_config(nominal, radius))},
+        # for_robot(nominal), its tile-coder ranges estimated on the nominal model once and given (the
+        # solver then never samples the true arm to find them)
+        "marl_ik": {"solver": "marl_ik",
+                    "settings": config_dict(solver_config(nominal, radius=radius, given_ranges=True))},
         "model_based": {"solver": "model_based", "settings": model, "radius": float(radius)},
         "model_based_corrected": {"solver": "model_based_corrected", "settings": model,
                                   "correction": CorrectionSettings(radius=radius).to_dict(), "radius": float(radius)},
@@ -217,20 +211,17 @@ def miscalibration(
     radius: float = RADIUS,
     solvers: Sequence[str] = SOLVERS,
     seed: int = 0,
-    backend: str = "threads",
-    threads: int | None = None,
-    ray_address: str | None = None,
-    progress: bool | None = None,
-    out_dir=None,
     name: str = "miscalibration",
-    resume: bool = False,
-    keep_rows: bool = True,
+    options: RunOptions | None = None,
+    **run,
 ) -> MiscalibrationResult:
     """Every solver on `n` random reachable targets of `draws` true arms per (arm, e), `runs`
-    seeds each (see the module's docstring). `arms`: names of :data:`ARMS`. Returns the rows
+    seeds each (see the module's docstring). `arms`: names of :data:`ARMS`; `run`: the fields
+    of :class:`RunOptions`, or `options`. Returns the rows
     and a summary with one case per (arm, perturbation, solver): targets within 8 mm and
     1 mm, the median and 90th percentile of the error on the true arm, the median samples
     (all, and of the targets within 1 mm), joint travel and model evaluations."""
+    opts = RunOptions.build(options, run, "miscalibration")
     unknown = [a for a in arms if a not in ARMS]
     if unknown or not arms:
         raise ValueError(f"arms must be some of {', '.join(ARMS)}, got {list(arms)!r}")
@@ -251,15 +242,14 @@ def miscalibration(
                 targets = random_reachable(robot_from_spec(spec), n, seed=seed + d)
                 for s, cfg in configs.items():
                     blocks.append(TaskBlock(name, spec, cfg, targets, runs, seed,
-                                            {"arm": a, "perturbation": e, "draw": d, "solver": s}))
-    run = _Execution(TaskList(blocks), _Run(backend, threads, ray_address, progress, out_dir, resume, keep_rows),
-                     name, "miscalibration", history=False, work=solve_rows, fields=FIELDS)
+                                            {"arm": a, "perturbation": e, "draw": d, "solver": s}, ROWS))
+    execution = Execution(TaskList(blocks), opts, name, "miscalibration", history=False, work=solve_rows)
     cases = {(a, e, s): _Case() for a in arms for e in perturbations for s in solvers}
-    run.run(lambda r: cases[(r["arm"], r["perturbation"], r["solver"])].add(r))
+    execution.run(lambda r: cases[(r["arm"], r["perturbation"], r["solver"])].add(r))
     out = [{"arm": a, "perturbation": e, "solver": s, **c.result()} for (a, e, s), c in cases.items()]
     summary = {"arms": {a: ARMS[a] for a in arms}, "perturbations": perturbations, "solvers": list(solvers),
                "n": n, "draws": draws, "runs": runs, "radius": radius, "seed": seed, "cases": out}
-    return run.finish(MiscalibrationResult(name, "miscalibration", None, summary, cases=out))
+    return execution.finish(MiscalibrationResult(name, "miscalibration", None, summary, cases=out))
 
 
 def summary_lines(res: MiscalibrationResult) -> list[str]:
@@ -271,60 +261,67 @@ def summary_lines(res: MiscalibrationResult) -> list[str]:
                      f"{c['samples_median']:.0f} samples"
                      for c in res.cases if c["arm"] == a and c["perturbation"] == e]
             lines.append(f"{res.name} {a} e={e:g}: " + "; ".join(parts))
-    lines.append(f"{res.name}: {res.solves} solves  [{res.wall_time:.1f} s]"
-                 + (f" (resumed: {res.resumed}/{res.solves} rows were done)" if res.resumed else ""))
+    lines.append(f"{res.name}: {res.solves} solves  [{res.wall_time:.1f} s]{resumed_note(res)}")
     return lines
 
 
-def reproduce_miscalibration(out, *, quick: bool, seed: int, run: Mapping,
+def reproduce_miscalibration(out, *, quick: bool, seed: int, run: RunOptions | Mapping,
                              say: Callable[[str], None]) -> MiscalibrationResult:
-    """The reproduction's part: the full run, or QUICK's (a few seconds) with quick=True."""
-    res = miscalibration(**(QUICK if quick else FULL), seed=seed, out_dir=out, **run)
+    """The reproduction's part: the full run, or QUICK's (a few seconds) with quick=True, into
+    `out`; `run`: run options (their out_dir is `out`)."""
+    opts = run if isinstance(run, RunOptions) else RunOptions.build(None, run, "reproduce_miscalibration")
+    res = miscalibration(**(QUICK if quick else FULL), seed=seed, options=opts.replace(out_dir=Path(out)))
     for line in summary_lines(res):
         say(line)
     return res
 
 
-# --------------------------------------------------------------------------- command line
+# --------------------------------------------------------------------------- the command line
 
 
-def _list(kind):
-    def parse(text: str):
-        try:
-            return [kind(v) for v in text.split(",") if v.strip()]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a comma-separated list, got {text!r}") from None
-    return parse
-
-
-def add_subcommand(esub, add_run_options: Callable, run: Callable) -> argparse.ArgumentParser:
-    """Adds ``experiment miscalibration`` to the experiment sub-parsers; `run(args, parser)` runs it."""
-    text = "why model-free: miscalibrated Baxter and continuum arms against model-based IK (issue 13)"
-    p = esub.add_parser("miscalibration", help=text, description=text)
+def _arguments(p) -> None:
     p.add_argument("--quick", action="store_true", help=f"a small run ({QUICK['n']} targets, {QUICK['draws']} true "
                                                         "arm per arm and error): a few seconds")
-    p.add_argument("--arms", type=_list(str), default=list(ARMS), help="baxter,continuum (default: both)")
-    p.add_argument("--perturbations", type=_list(float), default=list(PERTURBATIONS),
+    p.add_argument("--arms", type=comma_list(str), default=list(ARMS), help="baxter,continuum (default: both)")
+    p.add_argument("--perturbations", type=comma_list(float), default=list(PERTURBATIONS),
                    help="relative errors e (default: " + ",".join(f"{e:g}" for e in PERTURBATIONS) + ")")
-    p.add_argument("--solvers", type=_list(str), default=list(SOLVERS), help=",".join(SOLVERS) + " (default: all)")
+    p.add_argument("--solvers", type=comma_list(str), default=list(SOLVERS),
+                   help=",".join(SOLVERS) + " (default: all)")
     p.add_argument("--n", type=int, default=None, help=f"targets per true arm (default {FULL['n']}, quick "
                                                        f"{QUICK['n']})")
     p.add_argument("--draws", type=int, default=None, help=f"true arms per arm and error (default {FULL['draws']}, "
                                                            f"quick {QUICK['draws']})")
     p.add_argument("--runs", type=int, default=1, help="seeds per target (default 1)")
     p.add_argument("--name", default="miscalibration", help="base name of the output files")
-    add_run_options(p)
-    p.set_defaults(run=run, subparser=p)
-    return p
 
 
-def run_command(args) -> MiscalibrationResult:
-    """``experiment miscalibration``: the experiment with the command line's arguments."""
+def _command(args, cli) -> MiscalibrationResult:
     size = QUICK if args.quick else FULL
     return miscalibration(args.arms, perturbations=args.perturbations, solvers=args.solvers,
                           n=size["n"] if args.n is None else args.n,
                           draws=size["draws"] if args.draws is None else args.draws, runs=args.runs, seed=args.seed,
-                          backend=args.backend, threads=args.threads, ray_address=args.ray_address,
-                          progress=False if args.quiet else None, out_dir=args.out, name=args.name,
-                          resume=args.resume, keep_rows=False)
+                          name=args.name, options=cli.options)
 
+
+def _lines(r: MiscalibrationResult, args) -> list[str]:
+    return summary_lines(r) + [wrote_line(r, timed=False)]
+
+
+def _reproduce(plan: Plan) -> MiscalibrationResult:
+    return reproduce_miscalibration(plan.out, quick=plan.quick, seed=plan.seed, run=plan.options, say=plan.say)
+
+
+#: The reproduction's run (miscalibration.csv / .json).
+STEP = Step("miscalibration", _reproduce, order=90)
+
+EXPERIMENT = register(Experiment(
+    name="miscalibration",
+    kind="miscalibration",
+    rows=ROWS,
+    section="miscalibration",
+    figures=(Figure("error", "miscalibration"),),
+    commands=(Command("miscalibration", "why model-free: miscalibrated Baxter and continuum arms against model-based "
+                      "IK (issue 13)", _arguments, _command, _lines),),
+    steps=(STEP,),
+    order=60,
+))

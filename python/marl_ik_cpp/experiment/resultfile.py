@@ -29,11 +29,10 @@ import math
 import os
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping
 
 from .. import __version__
-from ..backends import make_row
-from ..rows import RESULT_FIELDS, parse_value
+from ..rows import parse_value
 from .output import OutputDir, replace_atomically, say_replaced, temporary_path
 from .tasks import TaskList
 
@@ -43,17 +42,6 @@ __all__ = ["FSYNC_SECONDS", "JOURNAL_SUFFIX", "ResultFile", "ResumeMismatch", "i
 JOURNAL_SUFFIX = ".partial.jsonl"
 #: The result files are fsync'ed at least this often [s] while rows come in (and at the end).
 FSYNC_SECONDS = 1.0
-#: CSV column order (labels first); other label columns go after "experiment".
-_CSV_FIRST = ("experiment",)
-
-
-def _csv_last(fields: Sequence[str]) -> tuple[str, ...]:
-    """The columns after the labels: the task's run, index, seed and target, the result
-    fields, then its robot and config."""
-    return ("run", "target_index", "seed", "target", *fields, "robot", "config")
-
-
-_CSV_LAST = _csv_last(RESULT_FIELDS)
 _SEP = (",", ":")
 # reused encoders: json.dumps with separators would make a new one for every value
 _encode = json.JSONEncoder(separators=_SEP).encode
@@ -82,17 +70,6 @@ def csv_value(v: Any) -> str:
     if t is list and all(map(_finite_float, v)):
         return "[" + ",".join(map(float.__repr__, v)) + "]"
     return _encode_sorted(v) if isinstance(v, dict) else _encode(v)
-
-
-def _columns(rows, fields: Sequence[str] = RESULT_FIELDS) -> list[str]:
-    last = _CSV_LAST if tuple(fields) == RESULT_FIELDS else _csv_last(fields)
-    keys: list[str] = []
-    for r in rows:
-        for k in r:
-            if k not in keys and k != "history":
-                keys.append(k)
-    middle = [k for k in keys if k not in _CSV_FIRST and k not in last]
-    return [k for k in _CSV_FIRST if k in keys] + middle + [k for k in last if k in keys]
 
 
 def _short(v: Any, width: int = 60) -> str:
@@ -230,14 +207,14 @@ class ResultFile:
 
     Opened fresh, it replaces the experiment's old files (logging that it does). Opened
     with resume=True, it keeps the rows that an earlier run left and both files confirm,
-    after checking them against the tasks; each kept row (with its history) goes to
-    on_row(row), in order, and `done` is their number. append() then adds the next row,
-    finish(summary) writes the JSON. `fields`: the result fields of a row (those of
-    :func:`~marl_ik_cpp.rows.result_fields`, or an experiment's own; "status" is a
-    string, the others are JSON values)."""
+    after checking them against the tasks (and cut back to the start of a sequence the
+    earlier run left unfinished); each kept row (with its history) goes to on_row(row), in
+    order, and `done` is their number. append() then adds the next row, finish(summary)
+    writes the JSON. The rows' columns and result fields are those of the tasks' schema
+    (:class:`~marl_ik_cpp.rows.RowSchema`)."""
 
     def __init__(self, out: OutputDir, name: str, kind: str, tasks: TaskList, history: bool, resume: bool,
-                 on_row: Callable[[dict], None], fields: Sequence[str] = RESULT_FIELDS):
+                 on_row: Callable[[dict], None]):
         self.out = out
         self.name, self.kind = name, kind
         self.csv_path = out.path / f"{name}.csv"
@@ -246,8 +223,9 @@ class ResultFile:
         self._names = [self.csv_path.name, self.json_path.name, self.journal_path.name]
         self.tasks = tasks
         self.history = history
-        self.fields = tuple(fields)
-        self.columns = _columns(tasks.sample_rows(dict.fromkeys(self.fields)), self.fields)
+        self.schema = tasks.schema
+        self.fields = tuple(self.schema.fields)
+        self.columns = self.schema.columns(tasks.sample_rows(dict.fromkeys(self.fields)))
         self._ident = [c for c in self.columns if c not in self.fields]
         self._cells = _Cells(self.columns)
         digest = hashlib.sha256(json.dumps([kind, self.columns]).encode())
@@ -337,7 +315,7 @@ class ResultFile:
                               f"{what}. Run without resume to start over, or write to another directory")
 
     def _identity(self, k: int) -> list[str]:
-        row = make_row(self.tasks[k], {})
+        row = self.schema.row(self.tasks[k], {})
         return [self._cells.cell(row.get(c, "")) for c in self._ident]
 
     def _check_identity(self, k: int, cells: dict) -> None:
@@ -398,7 +376,7 @@ class ResultFile:
                 fields = {c: cells[c] if c == "status" else json.loads(cells[c]) for c in self.fields}
             except json.JSONDecodeError:
                 return
-            row = make_row(self.tasks[k], fields)
+            row = self.schema.row(self.tasks[k], fields)
             if self._cells.csv_line(row).encode("utf-8", "surrogateescape") != line:
                 return  # would not be written back the same
             yield row, line
@@ -447,11 +425,17 @@ class ResultFile:
             with os.fdopen(csv_fd, "w", newline="") as c, os.fdopen(journal_fd, "w") as j:
                 csv.writer(c).writerow(self.columns)
                 j.write(json.dumps(self.header, separators=_SEP) + "\n")
+                pending: list[dict] = []  # the rows of a sequence, kept only once it is complete
                 for full in self._confirmed(rows):
-                    j.write(self._cells.json_line(full))
-                    c.write(self._cells.csv_line(full))
-                    on_row(full)
-                    done += 1
+                    pending.append(full)
+                    if self.tasks.unit_start(done + len(pending)) < done + len(pending):
+                        continue
+                    for row in pending:
+                        j.write(self._cells.json_line(row))
+                        c.write(self._cells.csv_line(row))
+                        on_row(row)
+                    done += len(pending)
+                    pending = []
                 for f in (c, j):
                     f.flush()
                     os.fsync(f.fileno())

@@ -24,9 +24,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..rows import example_row
-
-__all__ = ["BudgetCurve", "Series", "Summary", "budget_curve", "example_row", "first_goal_episode", "summarize"]
+__all__ = ["BudgetCurve", "Series", "Summary", "budget_curve", "first_goal_episode", "summarize"]
 
 #: Every finite double is an integer multiple of 2**-1074; with this many fraction bits
 #: the sums below are exact integers.

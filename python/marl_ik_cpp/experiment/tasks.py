@@ -9,6 +9,11 @@ Seeds. Every solve has an explicit seed::
 It depends on neither the backend nor the batching, so the thread and the Ray
 backends give identical rows. The grid cells and the ablation variants share
 these seeds (common random numbers), so they differ only by their config.
+
+A block may name its own unit of work (``work``: another solver than ``solve_many``)
+and be a sequence (``sequence=True``: each run's targets are solved in order by one
+call, target i after targets 0..i-1, so a run is never split into batches and a
+resumed experiment never starts within one).
 """
 
 from __future__ import annotations
@@ -17,11 +22,12 @@ import bisect
 import hashlib
 import json
 from dataclasses import dataclass, field
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-from ..backends import Task, make_row
+from ..backends import Task
+from ..rows import SOLVER_ROWS, RowSchema
 from ..specs import robot_from_spec
 
 __all__ = ["SEED_STRIDE", "TaskBlock", "TaskList", "row_seed"]
@@ -40,7 +46,9 @@ def row_seed(seed: int, run: int, index: int) -> int:
 class TaskBlock:
     """`runs` x len(targets) solves of one robot spec and config dict: task k is target
     k % len(targets) [m] of run k // len(targets), with the labels
-    {"experiment": name, **labels, "run": r, "target_index": i}."""
+    {"experiment": name, **labels, "run": r, "target_index": i} (the place labels of
+    `schema`: :meth:`RowSchema.place_labels`). `work`: the block's unit of work (None: the
+    run's); `sequence`: each run is one unit (see the module docstring)."""
 
     name: str
     robot: dict
@@ -49,6 +57,9 @@ class TaskBlock:
     runs: int
     seed: int
     labels: dict = field(default_factory=dict)
+    schema: RowSchema = SOLVER_ROWS
+    work: Callable[..., list] | None = None
+    sequence: bool = False
 
     def __post_init__(self) -> None:
         if self.runs < 1:
@@ -62,8 +73,13 @@ class TaskBlock:
 
     def task(self, k: int) -> Task:
         r, i = divmod(k, len(self.targets))
-        labels = {"experiment": self.name, **self.labels, "run": r, "target_index": i}
-        return Task(self.robot, self.config, self.targets[i].tolist(), row_seed(self.seed, r, i), labels)
+        labels = {"experiment": self.name, **self.labels, **self.schema.place_labels(r, i)}
+        return Task(self.robot, self.config, self.targets[i].tolist(), row_seed(self.seed, r, i), labels, self.work,
+                    (id(self), r) if self.sequence else None)
+
+    def unit_start(self, k: int) -> int:
+        """The first task of the unit that task k belongs to (k itself unless a sequence)."""
+        return k - k % len(self.targets) if self.sequence else k
 
     def digest(self, h) -> None:
         """Feeds what identifies every task of the block to the hash `h`."""
@@ -75,8 +91,11 @@ class TaskBlock:
 class TaskList(Sequence):
     """The tasks of some blocks, one after the other (a read-only sequence of :class:`Task`)."""
 
-    def __init__(self, blocks: Sequence[TaskBlock]) -> None:
+    def __init__(self, blocks: Sequence[TaskBlock], schema: RowSchema | None = None) -> None:
         self.blocks = [b for b in blocks if len(b)]
+        self.schema = schema or (self.blocks[0].schema if self.blocks else SOLVER_ROWS)
+        if any(b.schema != self.schema for b in self.blocks):
+            raise ValueError("the task blocks of one experiment must share its row schema")  # a bug
         self._starts = [0]
         for b in self.blocks:
             self._starts.append(self._starts[-1] + len(b))
@@ -94,6 +113,13 @@ class TaskList(Sequence):
         b = bisect.bisect_right(self._starts, k) - 1
         return self.blocks[b].task(k - self._starts[b])
 
+    def unit_start(self, k: int) -> int:
+        """The first task of the unit of task k (k unless it is within a sequence); len(self) for k = len(self)."""
+        if k >= len(self):
+            return len(self)
+        b = bisect.bisect_right(self._starts, k) - 1
+        return self._starts[b] + self.blocks[b].unit_start(k - self._starts[b])
+
     def __iter__(self) -> Iterator[Task]:
         for b in self.blocks:
             for k in range(len(b)):
@@ -107,11 +133,11 @@ class TaskList(Sequence):
                 continue
             skip = max(0, done - start)
             rest.append(_Tail(b, skip) if skip else b)
-        return TaskList(rest)
+        return TaskList(rest, self.schema)
 
     def sample_rows(self, fields: dict) -> list[dict]:
         """The row of each block's first task with `fields` (to find the columns)."""
-        return [make_row(b.task(0), fields) for b in self.blocks]
+        return [self.schema.row(b.task(0), fields) for b in self.blocks]
 
     def robot_fingerprints(self) -> list[str]:
         """The content fingerprint of every distinct robot (Robot.fingerprint; the spec
@@ -133,6 +159,7 @@ class _Tail:
 
     def __init__(self, block: TaskBlock, skip: int) -> None:
         self.block, self.skip = block, skip
+        self.schema = block.schema
 
     def __len__(self) -> int:
         return len(self.block) - self.skip
