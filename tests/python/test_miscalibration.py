@@ -18,7 +18,7 @@ from marl_ik_cpp import experiment as ex
 from marl_ik_cpp import reproduce as rp
 from marl_ik_cpp.specs import robot_from_spec, robot_spec
 from marl_ik_cpp.experiment import miscalibration as mc
-from marl_ik_cpp.report_miscalibration import leaves_radius, miscalibration_section
+from marl_ik_cpp.report.miscalibration import leaves_radius, miscalibration_section
 
 pytest.importorskip("cmaes")  # the peers extra, in [test]
 

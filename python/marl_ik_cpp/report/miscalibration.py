@@ -1,58 +1,30 @@
 """The report's section "why model-free": miscalibrated arms against model-based IK
 (:mod:`marl_ik_cpp.experiment.miscalibration`), and the soft rod of :mod:`marl_ik_cpp.soft`.
 
-:func:`miscalibration_section` reads only ``miscalibration.json`` (and the figure beside it),
-as the rest of :mod:`marl_ik_cpp.report` does; :func:`report.build_report` calls it. The
-soft-rod numbers are measurements quoted with their command (:data:`SOFT_ROD`): a PyElastica
-solve takes minutes, so no reproduction runs one.
+:func:`miscalibration_section` reads only the miscalibration experiment's result file (and
+the figure beside it), as every section does. The soft-rod numbers are measurements quoted
+with their command (:data:`SOFT_ROD`, from report/data/soft_rod.json): a PyElastica solve
+takes minutes, so no reproduction runs one.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["SOFT_ROD", "leaves_radius", "miscalibration_section", "soft_rod_section"]
+from ..display import MISCALIBRATION_SOLVERS, fmt
+from ..experiment.miscalibration import STEP
+from .source import Source, load_data
+
+__all__ = ["SOFT_ROD", "leaves_radius", "lines", "miscalibration_section", "soft_rod_section"]
 
 #: The PyElastica soft rod (marl_ik_cpp.soft.ElasticaArm: 20 cm, 2 segments, 4 bending-moment
-#: actuators) solved by ours, measured with the commands below (docs/arms.md), one after the other
-#: on the same 8 targets; the rod keeps its state between calls, so a run depends on its history.
-SOFT_ROD = {
-    "commands": {"8 mm": "nice python examples/04_soft_rod_pyelastica.py --targets 8",
-                 "1 mm": "nice python examples/04_soft_rod_pyelastica.py --targets 8 --radius 0.001"},
-    "setting": "8 random reachable targets (tips of the settled rod at random moments), seed 0, "
-               "SolverConfig.for_robot(robot) with episodes 60, on the shared 2-core machine",
-    # goal -> per target: target [m], status, error [mm], episodes, fk calls, rod steps, joint travel [N m],
-    # wall time [s]; None where the solve ended on the simulator's error
-    "solves": {
-        "8 mm": [
-            ((-0.089, 0.027, 0.143), "converged", 5.8, 21, 1776, "1.68 M", 16.84, 84.3),
-            ((0.106, -0.072, 0.129), "converged", 7.5, 7, 309, "0.30 M", 3.47, 13.9),
-            ((0.031, -0.044, 0.176), "converged", 7.1, 6, 293, "0.29 M", 3.41, 10.3),
-            ((-0.111, -0.083, 0.097), "converged", 6.2, 7, 345, "0.34 M", 3.85, 13.2),
-            ((-0.0, -0.057, 0.188), "converged", 3.6, 6, 224, "0.22 M", 2.40, 8.1),
-            ((-0.063, 0.081, 0.162), "converged", 4.3, 8, 418, "0.40 M", 4.20, 13.9),
-            ((0.031, -0.071, 0.153), "converged", 7.8, 29, 2550, "2.41 M", 23.87, 78.1),
-            ((0.019, -0.065, 0.182), "converged", 6.0, 7, 307, "0.30 M", 3.40, 10.7),
-        ],
-        "1 mm": [
-            ((-0.089, 0.027, 0.143), "reached", 0.8, 2, 31, "0.03 M", 0.95, 1.0),
-            ((0.106, -0.072, 0.129), "reached", 0.7, 6, 68, "0.08 M", 3.11, 2.4),
-            ((0.031, -0.044, 0.176), "reached", 0.6, 5, 64, "0.08 M", 2.65, 2.3),
-            ((-0.111, -0.083, 0.097), None, None, None, None, None, None, None),
-            ((-0.0, -0.057, 0.188), "reached", 0.1, 3, 33, "0.04 M", 1.53, 1.4),
-            ((-0.063, 0.081, 0.162), "reached", 0.3, 2, 30, "0.03 M", 0.77, 1.1),
-            ((0.031, -0.071, 0.153), "reached", 0.1, 4, 60, "0.07 M", 2.02, 3.0),
-            ((0.019, -0.065, 0.182), "reached", 0.8, 1, 18, "0.02 M", 0.35, 0.8),
-        ],
-    },
-}
+#: actuators) solved by ours, as measured (report/data/soft_rod.json: the commands, the setting,
+#: one solve per goal and target).
+SOFT_ROD = load_data("soft_rod")
 
-_NAMES = {"marl_ik": "ours", "model_based": "model-based", "model_based_corrected": "model-based, corrected",
-          "cmaes": "CMA-ES"}
+_NAMES = {name: label.table for name, label in MISCALIBRATION_SOLVERS.items()}
 _ARMS = {"baxter": "the Baxter", "continuum": "the continuum arm"}
 _MODEL = {"baxter": "the Baxter left arm; model-based: KDL LMA on the nominal chain",
           "continuum": "the STIFF-FLOP-like arm, 3 x 50 mm, 9 chamber lengths; model-based: damped least squares "
@@ -64,10 +36,6 @@ def _case(cases: Sequence[Mapping], arm: str, e: float, solver: str) -> Mapping 
         if c["arm"] == arm and c["perturbation"] == e and c["solver"] == solver:
             return c
     return None
-
-
-def _f(v, spec=".1f") -> str:
-    return "-" if v is None else format(v, spec)
 
 
 def leaves_radius(cases: Sequence[Mapping], arm: str, perturbations: Sequence[float], key: str) -> float | None:
@@ -87,8 +55,8 @@ def _share(c: Mapping | None, key: str) -> str:
 def _cost(c: Mapping | None) -> str:
     if c is None:
         return "-"
-    return (f"{_share(c, 'within_1mm')} within 1 mm in a median of {_f(c['samples_median'], '.0f')} samples "
-            f"(joint travel {_f(c['travel_median'], '.3g')})")
+    return (f"{_share(c, 'within_1mm')} within 1 mm in a median of {fmt(c['samples_median'], '.0f')} samples "
+            f"(joint travel {fmt(c['travel_median'], '.3g')})")
 
 
 def _sentence(cases, arm: str, es: Sequence[float], key: str, radius_text: str) -> str:
@@ -101,7 +69,7 @@ def _sentence(cases, arm: str, es: Sequence[float], key: str, radius_text: str) 
     before = _case(cases, arm, es[k - 1], "model_based") if k else None
     where = "already at the smallest e, e =" if k == 0 else "at e ="
     text = (f"On {_ARMS.get(arm, arm)} the model-based answer leaves the {radius_text} radius {where} {e:g} "
-            f"({_share(mb, key)} within it, median {_f(mb['error_mm_median'], '.2f')} mm"
+            f"({_share(mb, key)} within it, median {fmt(mb['error_mm_median'], '.2f')} mm"
             + (f"; at e = {es[k - 1]:g} {_share(before, key)}" if before else "")
             + f"); there ours reaches {_cost(_case(cases, arm, e, 'marl_ik'))}")
     extra = [f"{_NAMES[s]} {_cost(_case(cases, arm, e, s))}" for s in ("model_based_corrected", "cmaes")
@@ -125,8 +93,8 @@ def _closing(cases, arms, es: Sequence[float], solvers: Sequence[str]) -> str:
         text = f"On {_ARMS.get(arm, arm)}"
         if "model_based" in solvers:
             first, last = _case(cases, arm, es[0], "model_based"), _case(cases, arm, es[-1], "model_based")
-            text += (f" the open-loop model-based error grows from a median {_f(first['error_mm_median'], '.2f')} mm "
-                     f"at e = {es[0]:g} to {_f(last['error_mm_median'], '.1f')} mm at e = {es[-1]:g}, while")
+            text += (f" the open-loop model-based error grows from a median {fmt(first['error_mm_median'], '.2f')} mm "
+                     f"at e = {es[0]:g} to {fmt(last['error_mm_median'], '.1f')} mm at e = {es[-1]:g}, while")
         n_ours = sum(c["within_1mm"] for e in es if (c := _case(cases, arm, e, "marl_ik")) is not None)
         n_all = sum(c["n"] for e in es if (c := _case(cases, arm, e, "marl_ik")) is not None)
         if n_all:
@@ -141,17 +109,18 @@ def _closing(cases, arms, es: Sequence[float], solvers: Sequence[str]) -> str:
             "one, such as the soft rod below.")
 
 
-def miscalibration_section(src, timings: Mapping) -> list[str]:
-    """The section on miscalibration.json in `src` and the soft rod; [] if the experiment did not run."""
-    src = Path(src)
-    p = src / "miscalibration.json"
-    if not p.is_file():
+def miscalibration_section(src, timings: Mapping | None = None) -> list[str]:
+    """The section on the reproduction's miscalibration result file in `src` (a directory, with
+    these timings, or a :class:`Source`) and the soft rod; [] if the experiment did not run."""
+    src = Source.of(src, timings)
+    name = STEP.name
+    doc = src.doc(name)
+    if doc is None:
         return []
-    doc = json.loads(p.read_text())
     s, cases = doc["summary"], doc["summary"]["cases"]
     es, solvers = s["perturbations"], s["solvers"]
     radius_mm = 1000 * s["radius"]
-    wall = (timings.get("miscalibration") or {}).get("wall_s")
+    wall = (src.timings.get(name) or {}).get("wall_s")
     L = ["## Beyond the paper: why model-free (miscalibrated arms, a soft rod)", "",
          "A model-based solver is exact on its model; a real arm is not its model. Each *true* arm here is the "
          "nominal arm with its geometry off by a relative error e (`marl_ik_cpp.perturbed_robot`; every error is e "
@@ -185,9 +154,9 @@ def miscalibration_section(src, timings: Mapping) -> list[str]:
             for x in solvers:
                 c = _case(cases, arm, e, x)
                 cells.append("-" if c is None else
-                             f"{_f(c['error_mm_median'], '.2f')} ({_f(c['error_mm_p90'], '.2f')}) · "
+                             f"{fmt(c['error_mm_median'], '.2f')} ({fmt(c['error_mm_p90'], '.2f')}) · "
                              f"{_share(c, 'within_8mm')} · {_share(c, 'within_1mm')} · "
-                             f"{_f(c['samples_median'], '.0f')} ({_f(c['travel_median'], '.3g')})")
+                             f"{fmt(c['samples_median'], '.0f')} ({fmt(c['travel_median'], '.3g')})")
             L.append("| " + " | ".join(cells) + " |")
         L.append("")
         if "model_based" in solvers:
@@ -195,8 +164,7 @@ def miscalibration_section(src, timings: Mapping) -> list[str]:
             L.append("")
             L.append(_sentence(cases, arm, es, "within_1mm", "1 mm"))
             L.append("")
-    fig = src / "miscalibration_error.png"
-    L.append(f"![tip error and samples against e]({fig.name})" if fig.is_file() else f"*({fig.name} not drawn)*")
+    L.append(src.figure(name, "miscalibration", "error", "tip error and samples against e"))
     L.append("")
     L.append(_closing(cases, s["arms"], es, solvers))
     L.append("")
@@ -217,20 +185,27 @@ def soft_rod_section() -> list[str]:
          "wall time |",
          "|---|---|---|---|---|---|---|---|---|"]
     for goal, solves in SOFT_ROD["solves"].items():
-        for target, status, error, episodes, calls, steps, travel, wall in solves:
-            where = f"| {goal} | ({', '.join(f'{v:.3f}' for v in target)}) |"
-            if status is None:
+        for x in solves:
+            where = f"| {goal} | ({', '.join(f'{v:.3f}' for v in x['target'])}) |"
+            if x["status"] is None:
                 L.append(f"{where} fk raised: the rod did not settle (below) | - | - | - | - | - | - |")
                 continue
-            L.append(f"{where} {status} | {error:.1f} mm | {episodes} | {calls} | {steps} | {travel:.2f} N m | "
-                     f"{wall:.1f} s |")
-    def medians(goal: str) -> str:
-        done = [x for x in SOFT_ROD["solves"][goal] if x[1] is not None]
-        return (f"{len(done)}/{len(SOFT_ROD['solves'][goal])} reached, median {np.median([x[4] for x in done]):g} "
-                f"samples and {np.median([x[7] for x in done]):.1f} s")
+            L.append(f"{where} {x['status']} | {x['error_mm']:.1f} mm | {x['episodes']} | {x['fk_calls']} | "
+                     f"{x['rod_steps']} | {x['joint_travel_Nm']:.2f} N m | {x['wall_s']:.1f} s |")
 
-    L += ["", f"At 1 mm: {medians('1 mm')} per target; at 8 mm in the paper's mode: {medians('8 mm')}. One 1 mm solve ended on the simulator's error: the solve moved the moments to a corner "
-          "of their limits where the rod, under follower moments, has no rest state (it keeps moving at any time "
+    def medians(goal: str) -> str:
+        done = [x for x in SOFT_ROD["solves"][goal] if x["status"] is not None]
+        return (f"{len(done)}/{len(SOFT_ROD['solves'][goal])} reached, median "
+                f"{np.median([x['fk_calls'] for x in done]):g} samples and "
+                f"{np.median([x['wall_s'] for x in done]):.1f} s")
+
+    L += ["", f"At 1 mm: {medians('1 mm')} per target; at 8 mm in the paper's mode: {medians('8 mm')}. "
+          "One 1 mm solve ended on the simulator's error: the solve moved the moments to a corner of their limits where the rod, under follower moments, has no rest state (it keeps moving at any time "
           "step), and `fk` raises instead of returning a tip that is not settled; the error ends the solve "
           "(`Robot.from_function`).", ""]
     return L
+
+
+def lines(src: Source) -> list[str]:
+    """The section "miscalibration" of the report."""
+    return miscalibration_section(src)
