@@ -142,7 +142,7 @@ def test_for_robot_scales_the_increments_to_the_actuators() -> None:
 
 @pytest.mark.parametrize("preset", ["stiff_flop", "3x40", "2x40"])
 def test_for_robot_reaches_random_reachable_targets(preset: str) -> None:
-    # a small version of the acceptance run (scripts/measure_continuum.py: 200 targets)
+    # a small version of the acceptance run (python bench/choices.py continuum: 200 targets)
     arm = mik.Robot.continuum_preset(preset)
     targets = mik.targets.random_reachable(arm, 12, seed=5)
     results = mik.Solver(arm, mik.SolverConfig.for_robot(arm)).solve_many(targets, seed=0, threads=2)

@@ -27,7 +27,7 @@ __all__ = ["AblationResult", "BAXTER_CHOICES", "BUDGETS", "DEFAULT_VARIANTS", "E
 
 DEFAULT_VARIANTS = {"reward_guided": {"reward_guided": True}, "no_reward_guided": {"reward_guided": False}}
 #: The paper preset of the Baxter with one vague point read otherwise (docs/algorithm.md, "Choosing the
-#: preset's vague points").
+#: preset's vague points"): python bench/choices.py baxter.
 BAXTER_CHOICES = {
     "preset (replacing, asymmetric, estimated ranges)": {},
     "trace_mode=accumulating": {"trace_mode": "accumulating"},
