@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import marl_ik_cpp as mik
@@ -18,21 +18,19 @@ BAXTER = mik.Robot.baxter_left_arm()
 floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 small_budget = dict(episodes=st.integers(-2, 4), steps=st.integers(-2, 30))
 
-configs = st.fixed_dictionaries(
-    {
-        "tilings": st.integers(-1, 6),
-        "tiles": st.tuples(st.integers(-1, 12), st.integers(-1, 12), st.integers(-1, 12)),
-        "alpha": floats,
-        "epsilon": floats,
-        "lambda_": floats,
-        "gamma": floats,
-        "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
-        "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
-        "actions": st.lists(floats, min_size=0, max_size=6),
-        "target_radius": floats,
-        **small_budget,
-    }
-)
+hostile_fields = {
+    "tilings": st.integers(-1, 6),
+    "tiles": st.tuples(st.integers(-1, 12), st.integers(-1, 12), st.integers(-1, 12)),
+    "alpha": floats,
+    "epsilon": floats,
+    "lambda_": floats,
+    "gamma": floats,
+    "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
+    "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
+    "actions": st.lists(floats, min_size=0, max_size=6),
+    "target_radius": floats,
+    **small_budget,
+}
 
 targets = st.lists(floats, min_size=0, max_size=4)
 
@@ -68,20 +66,68 @@ def _check_finite(result: mik.SolveResult) -> None:
         assert np.all(np.isfinite(history[field])), field
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(fields=configs, target=targets, robot=st.sampled_from([PLANAR, BAXTER]), seed=st.integers(0, 2**64 - 1))
-def test_random_config_and_target_raise_value_error_or_give_finite_result(
-    fields: dict, target: list[float], robot: mik.Robot, seed: int
-) -> None:
-    try:
-        config = mik.SolverConfig(**fields)
-        solver = mik.Solver(robot, config)
-        result = solver.solve(target, seed=seed)
-    except ValueError as e:
-        assert str(e), "a ValueError must say what is wrong"
-        return
-    _check_finite(result)
-    assert result.reached == (result.error <= config.target_radius)
+# The fields of a valid config within the hostile strategy's small budget: a case draws
+# one of these, then spoils a set of its fields (empty in about half the cases) with
+# hostile values, so that both outcomes occur.
+small_valid = st.fixed_dictionaries(
+    {
+        "tilings": st.integers(1, 6),
+        "tiles": st.tuples(st.integers(1, 12), st.integers(1, 12), st.integers(1, 12)),
+        "alpha": st.floats(1e-6, 1.0),
+        "epsilon": unit,
+        "lambda_": unit,
+        "gamma": unit,
+        "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
+        "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
+        "actions": st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=6, unique=True),
+        "target_radius": st.floats(1e-4, 0.5),
+        "episodes": st.integers(1, 4),
+        "steps": st.integers(1, 30),
+    }
+)
+
+
+@st.composite
+def hostile_or_valid_cases(draw: st.DrawFn) -> tuple[dict, list[float], mik.Robot]:
+    """A robot, config fields and a target: valid, or with some fields or the target hostile."""
+    robot = draw(st.sampled_from([PLANAR, BAXTER]))
+    fields = draw(small_valid)
+    spoiled = draw(st.one_of(st.just(0), st.integers(1, 2 ** len(hostile_fields) - 1)))  # a bit a field
+    for bit, name in enumerate(sorted(hostile_fields)):
+        if spoiled >> bit & 1:
+            fields[name] = draw(hostile_fields[name])
+    xyz = st.floats(-2.0, 2.0)
+    valid_target = st.tuples(xyz, xyz).map(list) if robot is PLANAR else st.lists(xyz, min_size=3, max_size=3)
+    target = draw(st.one_of(valid_target, targets))
+    return fields, target, robot
+
+
+def test_random_config_and_target_raise_value_error_or_give_finite_result() -> None:
+    outcomes = {"value_error": 0, "finite_result": 0}
+
+    @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(case=hostile_or_valid_cases(), seed=st.integers(0, 2**64 - 1))
+    def check(case: tuple[dict, list[float], mik.Robot], seed: int) -> None:
+        fields, target, robot = case
+        try:
+            config = mik.SolverConfig(**fields)
+            solver = mik.Solver(robot, config)
+            result = solver.solve(target, seed=seed)
+        except ValueError as e:
+            assert str(e), "a ValueError must say what is wrong"
+            event("ValueError")
+            outcomes["value_error"] += 1
+            return
+        _check_finite(result)
+        assert result.reached == (result.error <= config.target_radius)
+        event("finite result")
+        outcomes["finite_result"] += 1
+
+    check()
+    # Both halves of the name run. Measured over five runs of 150 examples (pytest -s -k
+    # random_config_and_target, printing `outcomes`): 33 to 47 finite results, the rest
+    # ValueErrors (hostile fields alone got none of 600 examples past the ValueError, issue 22).
+    assert outcomes["value_error"] >= 1 and outcomes["finite_result"] >= 1, outcomes
 
 
 @settings(max_examples=100, deadline=None)
