@@ -8,10 +8,13 @@ import marl_ik_cpp as mik
 
 ARMS = {"planar": lambda: mik.Robot.planar(n_joints=6, length=1.0), "baxter": mik.Robot.baxter_left_arm,
         "continuum": lambda: mik.Robot.continuum_preset("3x40")}
-#: Reached of the 20 targets below, measured: every planar one, 19 of the Baxter's and of the
-#: continuum arm's (each has one target that needs more stages than the default).
-EXPECTED = {"planar": 20, "baxter": 19, "continuum": 19}
-
+#: The acceptance level of issue 11: >= 95 % of the targets within 1 mm and within 0.1 mm,
+#: 19 of these 20.
+ACCEPTANCE = 19
+#: Reached of the 20 targets below, measured at both radii (a regression guard; the test
+#: prints it: pytest tests/python/test_precision.py -k gets_there -rP): every planar and
+#: every Baxter target, 19 of the continuum arm's (target 6 is not reached).
+MEASURED = {"planar": 20, "baxter": 20, "continuum": 19}
 
 @pytest.mark.parametrize("radius", [1e-3, 1e-4])
 @pytest.mark.parametrize("arm", ARMS)
@@ -22,7 +25,9 @@ def test_for_robot_with_a_small_target_radius_gets_there(arm, radius):
     targets = mik.targets.random_reachable(robot, 20, seed=3)
     results = mik.Solver(robot, cfg).solve_many(targets, seed=0, threads=2)
     reached = [r for r in results if r.reached]
-    assert len(reached) >= EXPECTED[arm]
+    print(f"measured: {arm} reached {len(reached)} of 20 within {radius * 1000:g} mm")
+    assert len(reached) >= ACCEPTANCE
+    assert len(reached) == MEASURED[arm]
     for r, t in zip(results, targets):
         assert r.reached == (r.error <= radius)
         assert r.status == (mik.Status.reached if r.reached else mik.Status.not_reached)
@@ -31,13 +36,16 @@ def test_for_robot_with_a_small_target_radius_gets_there(arm, radius):
         assert np.all(r.q >= robot.lower) and np.all(r.q <= robot.upper)
 
 
-def test_a_precise_solve_needs_a_few_hundred_samples_not_thousands():
+def test_a_precise_baxter_solve_needs_tens_of_samples_not_thousands():
     robot = mik.Robot.baxter_left_arm()
     cfg = mik.SolverConfig.for_robot(robot).replace(target_radius=1e-3)
     targets = mik.targets.random_reachable(robot, 20, seed=3)
     results = mik.Solver(robot, cfg).solve_many(targets, seed=0, threads=2)
     samples = [r.fk_evaluations for r in results if r.reached]
-    assert np.median(samples) < 300  # measured 146; the paper's learner needs thousands for 8 mm
+    print(f"measured: {len(samples)} of 20 reached, median {np.median(samples)} samples")
+    # Measured (pytest tests/python/test_precision.py -k tens_of_samples -rP): all 20 reached,
+    # a median of 58 samples; the paper's learner needs thousands for 8 mm.
+    assert len(samples) == 20 and np.median(samples) <= 58
 
 
 def test_the_papers_mode_is_kept_at_its_radius_and_when_refinement_is_off():
