@@ -27,6 +27,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/errors.hpp"
 #include "marl_ik/forward_model.hpp"
+#include "marl_ik/models/function.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
@@ -154,8 +155,11 @@ TEST(Solver, BaxterPresetEstimatesRangesAboutShoulder) {
   const Solver& solver = baxter_solver();
   EXPECT_EQ(solver.tile_coder().dims(), 3);
   EXPECT_EQ(solver.tile_coder().origin(), solver.robot().origin());
-  EXPECT_GT(solver.tile_coder().ranges().r_max, 1.1);
-  EXPECT_LT(solver.tile_coder().ranges().r_max, 1.35);
+  // The estimate, the farthest of 4096 sampled tips plus a margin of 2 % of the sampled
+  // span, covers the proven reach (1.2814 m; measured r_max = 1.3019 m), and the margin
+  // cannot take it beyond 1.02 x the reach.
+  EXPECT_GE(solver.tile_coder().ranges().r_max, solver.robot().reach());
+  EXPECT_LE(solver.tile_coder().ranges().r_max, 1.02 * solver.robot().reach());
 }
 
 TEST(Solver, BaxterLearnerFitsInSixteenMegabytes) {
@@ -257,7 +261,7 @@ TEST(Solver, DifferentSeedsUsuallyDiffer) {
     const SolveResult other = solver.solve(target, seed);
     differ += other.q != base.q || other.actions != base.actions;
   }
-  EXPECT_GE(differ, 4);
+  EXPECT_EQ(differ, 5);  // measured: each of the five other seeds gives another solve
 }
 
 TEST(Solver, SolveManyOnTwoThreadsEqualsSequentialSolves) {
@@ -504,7 +508,10 @@ TEST(Solver, SetStopFlagEndsTheSolveAsInterrupted) {
   std::atomic<bool> stop{true};
   const SolveResult res = solver.solve(Eigen::Vector2d(0.5, 0.3), 0, &stop);
   EXPECT_EQ(res.status, Status::Interrupted);
-  EXPECT_LE(res.actions, 128);  // checked every 128 steps
+  // The flag is read every step (the time budget every 128), so a flag set before the
+  // solve stops it before the first action: measured 0 actions, 1 FK sample (the rest pose).
+  EXPECT_EQ(res.actions, 0);
+  EXPECT_EQ(res.fk_evaluations, 1);
   EXPECT_TRUE(std::isfinite(res.error));
 }
 
@@ -673,17 +680,57 @@ TEST(SolverPrecision, TheTargetRadiusDecidesThePipeline) {
 }
 
 TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
-  // One episode of 3 steps from rest with reward guidance off: the travel is the
-  // sum of the three steps' |dq|_1 plus nothing else (the episode starts at rest).
-  const Robot arm = Robot::planar(6, 1.0);
+  // The planar arm behind a function model that records every pose it is asked about:
+  // the solve samples the rest pose, then one pose a step. With reward guidance off each
+  // episode starts again at rest, and the solve ends at the best pose. The travel is the
+  // sum of |dq|_1 over those motions, replayed here from the recorded poses.
+  const Robot plain = Robot::planar(6, 1.0);
+  auto seen = std::make_shared<std::vector<Eigen::VectorXd>>();
+  marl_ik::ArmDescription desc;
+  desc.joint_names = plain.joint_names();
+  desc.lower = plain.lower();
+  desc.upper = plain.upper();
+  desc.rest = plain.rest();
+  desc.dims = 2;
+  desc.origin = plain.origin();
+  desc.reach = plain.reach();
+  const auto fk = [plain, seen](const Eigen::VectorXd& q) -> Eigen::VectorXd {
+    seen->push_back(q);
+    return plain.fk(q);
+  };
+  const Robot arm = Robot::from_model(std::make_shared<marl_ik::FunctionModel>(6, fk, 2), desc);
   SolverConfig c = SolverConfig::paper_planar();
-  c.episodes = 1;
+  c.episodes = 2;
   c.steps = 3;
   c.reward_guided = false;
-  const SolveResult r = Solver(arm, c).solve(arm.fk(planar_q(2)), 4);
-  ASSERT_EQ(r.actions, 3);
-  EXPECT_GT(r.joint_travel, 0.0);
-  EXPECT_LE(r.joint_travel, 3 * 6 * 0.087 + 1e-12);  // at most the largest action on every joint
+  const Eigen::Vector3d target = plain.fk(planar_q(2));
+  const SolveResult r = Solver(arm, c).solve(target, 4);
+  const SolveResult on_the_planar_arm = Solver(plain, c).solve(target, 4);
+  EXPECT_EQ(r.q, on_the_planar_arm.q);  // the recording changes nothing
+  EXPECT_EQ(r.joint_travel, on_the_planar_arm.joint_travel);
+  ASSERT_EQ(r.actions, 6);
+  ASSERT_EQ(r.history.size(), 2u);
+  ASSERT_EQ(seen->size(), 7u);  // the rest pose, then six steps
+  ASSERT_EQ(seen->front(), plain.rest());
+  double travel = 0.0;
+  std::size_t k = 1;
+  Eigen::VectorXd at = plain.rest();
+  for (const marl_ik::EpisodeRecord& episode : r.history) {
+    travel += (plain.rest() - at).lpNorm<1>();  // back to the episode's start
+    at = plain.rest();
+    for (int step = 0; step < episode.steps; ++step, ++k) {
+      const double motion = ((*seen)[k] - at).lpNorm<1>();
+      EXPECT_LE(motion, 6 * 0.087 + 1e-12) << "step " << k;  // at most the largest action on every joint
+      travel += motion;
+      at = (*seen)[k];
+    }
+  }
+  EXPECT_NE(r.q, at);  // seed 4: the best pose is not the last, so the return to it counts too
+  travel += (r.q - at).lpNorm<1>();
+  // Measured: 2.3694 rad, the replay equal bit for bit (test_solver
+  // --gtest_filter='SolverPrecision.JointTravel*' --gtest_output=json:/dev/stdout records it).
+  RecordProperty("joint_travel", std::to_string(r.joint_travel));
+  EXPECT_NEAR(r.joint_travel, travel, 1e-14);  // nine motions of at most 0.52 rad: rounding only
 }
 
 // --- sequences: learning carried from one target to the next -----------------------------
@@ -711,9 +758,15 @@ TEST(SolverSequence, FollowsAPathFiveMillimetresApartInAFewSamplesPerTarget) {
   long long after_ten = 0;
   for (std::size_t i = 0; i < results.size(); ++i) {
     EXPECT_TRUE(results[i].reached) << i;
-    if (i >= 10) after_ten += results[i].fk_evaluations;
+    if (i >= 10) {
+      after_ten += results[i].fk_evaluations;
+      EXPECT_LE(results[i].fk_evaluations, 2) << i;  // measured: 0 to 2 samples a target
+    }
   }
-  EXPECT_LE(after_ten, 30 * 5);  // measured: about one sample a target
+  // Measured: 31 samples for the last 30 targets (test_solver
+  // --gtest_filter='SolverSequence.FollowsAPath*' --gtest_output=json:/dev/stdout records it).
+  RecordProperty("samples_after_ten", std::to_string(after_ten));
+  EXPECT_LE(after_ten, 31);
   EXPECT_EQ(solver.experience().solved.size(), 40u);
   EXPECT_EQ(solver.experience().q, results.back().q);  // the arm stays where the last target left it
 }
