@@ -89,15 +89,19 @@ TEST(PerturbedRobot, TheTipErrorGrowsInProportionToTheRelativeError) {
     const double d1 = mean_displacement(nominal, marl_ik::perturbed_robot(nominal, 0.001, 2));
     const double d2 = mean_displacement(nominal, marl_ik::perturbed_robot(nominal, 0.002, 2));
     EXPECT_GT(d1, 0.0) << nominal.name();
-    EXPECT_NEAR(d2 / d1, 2.0, 0.05) << nominal.name();
+    // Measured |d2 / d1 - 2|: 7.6e-4 (Baxter), 2.7e-4 (planar), 4.4e-4 (STIFF-FLOP), 3.8e-5 (3 x 40 mm).
+    EXPECT_NEAR(d2 / d1, 2.0, 1e-3) << nominal.name();
   }
 }
 
-TEST(PerturbedRobot, OnePercentMovesTheBaxterTipByCentimetres) {
+TEST(PerturbedRobot, OnePercentMovesTheBaxterTipByEightMillimetres) {
+  // Measured: a mean of 7.7911 mm over the 50 poses (test_perturbation
+  // --gtest_filter='PerturbedRobot.OnePercent*' --gtest_output=json:/dev/stdout records it),
+  // far beyond the 1 mm a precise solve asks for.
   const Robot baxter = Robot::baxter_left_arm();
   const double d = mean_displacement(baxter, marl_ik::perturbed_robot(baxter, 0.01, 0));
-  EXPECT_GT(d, 0.002);  // well beyond the 1 mm a precise solve asks for
-  EXPECT_LT(d, 0.05);
+  RecordProperty("mean_displacement_mm", std::to_string(1000.0 * d));
+  EXPECT_NEAR(d, 7.7911e-3, 1e-7);
 }
 
 TEST(PerturbedRobot, APlanarArmStaysPlanar) {
