@@ -142,11 +142,12 @@ def test_for_robot_scales_the_increments_to_the_actuators() -> None:
 
 @pytest.mark.parametrize("preset", ["stiff_flop", "3x40", "2x40"])
 def test_for_robot_reaches_random_reachable_targets(preset: str) -> None:
-    # a small version of the acceptance run (scripts/measure_continuum.py: 200 targets)
+    # A small version of the acceptance run (scripts/measure_continuum.py: 200 targets). Its
+    # level, >= 95 % (issue 10), is 12 of these 12; measured: 12 of 12 on every preset.
     arm = mik.Robot.continuum_preset(preset)
     targets = mik.targets.random_reachable(arm, 12, seed=5)
     results = mik.Solver(arm, mik.SolverConfig.for_robot(arm)).solve_many(targets, seed=0, threads=2)
-    assert sum(r.reached for r in results) >= 11
+    assert sum(r.reached for r in results) == 12, [r.status.name for r in results]
     assert all(r.error <= 0.008 for r in results if r.reached)
 
 

@@ -196,9 +196,11 @@ def test_baxter_random_targets_give_finite_results_with_the_locked_joint_at_rest
         assert res.error <= float(np.linalg.norm(robot.fk(robot.rest) - target))
 
 
-def test_baxter_reaches_at_least_two_of_three_random_targets(baxter_results: list[mik.SolveResult]) -> None:
+def test_baxter_reaches_all_three_random_targets(baxter_results: list[mik.SolveResult]) -> None:
+    # Measured: 3 of 3, at 7.86, 3.36 and 6.37 mm (>= 2 before; 75 % of 3, the acceptance
+    # level of the next test, is 3 too).
     reached = [res.reached for res in baxter_results]
-    assert sum(reached) >= 2, [repr(res) for res in baxter_results]
+    assert sum(reached) == 3, [repr(res) for res in baxter_results]
     for res in baxter_results:
         assert res.reached == (res.error <= 0.008)
 
@@ -206,11 +208,14 @@ def test_baxter_reaches_at_least_two_of_three_random_targets(baxter_results: lis
 def test_baxter_reaches_at_least_75_percent_of_20_random_targets(
     baxter_robot: mik.Robot, baxter_solver: mik.Solver
 ) -> None:
-    """The documented acceptance: >= 75 % of 20 reachable targets within 8 mm."""
+    """The documented acceptance (issue 2): >= 75 % of 20 reachable targets within 8 mm."""
     targets = random_reachable(baxter_robot, 20, seed=0)
     results = baxter_solver.solve_many(targets, seed=0, threads=2)
     reached = sum(res.reached for res in results)
+    print(f"measured: {reached} of 20 reached")
     assert reached >= 15, [res.status.name for res in results]
+    # The regression guard: measured 20 of 20 (pytest tests/python/test_solver.py -k 75_percent -rP).
+    assert reached == 20, [res.status.name for res in results]
 
 
 def test_locked_joint_stays_at_a_custom_rest(baxter_robot: mik.Robot) -> None:
@@ -242,7 +247,7 @@ def test_different_seeds_usually_differ(planar_solver: mik.Solver) -> None:
     for seed in range(1, 6):
         other = planar_solver.solve(target, seed=seed)
         differ += (not np.array_equal(other.q, base.q)) or other.actions != base.actions
-    assert differ >= 4
+    assert differ == 5  # measured: each of the five other seeds gives another solve
 
 
 def test_solve_many_on_two_threads_equals_sequential_solves_planar(planar_solver: mik.Solver) -> None:
