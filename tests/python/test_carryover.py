@@ -33,7 +33,9 @@ def test_a_trajectory_is_reached_in_a_few_samples_per_target_and_written(tmp_pat
     r = co.trajectory("baxter", shapes=("circle",), spacings=(0.02,), out_dir=tmp_path)
     rows = r.rows
     assert len(rows) == 25 and all(row["reached"] for row in rows)
-    assert np.median([row["fk_evaluations"] for row in rows[10:]]) <= 5  # measured: 1
+    samples = [row["fk_evaluations"] for row in rows[10:]]
+    # Measured: 1 sample for each of the last 15 targets but the last, which takes 2 (was a median <= 5).
+    assert np.median(samples) <= 1 and max(samples) <= 2, samples
     doc = json.loads((tmp_path / "trajectory.json").read_text())
     assert doc["kind"] == "trajectory" and doc["rows"] == json.loads(json.dumps(rows))
     assert (tmp_path / "trajectory.csv").read_text().splitlines()[0].startswith("experiment,shape,spacing,solver")

@@ -18,7 +18,9 @@ def test_a_path_five_millimetres_apart_costs_a_few_samples_per_target():
     solver = mik.Solver(baxter, mik.SolverConfig.for_robot(baxter))
     results = solver.solve_sequence(_circle(baxter, 30, 0.005), seed=0)
     assert len(results) == 30 and all(r.reached for r in results)
-    assert np.median([r.fk_evaluations for r in results[10:]]) <= 5  # measured: 0 or 1
+    samples = [r.fk_evaluations for r in results[10:]]
+    # Measured: 0 and 1 samples in turn for the last 20 targets (was a median <= 5).
+    assert np.median(samples) <= 0.5 and max(samples) <= 1, samples
     assert solver.solved_targets.shape == (30, 3)
 
 
@@ -29,8 +31,10 @@ def test_random_targets_in_sequence_cost_a_fraction_of_solving_each_alone():
     results = mik.Solver(arm, cfg).solve_sequence(targets, seed=0)
     alone = mik.Solver(arm, cfg.replace(refine_below=0.0081)).solve_many(targets, seed=0)  # the same pipeline
     assert sum(r.reached for r in results) == 60
-    # measured: 4 samples against 50 for the last 20 targets
-    assert np.median([r.fk_evaluations for r in results[-20:]]) < np.median([r.fk_evaluations for r in alone]) / 4
+    in_sequence = np.median([r.fk_evaluations for r in results[-20:]])
+    each_alone = np.median([r.fk_evaluations for r in alone])
+    # Measured: a median of 4 samples for the last 20 targets against 49 alone, a twelfth (was < a quarter).
+    assert 12 * in_sequence <= each_alone, (in_sequence, each_alone)
 
 
 def test_forget_and_a_fresh_solver_give_the_same_sequence():

@@ -23,7 +23,8 @@ def test_rod_bends_towards_the_moment_and_settles_where_it_was_told() -> None:
     bent = sim.fk([m, 0.0, 0.0, 0.0])  # segment 1 about d1 = x: the rod leans towards -y
     assert bent[1] < -0.05 and abs(bent[0]) < 1e-3 and np.linalg.norm(bent) < 0.2
     again = sim.fk([m, 0.0, 0.0, 0.0])  # already settled: a few checks, the same tip
-    assert np.linalg.norm(again - bent) < 1e-4
+    # within twice settle_tol (1e-5 m); measured 1.91e-5 m (was < 1e-4)
+    assert np.linalg.norm(again - bent) <= 2 * sim.params.settle_tol
 
 
 def test_solver_reaches_a_target_of_the_simulated_rod_within_8_mm() -> None:
@@ -34,7 +35,10 @@ def test_solver_reaches_a_target_of_the_simulated_rod_within_8_mm() -> None:
     cfg = mik.SolverConfig.for_robot(robot).replace(episodes=10, max_seconds=60)
     res = mik.Solver(robot, cfg).solve(target, seed=0)
     assert res.reached, res
-    assert np.linalg.norm(robot.fk(res.q) - target) <= 0.008 + 1e-4  # the rod settles within 0.01 mm
+    again = robot.fk(res.q)  # the rod settles again, from where the solve left it
+    # Measured: 6.6e-6 m from the tip the solve saw, 2.26 mm from the target (was <= 8 mm + 0.1 mm).
+    assert np.linalg.norm(again - res.position) <= sim.params.settle_tol  # 0.01 mm
+    assert np.linalg.norm(again - target) <= 0.008
 
 
 def test_rod_parameters_are_validated_by_name() -> None:
