@@ -63,7 +63,7 @@ def test_the_command_line_runs_the_carryover_experiments(tmp_path, capsys):
 
 
 def test_a_peer_in_the_sequence_experiment_is_counted_like_ours():
-    pytest.importorskip("cmaes")
+    pytest.importorskip("cmaes", reason="needs cmaes, the peers extra: pip install 'marl_ik_cpp[peers]'")
     r = co.many_targets("planar", n=4, peers=("cmaes",))
     peer = [row for row in r.rows if row["solver"] == "cmaes"]
     assert len(peer) == 4 and all(row["fk_evaluations"] > 0 and row["joint_travel"] > 0 for row in peer)

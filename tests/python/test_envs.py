@@ -10,8 +10,8 @@ import pytest
 
 import marl_ik_cpp as mik
 
-gymnasium = pytest.importorskip("gymnasium")
-pytest.importorskip("pettingzoo")
+gymnasium = pytest.importorskip("gymnasium", reason="needs the envs extra: pip install 'marl_ik_cpp[envs]'")
+pytest.importorskip("pettingzoo", reason="needs the envs extra: pip install 'marl_ik_cpp[envs]'")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402

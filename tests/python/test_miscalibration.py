@@ -19,13 +19,18 @@ from marl_ik_cpp.backends import robot_from_spec, robot_spec
 from marl_ik_cpp.experiment import miscalibration as mc
 from marl_ik_cpp.report_miscalibration import leaves_radius, miscalibration_section
 
-pytest.importorskip("cmaes")  # the peers extra, in [test]
-
 SMALL = {"perturbations": (0.01, 0.1), "n": 2, "draws": 1, "progress": False}
 
 
 @pytest.fixture(scope="module")
-def small_run(tmp_path_factory):
+def cmaes_installed():
+    """Skips a test that runs the experiment's CMA-ES solver when cmaes is missing; the
+    perturbed arms and the model-based solvers are tested without it."""
+    pytest.importorskip("cmaes", reason="needs cmaes, the peers extra (in [test]): pip install 'marl_ik_cpp[peers]'")
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory, cmaes_installed):
     """Both arms, two errors, two targets each, every solver, written to a directory."""
     out = tmp_path_factory.mktemp("miscal")
     return mc.miscalibration(**SMALL, threads=2, out_dir=out), out
@@ -169,6 +174,7 @@ mc.miscalibration(["baxter"], perturbations=(0.05,), n=3, draws=2, threads=2, pr
 """
 
 
+@pytest.mark.usefixtures("cmaes_installed")
 def test_an_interrupted_run_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):
     assert script(_SCRIPT, tmp_path / "ref", "fresh").returncode == 0
     r = script(_SCRIPT, tmp_path / "out", "fresh", crash_after=9)
@@ -181,6 +187,7 @@ def test_an_interrupted_run_resumes_to_the_files_of_an_uninterrupted_one(tmp_pat
         assert (tmp_path / "out" / f"miscalibration{suffix}").read_bytes() == ref, suffix
 
 
+@pytest.mark.usefixtures("cmaes_installed")
 def test_the_command_line_runs_it_and_names_bad_arguments(tmp_path):
     r = cli("experiment", "miscalibration", "--quick", "--arms", "continuum", "--perturbations", "0.05",
             "--quiet", "--out", tmp_path)
@@ -212,6 +219,7 @@ def test_the_report_section_and_the_figure(small_run, tmp_path):
     assert "why model-free" in report.build_report(out)
 
 
+@pytest.mark.usefixtures("cmaes_installed")
 def test_the_reproduction_runs_the_quick_version(tmp_path):
     res = mc.reproduce_miscalibration(tmp_path, quick=True, seed=0, run={"threads": 2, "progress": False},
                                       say=lambda text: None)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-ray = pytest.importorskip("ray")
+ray = pytest.importorskip("ray", reason="needs the ray extra: pip install 'marl_ik_cpp[ray]'")
 
 import marl_ik_cpp as mik  # noqa: E402
 from marl_ik_cpp import backends  # noqa: E402
@@ -48,7 +48,7 @@ def test_ray_rows_equal_thread_rows_ablation_and_baxter(cluster):
 
 
 def test_ray_rows_equal_thread_rows_miscalibration(cluster):
-    pytest.importorskip("cmaes")
+    pytest.importorskip("cmaes", reason="needs cmaes, the peers extra: pip install 'marl_ik_cpp[peers]'")
     from marl_ik_cpp.experiment import miscalibration as mc
 
     kw = {"perturbations": (0.05,), "n": 2, "draws": 1, "progress": False}
