@@ -3,9 +3,11 @@
 include(GoogleTest)
 
 set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
-# Optional: the shared reference folder beside the clone. The tests that read it
-# skip themselves when it is absent.
-set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
+# Optional: the shared reference folder. The tests that read it take it from the
+# environment variable MARL_IK_SHARED at run time, else from this configure-time
+# default (beside the clone), and skip themselves when it is absent.
+set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "Default of the optional shared reference folder (MARL_IK_SHARED overrides it at run time)")
 
 foreach(_concept IN ITEMS robot tile_coder agent solver config finish continuum io reach_task model_ik
                          perturbation)

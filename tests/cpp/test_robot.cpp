@@ -6,6 +6,7 @@
 #include "test_helpers.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -26,7 +27,13 @@ namespace {
 using marl_ik::Robot;
 
 const std::string kDataDir = MARL_IK_TEST_DATA_DIR;
-const std::string kSharedDir = MARL_IK_SHARED_DIR;
+
+/// The optional shared reference folder: $MARL_IK_SHARED when set and not empty, else
+/// the default fixed at configure time (MARL_IK_SHARED_DIR, beside the clone).
+std::string shared_dir() {
+  const char* from_env = std::getenv("MARL_IK_SHARED");
+  return from_env != nullptr && *from_env != '\0' ? from_env : MARL_IK_SHARED_DIR;
+}
 constexpr double kFkTolerance = 1e-6;  // [m] per coordinate, the reference file's precision
 
 // --- helpers ---------------------------------------------------------------
@@ -188,10 +195,11 @@ TEST(Robot, BaxterWristRollDoesNotMoveTip) {
 }
 
 TEST(Robot, OriginalBaxterUrdfMatchesShippedModel) {
-  const std::string path = kSharedDir + "/reference/baxter/baxter.urdf";
+  const std::string path = shared_dir() + "/reference/baxter/baxter.urdf";
   if (!std::filesystem::exists(path)) {
     GTEST_SKIP() << "optional reference URDF not found at " << path
-                 << " (only present beside the development checkout)";
+                 << " (set MARL_IK_SHARED to the shared reference folder; the default, fixed at configure time, is "
+                 << MARL_IK_SHARED_DIR << ")";
   }
   const Robot original = Robot::from_urdf(path, "base", "left_gripper");
   const Robot shipped = Robot::baxter_left_arm();

@@ -7,6 +7,7 @@ mutable, so every test gets a fresh one.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -21,9 +22,10 @@ import marl_ik_cpp as mik
 REPO = Path(__file__).resolve().parents[2]
 DATA_DIR = REPO / "tests" / "data"
 FK_REFERENCE = DATA_DIR / "baxter_fk_reference.json"
-# Optional: the reference material beside the development checkout (and beside
-# CI's clone). Tests that need it skip when it is missing.
-SHARED = Path(__file__).parents[2].parent / "shared"
+# Optional: the shared reference material, from the environment variable
+# MARL_IK_SHARED, else beside the checkout (as in the development workspace). Tests
+# that need it skip when it is missing.
+SHARED = Path(os.environ.get("MARL_IK_SHARED") or REPO.parent / "shared")
 
 BAXTER_NEUTRAL = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)  # [rad]
 
@@ -78,9 +80,10 @@ def fk_reference() -> dict[str, Any]:
 
 @pytest.fixture()
 def shared_dir() -> Path:
-    """The optional shared/ folder beside the checkout; skips the test when it is missing."""
+    """The optional shared reference folder ($MARL_IK_SHARED, else shared/ beside the checkout);
+    skips the test when it is missing."""
     if not SHARED.is_dir():
-        pytest.skip(f"optional shared folder not found at {SHARED}")
+        pytest.skip(f"optional shared folder not found at {SHARED} (set MARL_IK_SHARED to the shared reference folder)")
     return SHARED
 
 
