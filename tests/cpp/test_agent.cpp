@@ -289,7 +289,10 @@ TEST(JointAgent, TiesAreBrokenAtRandom) {
   Rng rng(42);
   std::vector<int> seen(5, 0);
   for (int i = 0; i < 1000; ++i) ++seen.at(agent.choose(kState.data(), kTilings, 0.0, rng));
-  for (int a = 0; a < 5; ++a) EXPECT_GT(seen[a], 100) << "action " << a;
+  for (int a = 0; a < 5; ++a) {  // within 5 standard deviations (12.6) of the 200 expected
+    EXPECT_GT(seen[a], 137) << "action " << a;  // measured 165 to 224 (was > 100, no upper bound)
+    EXPECT_LT(seen[a], 263) << "action " << a;
+  }
 }
 
 TEST(JointAgent, TiesAreBrokenOnlyAmongGreedyActions) {
@@ -299,8 +302,10 @@ TEST(JointAgent, TiesAreBrokenOnlyAmongGreedyActions) {
   Rng rng(43);
   std::vector<int> seen(5, 0);
   for (int i = 0; i < 1000; ++i) ++seen.at(agent.choose(kState.data(), kTilings, 0.0, rng));
-  EXPECT_GT(seen[1], 300);
-  EXPECT_GT(seen[4], 300);
+  // Within 5 standard deviations (15.8) of the 500 expected (the two add up to 1000);
+  // measured 515 and 485 (was > 300).
+  EXPECT_GT(seen[1], 421);
+  EXPECT_GT(seen[4], 421);
   EXPECT_EQ(seen[0] + seen[2] + seen[3], 0);
 }
 

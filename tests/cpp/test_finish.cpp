@@ -54,7 +54,8 @@ TEST(ModelFreeFinish, ReachesATenthOfAMillimetreFromThreeCentimetresOnThePlanarA
   EXPECT_LE(scene.best.distance, 1e-4);
   EXPECT_TRUE(finish.has_estimate());
   EXPECT_GT(scene.arm.travel, 0.0);
-  EXPECT_LE(scene.fk.evaluations(), 1 + arm.n_active() + FinishSettings{}.budget);
+  EXPECT_LE(scene.fk.evaluations(), 1 + arm.n_active() + FinishSettings{}.budget);  // its budget: 67
+  EXPECT_LE(scene.fk.evaluations(), 10);  // measured: 10 samples (the first, 6 probes, 3 steps)
 }
 
 TEST(ModelFreeFinish, ReachesATenthOfAMillimetreFromThreeCentimetresOnTheBaxter) {
@@ -82,7 +83,8 @@ TEST(ModelFreeFinish, ProbesEstimateTheJacobianOfTheActiveJoints) {
     up[baxter.active_joints()[k]] += 1e-6;
     down[baxter.active_joints()[k]] -= 1e-6;
     const Eigen::Vector3d exact = (baxter.fk(up) - baxter.fk(down)) / 2e-6;
-    EXPECT_LT((finish.jacobian().col(k) - exact).norm(), 5e-3 * std::max(1.0, exact.norm())) << "joint " << k;
+    // measured: at most 7.2e-4 x max(1, |column|) (was 5e-3)
+    EXPECT_LT((finish.jacobian().col(k) - exact).norm(), 1e-3 * std::max(1.0, exact.norm())) << "joint " << k;
   }
 }
 

@@ -207,7 +207,7 @@ TEST(ModelIkCorrected, StopsAfterMaxObservations) {
   c.max_observations = 3;
   const ModelIkResult r = marl_ik::model_ik_corrected(nominal, arm, arm.fk(Eigen::VectorXd::Constant(7, 0.4)), {}, c);
   EXPECT_EQ(r.status, ModelIkStatus::NotConverged);
-  EXPECT_LE(r.observations, 3);
+  EXPECT_EQ(r.observations, 3);  // measured: all three taken, none within 1e-9 m (was <= 3)
 }
 
 TEST(ModelIkCorrected, RefusesAnArmWithOtherJointsOrLimits) {

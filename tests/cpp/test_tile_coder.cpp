@@ -292,13 +292,15 @@ TEST(TileCoder, RejectsBadArgumentsByName) {
 TEST(SphericalRanges, EstimateForPlanarArmReachesUnitRadius) {
   const Robot arm = Robot::planar();
   const SphericalRanges ranges = SphericalRanges::estimate(arm, arm.origin());
-  EXPECT_GE(ranges.r_max, 0.98);
-  EXPECT_LE(ranges.r_max, 1.05);
+  // The rest pose, the first sample, is the straight arm at r = 1; the estimate adds a
+  // margin of 2 % of the sampled span, at most 0.02. Measured r_max = 1.01978 (was 0.98 .. 1.05).
+  EXPECT_GE(ranges.r_max, 1.0);
+  EXPECT_LE(ranges.r_max, 1.02);
   EXPECT_GE(ranges.r_min, 0.0);
   EXPECT_LT(ranges.r_min, ranges.r_max);
-  // The planar tip stays at theta = pi/2.
-  EXPECT_LE(ranges.theta_min, M_PI / 2);
-  EXPECT_GE(ranges.theta_max, M_PI / 2);
+  // The planar tip stays at theta = pi/2: the span is 0, widened by 2 % of 1e-6 on each side.
+  EXPECT_NEAR(ranges.theta_min, M_PI / 2, 2e-8 + 1e-15);
+  EXPECT_NEAR(ranges.theta_max, M_PI / 2, 2e-8 + 1e-15);
 }
 
 TEST(SphericalRanges, EstimateIsDeterministic) {
@@ -314,9 +316,12 @@ TEST(SphericalRanges, EstimateIsDeterministic) {
 TEST(SphericalRanges, EstimateForBaxterCoversItsReach) {
   const Robot baxter = Robot::baxter_left_arm();
   const SphericalRanges ranges = SphericalRanges::estimate(baxter, baxter.origin(), 2000);
-  // The reference reach from the shoulder (20000 samples) is 0.031 .. 1.278 m.
-  EXPECT_GT(ranges.r_max, 1.1);
-  EXPECT_LT(ranges.r_max, 1.35);
+  // The reference reach from the shoulder (20000 samples) is 0.031 .. 1.278 m; the proven
+  // bound is 1.2814 m. Measured: 0.0067 .. 1.3019 m (was 1.1 < r_max < 1.35): the margin
+  // of 2 % of the span takes r_max past the bound, and at most 2 % of it beyond.
+  EXPECT_LE(ranges.r_min, 0.031);
+  EXPECT_GE(ranges.r_max, baxter.reach());
+  EXPECT_LE(ranges.r_max, 1.02 * baxter.reach());
   EXPECT_GE(ranges.theta_min, 0.0);
   EXPECT_LE(ranges.theta_max, M_PI);
   EXPECT_LT(ranges.theta_min, ranges.theta_max);

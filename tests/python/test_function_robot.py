@@ -63,13 +63,17 @@ def test_origin_and_reach_are_estimated_from_fk_samples_when_not_given() -> None
     calls = []
 
     def fk(q):
-        calls.append(1)
+        calls.append(float(q[0]))
         return [q[0], 0.0, 0.0]
 
     arm = mik.Robot.from_function(fk, [0.0], [2.0])
     assert arm.reach_estimated and len(calls) == 1025  # the rest pose and 1024 samples
-    assert arm.origin[0] == pytest.approx(1.0, abs=1e-2)
-    assert arm.reach == pytest.approx(1.1, abs=1e-2)  # 1.1 x the farthest sample from the centre
+    # From those samples: the centre of their bounding box, and 1.1 x the farthest from it
+    # (measured 0.99925 and 1.09918; was 1.0 and 1.1 to 1e-2).
+    centre = 0.5 * (min(calls) + max(calls))
+    assert arm.origin[0] == pytest.approx(centre, abs=1e-15)
+    assert arm.reach == pytest.approx(1.1 * max(abs(x - centre) for x in calls), rel=1e-15)
+    assert arm.origin[0] == pytest.approx(1.0, abs=1e-3) and arm.reach == pytest.approx(1.1, abs=1e-3)
     calls.clear()
     solver = mik.Solver(arm, mik.SolverConfig.for_robot(arm))  # given ranges: no fk call
     assert not calls and solver.config.ranges == mik.RangeMode.given

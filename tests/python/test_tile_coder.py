@@ -62,9 +62,12 @@ def test_baxter_coder_has_three_dimensions_about_the_shoulder(baxter_solver: mik
     assert coder.widths.shape == (3,)
     assert np.array_equal(coder.origin, baxter_solver.robot.origin)
     ranges = coder.ranges
-    # Estimated from FK: the reference reach from the shoulder is 0.031 .. 1.278 m.
-    assert 1.1 < ranges["r_max"] < 1.35
-    assert 0.0 <= ranges["r_min"] < 0.05
+    # Estimated from FK: the reference reach from the shoulder is 0.031 .. 1.278 m, the proven
+    # bound 1.2814 m. Measured 0.0067 .. 1.3019 m (was 1.1 < r_max < 1.35, r_min < 0.05): the
+    # margin of 2 % of the sampled span covers the bound and cannot go 2 % beyond it.
+    reach = baxter_solver.robot.reach
+    assert reach <= ranges["r_max"] <= 1.02 * reach
+    assert 0.0 <= ranges["r_min"] <= 0.031
     assert 0.0 <= ranges["theta_min"] < ranges["theta_max"] <= math.pi
     assert coder.widths[0] == pytest.approx((ranges["r_max"] - ranges["r_min"]) / 30, rel=1e-12)
     assert coder.widths[1] == pytest.approx(2 * math.pi / 6, rel=1e-12)
