@@ -35,20 +35,29 @@ hostile_fields = {
 targets = st.lists(floats, min_size=0, max_size=4)
 
 unit = st.floats(0.0, 1.0)
-valid_configs = st.fixed_dictionaries(
-    {
-        "tilings": st.integers(1, 8),
-        "tiles": st.tuples(st.integers(1, 40), st.integers(1, 24), st.integers(1, 20)),
+
+
+def valid_fields(*, tilings: int, tiles: tuple[int, int, int], actions: int, episodes: int, steps: int) -> dict:
+    """Strategies of valid config fields, up to the given tilings, tiles, actions and budget."""
+    return {
+        "tilings": st.integers(1, tilings),
+        "tiles": st.tuples(*(st.integers(1, n) for n in tiles)),
         "alpha": st.floats(1e-6, 1.0),
         "epsilon": unit,
         "lambda_": unit,
         "gamma": unit,
         "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
         "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
-        "actions": st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=7, unique=True),
+        "actions": st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=actions, unique=True),
         "target_radius": st.floats(1e-4, 0.5),
-        "episodes": st.integers(1, 6),
-        "steps": st.integers(1, 40),
+        "episodes": st.integers(1, episodes),
+        "steps": st.integers(1, steps),
+    }
+
+
+valid_configs = st.fixed_dictionaries(
+    {
+        **valid_fields(tilings=8, tiles=(40, 24, 20), actions=7, episodes=6, steps=40),
         "greedy_after": st.integers(1, 4),
         "reward_guided": st.booleans(),
     }
@@ -69,22 +78,7 @@ def _check_finite(result: mik.SolveResult) -> None:
 # The fields of a valid config within the hostile strategy's small budget: a case draws
 # one of these, then spoils a set of its fields (empty in about half the cases) with
 # hostile values, so that both outcomes occur.
-small_valid = st.fixed_dictionaries(
-    {
-        "tilings": st.integers(1, 6),
-        "tiles": st.tuples(st.integers(1, 12), st.integers(1, 12), st.integers(1, 12)),
-        "alpha": st.floats(1e-6, 1.0),
-        "epsilon": unit,
-        "lambda_": unit,
-        "gamma": unit,
-        "trace_mode": st.sampled_from(list(mik.TraceMode.__members__.values())),
-        "offsets": st.sampled_from(list(mik.OffsetMode.__members__.values())),
-        "actions": st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=6, unique=True),
-        "target_radius": st.floats(1e-4, 0.5),
-        "episodes": st.integers(1, 4),
-        "steps": st.integers(1, 30),
-    }
-)
+small_valid = st.fixed_dictionaries(valid_fields(tilings=6, tiles=(12, 12, 12), actions=6, episodes=4, steps=30))
 
 
 @st.composite
