@@ -117,6 +117,7 @@ def test_pip_install_needs_only_numpy_and_each_feature_is_an_extra() -> None:
     assert extras["plot"] == ["matplotlib>=3.5"] and extras["progress"] == ["tqdm>=4.60"]
     assert extras["ray"] == ["ray[default]>=2.9"] and extras["all"] == ["marl_ik_cpp[plot,progress,ray,peers]"]
     assert extras["peers"] == ["cmaes>=0.10", "scipy>=1.7"]
+    assert extras["sim"] == ["mujoco>=3"] and "sim" in extras["test"][-1]  # CI runs tests/python/test_sim.py
     assert any(r.startswith("pybind11-stubgen") for r in extras["test"])
 
 
