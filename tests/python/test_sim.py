@@ -1,7 +1,7 @@
 """A real rigid-body simulator behind Robot.from_function: a MuJoCo arm under gravity.
 
 Each test is skipped without the sim extra (pip install 'marl_ik_cpp[sim]', PyPI mujoco).
-The numbers pinned here are those of docs/arms.md (scripts/measure_sim.py,
+The numbers pinned here are those of docs/arms.md (bench/sim_sag.py,
 examples/06_mujoco_arm.py).
 """
 
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.skipif(not mujoco_available(), reason="needs the sim ex
 
 
 def _poses(arm: MujocoArm, n: int, seed: int) -> np.ndarray:
-    """Uniform servo targets within the limits, wrist_3 at rest (scripts/measure_sim.py's poses)."""
+    """Uniform servo targets within the limits, wrist_3 at rest (bench/sim_sag.py's poses)."""
     rng = np.random.default_rng(seed)
     q = np.empty((n, 6))
     for i in range(n):
@@ -50,7 +50,7 @@ def test_settled_tip_sags_below_the_kinematic_fk_by_the_measured_amount() -> Non
         kinematic.append(arm.kinematic_fk(q))
     settled, kinematic = np.array(settled), np.array(kinematic)
     sag = 1000 * np.linalg.norm(settled - kinematic, axis=1)  # [mm]
-    # Measured by scripts/measure_sim.py --n 200 --seed 0: median 6.82 mm, max 38.4 mm, min 0.64 mm.
+    # Measured by bench/sim_sag.py --n 200 --seed 0: median 6.82 mm, max 38.4 mm, min 0.64 mm.
     assert np.median(sag) == pytest.approx(6.82, abs=0.01)
     assert sag.max() == pytest.approx(38.45, abs=0.01)
     assert sag.min() > 0.5

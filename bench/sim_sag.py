@@ -14,7 +14,7 @@ it prints, as Markdown:
 - whether every settled tip is below its kinematic one, and how the sag goes with the
   tip's horizontal distance from the base axis (correlation).
 
-    nice python scripts/measure_sim.py [--n 200] [--seed 0] [--extra 2000] [--fine-timestep 0.002]
+    nice python bench/sim_sag.py [--n 200] [--seed 0] [--extra 2000] [--fine-timestep 0.002]
 
 Needs the sim extra: pip install 'marl_ik_cpp[sim]'.
 """
