@@ -7,7 +7,7 @@ An experiment module (one under ``marl_ik_cpp.experiment``, found and imported b
 - ``name`` and ``kind``: its name, and the kind its result files record (``doc["kind"]``);
 - ``rows``: the :class:`~marl_ik_cpp.rows.RowSchema` of the rows it writes;
 - ``section``: its part of ``report.md``: the name of a section of :mod:`marl_ik_cpp.report`
-  ("paper", "arms", "carry-over", "miscalibration", "precision"), or its own function
+  ("paper", "arms", "carry-over", "miscalibration"), or its own function
   ``section(src) -> list of Markdown lines`` (``src``: a :class:`marl_ik_cpp.report.Source`);
 - ``figures``: :class:`Figure` s, each ``<name>_<suffix>.png`` drawn by a drawing of
   :mod:`marl_ik_cpp.plots` (by name) or by its own function ``draw(doc, path, timings)``;
