@@ -47,6 +47,7 @@ configure_file(cmake/baxter_urdf.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/b
 
 add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
+  cpp/src/pose.cpp
   cpp/src/models/kdl_chain.cpp
   cpp/src/models/continuum.cpp
   cpp/src/models/function.cpp

@@ -8,7 +8,7 @@ set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
 
 foreach(_concept IN ITEMS robot tile_coder agent solver config finish continuum io reach_task model_ik
-                         perturbation)
+                         perturbation pose)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)
   target_link_libraries(${_target} PRIVATE marl_ik::core GTest::gtest_main)
