@@ -94,7 +94,9 @@ Robot perturbed_chain(const Robot& nominal, const KdlChainModel& model, double e
   arm.base_link = nominal.base_link();
   arm.tip_link = nominal.tip_link();
   auto perturbed = std::make_shared<KdlChainModel>(std::move(chain), content.str(), model.coupling());
-  return Robot::from_model(std::move(perturbed), std::move(arm)).with_locked(locked_names(nominal));
+  return Robot::from_model(std::move(perturbed), std::move(arm))
+      .with_locked(locked_names(nominal))
+      .with_tool_axis(nominal.tool_axis());
 }
 
 Robot perturbed_continuum(const Robot& nominal, const ContinuumParams& nominal_params, double e,
@@ -114,7 +116,7 @@ Robot perturbed_continuum(const Robot& nominal, const ContinuumParams& nominal_p
   if (robot.lower() != nominal.lower() || robot.upper() != nominal.upper()) {
     robot = robot.with_limits(nominal.lower(), nominal.upper());
   }
-  return robot.with_rest(nominal.rest()).with_locked(locked_names(nominal));
+  return robot.with_rest(nominal.rest()).with_locked(locked_names(nominal)).with_tool_axis(nominal.tool_axis());
 }
 
 }  // namespace

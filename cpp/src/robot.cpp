@@ -9,9 +9,14 @@
 #include <sstream>
 #include <utility>
 
+#include "marl_ik/pose.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
+
+Eigen::Isometry3d ForwardModelWorkspace::frame(const Eigen::VectorXd&) {
+  throw std::logic_error("this forward model gives no tip orientation (ForwardModel::has_orientation() is false)");
+}
 
 using detail::fail;
 
@@ -202,6 +207,12 @@ Robot Robot::with_name(std::string name) const {
   return copy;
 }
 
+Robot Robot::with_tool_axis(const Eigen::VectorXd& axis) const {
+  Robot copy = *this;
+  copy.tool_axis_ = check_direction(axis, "tool_axis");
+  return copy;
+}
+
 Robot Robot::with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const {
   check_limits(joint_names_, lower, upper, "lower", "upper");
   model_->check_limits(lower, upper);
@@ -226,6 +237,18 @@ Eigen::Vector3d Robot::fk(const Eigen::VectorXd& q) const {
   detail::require_finite("q", q);
   ForwardKinematics fk(*this);
   return fk.position(q);
+}
+
+Eigen::Matrix4d Robot::fk_pose(const Eigen::VectorXd& q) const {
+  detail::require_size("q", q.size(), n_joints());
+  detail::require_finite("q", q);
+  if (!has_orientation()) {
+    fail("robot '", name_, "' has no tip orientation: its ", model_->kind(), " model gives the tip position only ",
+         "(fk_pose needs a KDL chain, a continuum arm, or a function returning 4 x 4 frames: ",
+         "Robot.from_function(..., returns='pose'))");
+  }
+  ForwardKinematics fk(*this);
+  return fk.pose(q).matrix();
 }
 
 Eigen::Matrix3Xd Robot::points(const Eigen::VectorXd& q, int per_section) const {

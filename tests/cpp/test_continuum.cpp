@@ -18,6 +18,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/models/continuum.hpp"
 #include "marl_ik/models/function.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
 
@@ -81,11 +82,25 @@ H planar_arc(double kappa, double length) {
   return h;
 }
 
-/// Tip of sections (kappa_i, phi_i, l_i) chained from the base.
-Eigen::Vector3d reference_tip(const std::vector<std::array<double, 3>>& sections) {
+/// Tip frame of sections (kappa_i, phi_i, l_i) chained from the base.
+H reference_frame(const std::vector<std::array<double, 3>>& sections) {
   H t = identity();
   for (const auto& [kappa, phi, l] : sections) t = mul(t, mul(rot_z(phi), mul(planar_arc(kappa, l), rot_z(-phi))));
+  return t;
+}
+
+/// Tip of sections (kappa_i, phi_i, l_i) chained from the base.
+Eigen::Vector3d reference_tip(const std::vector<std::array<double, 3>>& sections) {
+  const H t = reference_frame(sections);
   return {t[0][3], t[1][3], t[2][3]};
+}
+
+/// The largest entry of |m - h|.
+double max_difference(const Eigen::Matrix4d& m, const H& h) {
+  double out = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) out = std::max(out, std::abs(m(i, j) - h[i][j]));
+  return out;
 }
 
 Robot bend_arm(int sections, double length = 0.04) {
@@ -137,7 +152,79 @@ TEST(Continuum, SectionTransformRotatesTheTangentByTheta) {
   EXPECT_LT((aa.axis() - Eigen::Vector3d(-std::sin(0.4), std::cos(0.4), 0)).norm(), 1e-12);
 }
 
+TEST(ContinuumFrame, StraightArmFrameIsTheBaseFrameMovedAlongZ) {
+  const Robot arm = bend_arm(3);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  q << 0, 1.0, 0, -2.0, 0, 3.0;  // phi does not turn a straight section: twist-free
+  const Eigen::Matrix4d m = arm.fk_pose(q);
+  EXPECT_LT((m.topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((m.topRightCorner<3, 1>() - Eigen::Vector3d(0, 0, 0.12)).norm(), 1e-15);
+}
+
+TEST(ContinuumFrame, OneSectionTurnsByThetaAboutTheNormalOfItsBendingPlane) {
+  const Robot arm = bend_arm(1, 0.05);
+  for (const auto& [theta, phi] : {std::pair{0.7, 0.4}, std::pair{M_PI / 2, -2.0}, std::pair{1e-7, 1.0}}) {
+    const Eigen::Matrix3d r = arm.fk_pose(Eigen::Vector2d(theta, phi)).topLeftCorner<3, 3>();
+    const Eigen::Matrix3d expected =
+        Eigen::AngleAxisd(theta, Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0)).toRotationMatrix();
+    EXPECT_LT((r - expected).cwiseAbs().maxCoeff(), 1e-15) << "theta " << theta << ", phi " << phi;
+    // the tool axis +z becomes the tangent at the tip
+    EXPECT_LT((r.col(2) - Eigen::Vector3d(std::cos(phi) * std::sin(theta), std::sin(phi) * std::sin(theta),
+                                          std::cos(theta))).norm(), 1e-15);
+  }
+}
+
+TEST(ContinuumFrame, TwoQuarterCirclesInOnePlaneEndUpsideDown) {
+  const double l = 0.04, r = l / (M_PI / 2);
+  const Robot arm = bend_arm(2, l);
+  Eigen::VectorXd q(4);
+  q << M_PI / 2, 0.0, M_PI / 2, 0.0;
+  const Eigen::Matrix4d m = arm.fk_pose(q);
+  // a half turn about y: x -> -x, z -> -z
+  EXPECT_LT((m.topLeftCorner<3, 3>() - Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix()).cwiseAbs().maxCoeff(),
+            1e-15);
+  EXPECT_LT((m.topRightCorner<3, 1>() - Eigen::Vector3d(2 * r, 0, 0)).norm(), kTol);
+}
+
+TEST(ContinuumFrame, FrameIsTheLastOfTheSectionFramesAndItsTranslationTheTip) {
+  const auto model = std::make_shared<marl_ik::ContinuumModel>(ContinuumParams::bend_40mm(3));
+  Eigen::VectorXd q(6);
+  q << 0.3, -1.0, 1.2, 2.0, 0.4, 0.1;
+  const Eigen::Isometry3d frame = model->frame(q);
+  EXPECT_EQ(frame.linear(), model->section_frames(q).back().linear());
+  EXPECT_LT((frame.translation() - model->section_frames(q).back().translation()).norm(), 1e-16);
+  EXPECT_EQ(frame.translation(), model->tip(q));
+}
+
 // --- against the independent implementation -----------------------------------
+
+/// The sections (kappa, phi, l) of the independent implementation for q of `arm`: bend
+/// actuators directly, tendon lengths through arc_from_tendons (checked on its own above).
+std::vector<std::array<double, 3>> reference_sections(const Robot& arm, const Eigen::VectorXd& q) {
+  const ContinuumParams& p = *marl_ik::continuum_params(arm);
+  std::vector<std::array<double, 3>> out;
+  for (int i = 0; i < p.sections; ++i) {
+    const ArcParams a = p.actuation == ContinuumActuation::Bend
+                            ? ArcParams{q[2 * i], q[2 * i + 1], p.length(i)}
+                            : marl_ik::arc_from_tendons(q[3 * i], q[3 * i + 1], q[3 * i + 2], p.tendon_radius);
+    out.push_back({a.theta / a.length, a.phi, a.length});
+  }
+  return out;
+}
+
+TEST(ContinuumFrame, FramesMatchTheProductOfHomogeneousTransforms) {
+  ContinuumParams uneven;
+  uneven.sections = 3;
+  uneven.lengths = {0.04, 0.03, 0.05};
+  std::mt19937_64 rng(17);
+  for (const Robot& arm : {Robot::continuum(uneven), Robot::continuum(ContinuumParams::stiff_flop())}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Eigen::VectorXd q = marl_ik::testing::random_pose(arm, rng);
+      EXPECT_LT(max_difference(arm.fk_pose(q), reference_frame(reference_sections(arm, q))), kTol)
+          << arm.name() << ", trial " << trial;
+    }
+  }
+}
 
 TEST(Continuum, BendArmMatchesTheProductOfHomogeneousTransforms) {
   std::mt19937_64 rng(7);

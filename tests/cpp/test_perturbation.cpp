@@ -74,6 +74,20 @@ TEST(PerturbedRobot, ZeroErrorKeepsTheForwardKinematics) {
   }
 }
 
+TEST(PerturbedRobot, KeepsTheToolAxisAndAtZeroErrorTheTipFrame) {
+  for (const Robot& nominal : nominal_arms()) {
+    const Robot tilted = nominal.with_tool_axis(Eigen::Vector3d(0, 0.6, 0.8));
+    EXPECT_EQ(marl_ik::perturbed_robot(tilted, 0.1, 4).tool_axis(), tilted.tool_axis()) << nominal.name();
+    const Robot arm = marl_ik::perturbed_robot(nominal, 0.0, 9);
+    EXPECT_TRUE(arm.has_orientation());
+    std::mt19937_64 rng(2);
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::VectorXd q = random_pose(nominal, rng);
+      EXPECT_LT((arm.fk_pose(q) - nominal.fk_pose(q)).cwiseAbs().maxCoeff(), 1e-15) << nominal.name();
+    }
+  }
+}
+
 TEST(PerturbedRobot, SameSeedSameArmAnotherSeedAnotherArm) {
   for (const Robot& nominal : nominal_arms()) {
     const Robot a = marl_ik::perturbed_robot(nominal, 0.05, 3);

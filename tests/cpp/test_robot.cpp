@@ -16,7 +16,10 @@
 #include <vector>
 
 #include "marl_ik/errors.hpp"
+#include "marl_ik/models/continuum.hpp"
+#include "marl_ik/models/function.hpp"
 #include "marl_ik/models/kdl_chain.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/robot.hpp"
 #include "models/xml_nesting.hpp"  // cpp/src: the nesting scan, checked against TinyXML below
 #include "tinyxml_depth.hpp"          // tests/fuzz
@@ -341,6 +344,127 @@ TEST(Robot, WithRestAndWithLockedReturnModifiedCopies) {
   EXPECT_EQ(arm.rest(), Eigen::Vector3d::Zero());
   EXPECT_EQ(arm.n_active(), 3);
   EXPECT_EQ(moved.with_locked({}).n_active(), 3);  // with_locked replaces the locked set
+}
+
+// --- tip frames ------------------------------------------------------------------
+
+Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+/// The file's "tip_rotation_quat_xyzw" of each case (pinocchio's frame of left_gripper).
+std::vector<Eigen::Vector4d> load_fk_quaternions_xyzw() {
+  std::vector<Eigen::Vector4d> out;
+  for (const auto& q : arrays_named(read_text(kDataDir + "/baxter_fk_reference.json"), "tip_rotation_quat_xyzw")) {
+    if (q.size() == 4) out.emplace_back(q[0], q[1], q[2], q[3]);
+  }
+  return out;
+}
+
+TEST(RobotFrame, BaxterTipFrameMatchesPinocchioReference) {
+  const Robot baxter = Robot::baxter_left_arm();
+  ASSERT_TRUE(baxter.has_orientation());
+  const auto cases = load_fk_cases();
+  const auto quats = load_fk_quaternions_xyzw();
+  ASSERT_EQ(quats.size(), cases.size());
+  ASSERT_FALSE(cases.empty());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Eigen::Matrix4d m = baxter.fk_pose(cases[i].q);
+    expect_near(m.topRightCorner<3, 1>(), cases[i].tip, kFkTolerance, "position, case " + std::to_string(i));
+    // The file rounds each quaternion entry to 6 decimals: compare them, up to q ~ -q.
+    const Eigen::Vector4d wxyz = marl_ik::quaternion_from_rotation(m.topLeftCorner<3, 3>());
+    Eigen::Vector4d ref(quats[i][3], quats[i][0], quats[i][1], quats[i][2]);
+    if (ref.dot(wxyz) < 0.0) ref = -ref;
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(wxyz[c], ref[c], kFkTolerance) << "case " << i << ", entry " << c;
+  }
+}
+
+TEST(RobotFrame, PoseTranslationIsTheFkPositionBitForBit) {
+  std::mt19937_64 rng(11);
+  marl_ik::ContinuumParams tendons = marl_ik::ContinuumParams::stiff_flop();
+  for (const Robot& robot : {Robot::baxter_left_arm(), Robot::planar(),
+                             Robot::from_urdf_string(kSpinSlideUrdf, "base", "tip"),
+                             Robot::continuum(marl_ik::ContinuumParams::bend_40mm(3)), Robot::continuum(tendons)}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::VectorXd q = random_q(robot, rng);
+      const Eigen::Matrix4d m = robot.fk_pose(q);
+      EXPECT_EQ(Eigen::Vector3d(m.topRightCorner<3, 1>()), robot.fk(q)) << robot.name() << ", trial " << trial;
+      EXPECT_EQ(m.row(3), Eigen::RowVector4d(0, 0, 0, 1));
+      EXPECT_NO_THROW(marl_ik::check_pose(m, "frame")) << robot.name();
+    }
+  }
+}
+
+TEST(RobotFrame, PlanarTipFrameTurnsByTheSumOfTheJoints) {
+  const Robot arm = Robot::planar(3, 3.0);
+  const Eigen::Vector3d q(0.3, -1.1, 0.5);
+  const Eigen::Matrix4d m = arm.fk_pose(q);
+  EXPECT_LT((m.topLeftCorner<3, 3>() - rot_z(q.sum())).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(RobotFrame, UrdfTipFrameIsTheProductOfItsJointTransforms) {
+  // spin_slide.urdf: Trans(0, 0, 0.1) Rz(spin) Trans(0.2, 0, 0) Trans(slide, 0, 0).
+  const Robot robot = Robot::from_urdf_string(kSpinSlideUrdf, "base", "tip");
+  const Eigen::Vector2d q(0.7, 0.3);
+  Eigen::Isometry3d expected = Eigen::Isometry3d::Identity();
+  expected.translate(Eigen::Vector3d(0, 0, 0.1)).rotate(rot_z(q[0])).translate(Eigen::Vector3d(0.2 + q[1], 0, 0));
+  EXPECT_LT((robot.fk_pose(q) - expected.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(RobotFrame, PoseIsOneCountedEvaluation) {
+  const Robot baxter = Robot::baxter_left_arm();
+  marl_ik::ForwardKinematics fk(baxter);
+  const Eigen::Isometry3d f = fk.pose(baxter.rest());
+  EXPECT_EQ(fk.evaluations(), 1);
+  EXPECT_EQ(f.translation(), fk.position(baxter.rest()));
+  EXPECT_EQ(fk.evaluations(), 2);
+}
+
+TEST(RobotFrame, FkPoseOfAnArmWithoutOrientationNamesTheRobot) {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"a"};
+  arm.lower = Eigen::VectorXd::Constant(1, -1.0);
+  arm.upper = Eigen::VectorXd::Constant(1, 1.0);
+  arm.origin = Eigen::Vector3d::Zero();
+  arm.reach = 1.0;
+  arm.name = "slider";
+  const auto slide = [](const Eigen::VectorXd& q) { return Eigen::Vector3d(q[0], 0, 0).eval(); };
+  const Robot robot = Robot::from_model(std::make_shared<marl_ik::FunctionModel>(1, slide), arm);
+  EXPECT_FALSE(robot.has_orientation());
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { robot.fk_pose(Eigen::VectorXd::Zero(1)); }),
+            "robot 'slider' has no tip orientation: its function model gives the tip position only (fk_pose needs a "
+            "KDL chain, a continuum arm, or a function returning 4 x 4 frames: Robot.from_function(..., "
+            "returns='pose'))");
+  marl_ik::ForwardKinematics fk(robot);
+  EXPECT_THROW(fk.pose(Eigen::VectorXd::Zero(1)), std::logic_error);
+}
+
+TEST(RobotFrame, FkPoseChecksQAsFkDoes) {
+  const Robot arm = Robot::planar();
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { arm.fk_pose(Eigen::Vector3d::Zero()); }),
+            "q must have size 6, got 3");
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  q[4] = NAN;
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { arm.fk_pose(q); }), "q[4] must be finite, got nan");
+}
+
+TEST(RobotToolAxis, DefaultsToZAndIsNormalisedInACopy) {
+  const Robot arm = Robot::baxter_left_arm();
+  EXPECT_EQ(arm.tool_axis(), Eigen::Vector3d::UnitZ());
+  const Robot tilted = arm.with_tool_axis(Eigen::Vector3d(3, 0, 4));
+  EXPECT_EQ(tilted.tool_axis(), Eigen::Vector3d(0.6, 0, 0.8));
+  EXPECT_EQ(arm.tool_axis(), Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(tilted.fingerprint(), arm.fingerprint());  // no forward kinematics changed
+  EXPECT_EQ(tilted.with_locked({}).tool_axis(), tilted.tool_axis());
+  EXPECT_EQ(tilted.with_limits(arm.lower(), arm.upper()).tool_axis(), tilted.tool_axis());
+}
+
+TEST(RobotToolAxis, ZeroNonFiniteOrWrongSizeAxisIsNamed) {
+  const Robot arm = Robot::planar();
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { arm.with_tool_axis(Eigen::Vector3d::Zero()); }),
+            "tool_axis must be a direction, got a vector of length 0");
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { arm.with_tool_axis(Eigen::Vector3d(0, NAN, 1)); }),
+            "tool_axis[1] must be finite, got nan");
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { arm.with_tool_axis(Eigen::Vector2d(0, 1)); }),
+            "tool_axis must have size 3, got 2");
 }
 
 // --- validation messages ----------------------------------------------------------

@@ -16,7 +16,7 @@ namespace marl_ik {
 constexpr double kMaxPerturbation = 0.5;
 
 /// A copy of `nominal` whose geometry is off by a relative error `perturbation` (e):
-/// the same joint names, limits, rest pose and locks, another forward model. Every
+/// the same joint names, limits, rest pose, locks and tool axis, another forward model. Every
 /// error is e times an independent draw u, uniform in [-1, 1) (53 bits of one
 /// std::mt19937_64 output each, so the draws are the same on every platform); the
 /// same seed gives the same u at every e, so that the errors grow linearly with e.

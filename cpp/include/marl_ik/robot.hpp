@@ -1,8 +1,9 @@
 #pragma once
 /// \file robot.hpp
 /// An arm as the solver sees it: actuator names, limits, a rest pose, locked
-/// actuators, a reach bound and a task-space dimension, around a forward model
-/// (forward_model.hpp) that maps actuator values to the tip position.
+/// actuators, a reach bound, a task-space dimension and a tool axis, around a forward
+/// model (forward_model.hpp) that maps actuator values to the tip position (and, where
+/// it knows it, the tip frame).
 
 #include <Eigen/Core>
 
@@ -112,12 +113,19 @@ class Robot {
   Robot with_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) const;
   /// Copy with another name() (not part of the fingerprint).
   Robot with_name(std::string name) const;
+  /// Copy with another tool_axis(): `axis` in the tip frame, size 3, finite, not of length 0;
+  /// it is normalised. Throws std::invalid_argument naming `tool_axis`.
+  Robot with_tool_axis(const Eigen::VectorXd& axis) const;
 
   // --- forward kinematics ---
 
   /// Tip position [m] in the base frame for joint values q, size n_joints.
   /// Throws std::invalid_argument (naming `q`) on a wrong size or a non-finite value.
   Eigen::Vector3d fk(const Eigen::VectorXd& q) const;
+  /// Tip frame in the base frame for joint values q, size n_joints: shape 4 x 4, [R p; 0 0 0 1]
+  /// with R the tip's axes as columns and p [m] the position fk(q) gives. Checks q as fk does;
+  /// throws std::invalid_argument naming the robot if it has no orientation (has_orientation()).
+  Eigen::Matrix4d fk_pose(const Eigen::VectorXd& q) const;
   /// The arm's shape at q [m], shape 3 x K: base, joint origins / section ends, tip
   /// (see ForwardModelWorkspace::points). Checks q as fk does.
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section = 1) const;
@@ -161,6 +169,12 @@ class Robot {
   const std::shared_ptr<const ForwardModel>& model_ptr() const { return model_; }
   /// False if solves on this robot must run one at a time (see ForwardModel::concurrent).
   bool concurrent() const { return model_->concurrent(); }
+  /// True if the model gives the tip frame (fk_pose): KDL chains, continuum arms, functions
+  /// returning 4 x 4 frames (FunctionModel::returning_pose).
+  bool has_orientation() const { return model_->has_orientation(); }
+  /// The tool's pointing axis in the tip frame, unit, size 3 (default +z): what a direction
+  /// target points. Not part of the fingerprint (it changes no forward kinematics).
+  const Eigen::Vector3d& tool_axis() const { return tool_axis_; }
   /// 16 hex digits identifying the model's content (URDF text, parameters), the names,
   /// limits, rest, locks, dims, origin and reach: equal robots, equal fingerprints.
   /// Empty for a model without content (a function).
@@ -181,6 +195,7 @@ class Robot {
   bool reach_estimated_ = false;
   bool origin_given_ = false, reach_given_ = false;  // kept when the limits change
   std::string base_link_, tip_link_, name_;
+  Eigen::Vector3d tool_axis_ = Eigen::Vector3d::UnitZ();
 
   void derive_reach();  // origin_ and reach_ from the description, the model, or FK samples
 };
@@ -196,9 +211,16 @@ class ForwardKinematics {
     ++evaluations_;
     return ws_->tip(q);
   }
+  /// Tip frame for q, size n_joints: one evaluation of the model, counted as position() is
+  /// (its translation is position(q)). Only for a robot with has_orientation(); a model
+  /// without orientation throws std::logic_error.
+  Eigen::Isometry3d pose(const Eigen::VectorXd& q) {
+    ++evaluations_;
+    return ws_->frame(q);
+  }
   /// The arm's shape at q [m], shape 3 x K (not counted as an evaluation of the tip).
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section = 1) { return ws_->points(q, per_section); }
-  /// Number of tip evaluations made by this workspace.
+  /// Number of tip evaluations (position and pose) made by this workspace.
   long long evaluations() const { return evaluations_; }
 
  private:

@@ -39,6 +39,7 @@ class ContinuumWorkspace : public ForwardModelWorkspace {
  public:
   explicit ContinuumWorkspace(const ContinuumModel& model) : model_(model) {}
   Eigen::Vector3d tip(const Eigen::VectorXd& q) override { return model_.tip(q); }
+  Eigen::Isometry3d frame(const Eigen::VectorXd& q) override { return model_.frame(q); }
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section) override {
     return model_.points(q, per_section);
   }
@@ -251,6 +252,18 @@ Eigen::Vector3d ContinuumModel::tip(const Eigen::VectorXd& q) const {
   Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
   for (int i = 0; i < params_.sections - 1; ++i) f = f * arc_transform(arc(q, i));
   return f * arc_transform(arc(q, params_.sections - 1)).translation();
+}
+
+Eigen::Isometry3d ContinuumModel::frame(const Eigen::VectorXd& q) const {
+  // The arithmetic of tip(), so that the translation is tip(q) bit for bit (the product
+  // of two isometries rounds its translation differently from isometry times vector).
+  Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < params_.sections - 1; ++i) f = f * arc_transform(arc(q, i));
+  const Eigen::Isometry3d last = arc_transform(arc(q, params_.sections - 1));
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = f.linear() * last.linear();
+  out.translation() = f * last.translation();
+  return out;
 }
 
 Eigen::Matrix3Xd ContinuumModel::points(const Eigen::VectorXd& q, int per_section) const {

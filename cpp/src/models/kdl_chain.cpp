@@ -31,6 +31,16 @@ using detail::fail;
 
 Eigen::Vector3d to_eigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
 
+/// The same frame as an Eigen isometry, entry for entry.
+Eigen::Isometry3d to_isometry(const KDL::Frame& f) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out.linear()(i, j) = f.M(i, j);
+  }
+  out.translation() = to_eigen(f.p);
+  return out;
+}
+
 bool is_rotation(KDL::Joint::JointType t) {
   return t == KDL::Joint::RotAxis || t == KDL::Joint::RotX || t == KDL::Joint::RotY ||
          t == KDL::Joint::RotZ;
@@ -59,6 +69,13 @@ class KdlWorkspace : public ForwardModelWorkspace {
     expand(coupling_, q, q_.data);
     solver_.JntToCart(q_, frame_);
     return to_eigen(frame_.p);
+  }
+
+  /// The same forward kinematics as tip(): the tip frame of the chain's last segment.
+  Eigen::Isometry3d frame(const Eigen::VectorXd& q) override {
+    expand(coupling_, q, q_.data);
+    solver_.JntToCart(q_, frame_);
+    return to_isometry(frame_);
   }
 
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int) override {

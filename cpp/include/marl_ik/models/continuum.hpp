@@ -101,6 +101,8 @@ class ContinuumModel : public ForwardModel {
   int n_joints() const override;
   std::unique_ptr<ForwardModelWorkspace> workspace() const override;
   std::string kind() const override { return "continuum"; }
+  /// True: the tip frame is the end frame of the last section (frame()).
+  bool has_orientation() const override { return true; }
   /// Origin: the base; reach: the sum of the section lengths (an arc is never
   /// longer than its chord), for tendons the longest lengths the limits allow.
   std::optional<ReachBound> reach_bound(const Eigen::VectorXd& lower,
@@ -116,6 +118,12 @@ class ContinuumModel : public ForwardModel {
   std::vector<Eigen::Isometry3d> section_frames(const Eigen::VectorXd& q) const;
   /// Tip position [m] for q, size n_joints (unchecked).
   Eigen::Vector3d tip(const Eigen::VectorXd& q) const;
+  /// Tip frame for q, size n_joints (unchecked): the product of the sections' arc_transform,
+  /// twist-free: its z axis is the backbone's tangent at the tip, and x, y are the base's
+  /// x, y carried along each arc without turning about the backbone (so a straight arm's
+  /// tip frame is the base frame moved by the arm's length along z). Its translation is tip(q),
+  /// bit for bit; it equals section_frames(q).back() to rounding.
+  Eigen::Isometry3d frame(const Eigen::VectorXd& q) const;
   /// Base, `per_section` points along each arc (its end last), shape 3 x (1 + sections * per_section).
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section) const;
 

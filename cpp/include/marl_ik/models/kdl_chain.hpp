@@ -40,6 +40,8 @@ class KdlChainModel : public ForwardModel {
   int n_joints() const override { return n_actuators_; }
   std::unique_ptr<ForwardModelWorkspace> workspace() const override;
   std::string kind() const override { return "kdl_chain"; }
+  /// True: the tip frame is the frame of the tip link (URDF) or of the last link (planar).
+  bool has_orientation() const override { return true; }
   /// Origin: the first joint's origin; reach: the sum of the distances between
   /// consecutive joint origins and the tip (unchanged by revolute motion), plus
   /// the stroke of prismatic joints. Exact for the planar arm.
