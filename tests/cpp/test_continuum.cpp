@@ -511,6 +511,110 @@ TEST(FunctionModel, ExceptionsOfTheFunctionEndTheSolveUnchanged) {
             "the arm hit its cage");
 }
 
+/// A pose function arm around `fk` (one joint, robot 'arm', function 'my_pose').
+Robot pose_function_robot(FunctionModel::PoseFk fk) {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"q0"};
+  arm.lower = Eigen::VectorXd::Constant(1, -1.0);
+  arm.upper = Eigen::VectorXd::Constant(1, 1.0);
+  arm.origin = Eigen::Vector3d::Zero();
+  arm.reach = 10.0;
+  arm.name = "arm";
+  return Robot::from_model(FunctionModel::returning_pose(1, std::move(fk), "my_pose", "arm"), arm);
+}
+
+std::string frame_error(const Eigen::MatrixXd& m) {
+  const Robot robot = pose_function_robot([m](const Eigen::VectorXd&) { return m; });
+  return error_message<std::invalid_argument>([&] { robot.fk_pose(Eigen::VectorXd::Constant(1, 0.5)); });
+}
+
+TEST(FunctionModel, WrappingTheBaxterFramesGivesItsFkPoseBitForBit) {
+  const Robot baxter = Robot::baxter_left_arm();
+  marl_ik::ArmDescription arm;
+  arm.joint_names = baxter.joint_names();
+  arm.lower = baxter.lower();
+  arm.upper = baxter.upper();
+  arm.rest = baxter.rest();
+  arm.origin = baxter.origin();
+  arm.reach = baxter.reach();
+  const auto model = FunctionModel::returning_pose(
+      7, [baxter](const Eigen::VectorXd& q) -> Eigen::MatrixXd { return baxter.fk_pose(q); }, "baxter_pose");
+  const Robot wrapped = Robot::from_model(model, arm).with_locked({"left_w2"});
+  EXPECT_TRUE(wrapped.has_orientation());
+  EXPECT_EQ(model->returns(), marl_ik::FunctionReturns::Pose);
+  EXPECT_FALSE(model->function());
+  std::mt19937_64 rng(23);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = marl_ik::testing::random_pose(baxter, rng);
+    EXPECT_EQ(wrapped.fk_pose(q), baxter.fk_pose(q)) << "trial " << trial;
+    EXPECT_EQ(wrapped.fk(q), baxter.fk(q)) << "trial " << trial;
+  }
+  // Position solves see the same tips, so they are the same solves.
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::paper_baxter();
+  c.episodes = 40;
+  const Eigen::Vector3d target(0.6, 0.5, 0.2);
+  const marl_ik::SolveResult a = marl_ik::Solver(baxter, c).solve(target, 3);
+  const marl_ik::SolveResult b = marl_ik::Solver(wrapped, c).solve(target, 3);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.status, b.status);
+}
+
+TEST(FunctionModel, PoseFunctionIsCalledOncePerEvaluation) {
+  int calls = 0;
+  const Robot robot = pose_function_robot([&](const Eigen::VectorXd& q) -> Eigen::MatrixXd {
+    ++calls;
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m(0, 3) = q[0];
+    return m;
+  });
+  marl_ik::ForwardKinematics fk(robot);
+  EXPECT_EQ(fk.position(Eigen::VectorXd::Constant(1, 0.25)), Eigen::Vector3d(0.25, 0, 0));
+  EXPECT_EQ(fk.pose(Eigen::VectorXd::Constant(1, 0.5)).translation(), Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(fk.evaluations(), 2);
+  EXPECT_EQ(robot.points(Eigen::VectorXd::Constant(1, 0.5)).col(1), Eigen::Vector3d(0.5, 0, 0));
+}
+
+TEST(FunctionModel, BadFramesNameTheFunctionTheRobotAndTheRule) {
+  const std::string prefix = "fk function 'my_pose' of robot 'arm' returned a bad tip frame for q = [0.5]: ";
+  EXPECT_EQ(frame_error(Eigen::MatrixXd::Identity(3, 4)),
+            prefix + "frame must be a 4 x 4 homogeneous transform, got shape (3, 4)");
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m(0, 3) = NAN;
+  EXPECT_EQ(frame_error(m), prefix + "frame[0, 3] must be finite, got nan");
+  m = Eigen::Matrix4d::Identity();
+  m(3, 0) = 1.0;
+  EXPECT_EQ(frame_error(m), prefix + "frame[3, :] (the last row) must be (0, 0, 0, 1), got (1, 0, 0, 1)");
+  m = Eigen::Matrix4d::Identity();
+  m(1, 1) = 1.001;
+  EXPECT_TRUE(contains(frame_error(m), prefix + "frame[:3, :3] is not a rotation: its columns are not orthonormal"));
+  m = Eigen::Matrix4d::Identity();
+  m(0, 0) = -1.0;
+  EXPECT_EQ(frame_error(m),
+            prefix + "frame[:3, :3] is a reflection, not a rotation: its determinant is -1 (a rotation's is +1)");
+  // Within the documented tolerance (kRotationTolerance) a frame passes unchanged.
+  m = Eigen::Matrix4d::Identity();
+  m(1, 1) = 1.0 + 0.4 * marl_ik::kRotationTolerance;
+  const Robot robot = pose_function_robot([m](const Eigen::VectorXd&) -> Eigen::MatrixXd { return m; });
+  EXPECT_EQ(robot.fk_pose(Eigen::VectorXd::Zero(1)), m);
+}
+
+TEST(FunctionModel, PoseModelArgumentsAreChecked) {
+  EXPECT_EQ(error_message<std::invalid_argument>([] { FunctionModel::returning_pose(2, nullptr); }),
+            "fk must be a callable, got an empty function");
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
+                         FunctionModel::returning_pose(0, [](const Eigen::VectorXd&) -> Eigen::MatrixXd {
+                           return Eigen::Matrix4d::Identity();
+                         });
+                       }),
+                       "n_joints (the size of lower and upper) must be >= 1, got 0"));
+  EXPECT_EQ(marl_ik::parse_function_returns("pose"), marl_ik::FunctionReturns::Pose);
+  EXPECT_EQ(marl_ik::to_string(marl_ik::FunctionReturns::Position), "position");
+  EXPECT_EQ(error_message<std::invalid_argument>([] { marl_ik::parse_function_returns("frame"); }),
+            "returns must be 'position' (fk returns the tip position) or 'pose' (the 4 x 4 tip frame), got 'frame'");
+}
+
 TEST(FunctionModel, SolveManyOnANonConcurrentArmEvaluatesOnePoseAtATime) {
   std::atomic<int> inside{0}, most{0};
   const Robot arm = function_robot([&](const Eigen::VectorXd& q) -> Eigen::VectorXd {

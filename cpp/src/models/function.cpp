@@ -1,7 +1,10 @@
 #include "marl_ik/models/function.hpp"
 
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
+#include "marl_ik/pose.hpp"
 #include "../validation.hpp"
 
 namespace marl_ik {
@@ -14,6 +17,7 @@ class FunctionWorkspace : public ForwardModelWorkspace {
  public:
   explicit FunctionWorkspace(const FunctionModel& model) : model_(model) {}
   Eigen::Vector3d tip(const Eigen::VectorXd& q) override { return model_.tip(q); }
+  Eigen::Isometry3d frame(const Eigen::VectorXd& q) override { return model_.frame(q); }
   /// A function knows only its tip: the shape is the base origin and the tip.
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int) override {
     Eigen::Matrix3Xd out(3, 2);
@@ -26,7 +30,26 @@ class FunctionWorkspace : public ForwardModelWorkspace {
   const FunctionModel& model_;  // ForwardKinematics keeps the model alive
 };
 
+std::string joint_values(const Eigen::VectorXd& q) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "[";
+  for (Eigen::Index i = 0; i < q.size(); ++i) out << (i ? ", " : "") << q[i];
+  out << "]";
+  return out.str();
+}
+
 }  // namespace
+
+std::string to_string(FunctionReturns returns) {
+  return returns == FunctionReturns::Position ? "position" : "pose";
+}
+
+FunctionReturns parse_function_returns(const std::string& text) {
+  if (text == "position") return FunctionReturns::Position;
+  if (text == "pose") return FunctionReturns::Pose;
+  fail("returns must be 'position' (fk returns the tip position) or 'pose' (the 4 x 4 tip frame), got '", text, "'");
+}
 
 FunctionModel::FunctionModel(int n_joints, Fk fk, int dims, std::string name, bool concurrent)
     : n_joints_(n_joints), fk_(std::move(fk)), dims_(dims), name_(std::move(name)), concurrent_(concurrent) {
@@ -35,11 +58,39 @@ FunctionModel::FunctionModel(int n_joints, Fk fk, int dims, std::string name, bo
   if (dims != 2 && dims != 3) fail("dims must be 2 or 3, got ", dims);
 }
 
+std::shared_ptr<FunctionModel> FunctionModel::returning_pose(int n_joints, PoseFk fk, std::string name,
+                                                           std::string robot, bool concurrent) {
+  if (!fk) fail("fk must be a callable, got an empty function");
+  // The position constructor checks n_joints; its fk is replaced by the pose callable.
+  auto model = std::make_shared<FunctionModel>(
+      n_joints, [](const Eigen::VectorXd& q) { return q; }, 3, std::move(name), concurrent);
+  model->fk_ = nullptr;
+  model->pose_fk_ = std::move(fk);
+  model->returns_ = FunctionReturns::Pose;
+  model->robot_ = std::move(robot);
+  return model;
+}
+
 std::unique_ptr<ForwardModelWorkspace> FunctionModel::workspace() const {
   return std::make_unique<FunctionWorkspace>(*this);
 }
 
+Eigen::Isometry3d FunctionModel::frame(const Eigen::VectorXd& q) const {
+  if (returns_ != FunctionReturns::Pose) {
+    throw std::logic_error("fk function '" + name_ + "' returns positions only: FunctionModel::frame needs a model "
+                           "built by FunctionModel::returning_pose");
+  }
+  const Eigen::MatrixXd m = pose_fk_(q);
+  try {
+    return check_pose(m, "frame");
+  } catch (const std::invalid_argument& e) {
+    fail("fk function '", name_, "' of robot '", robot_, "' returned a bad tip frame for q = ", joint_values(q), ": ",
+         e.what());
+  }
+}
+
 Eigen::Vector3d FunctionModel::tip(const Eigen::VectorXd& q) const {
+  if (returns_ == FunctionReturns::Pose) return frame(q).translation();
   const Eigen::VectorXd p = fk_(q);
   const Eigen::Index n = p.size();
   if (n != 3 && !(n == 2 && dims_ == 2)) {
