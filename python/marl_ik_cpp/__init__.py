@@ -38,6 +38,17 @@ from ._core import (  # the model-based reference (model_ik.hpp) and perturbed a
     model_ik_solve,
     perturbed_robot,
 )
+from ._core import (  # poses and orientations (pose.hpp)
+    angle_between,
+    check_direction,
+    check_pose,
+    check_rotation,
+    direction_error,
+    pose_from_quaternion,
+    quaternion_from_rotation,
+    rotation_error,
+    rotation_from_quaternion,
+)
 from . import targets
 
 # The core's library messages (URDF loading warnings) go to this logger; they are
@@ -63,10 +74,19 @@ __all__ = [
     "TileCoder",
     "TraceMode",
     "__version__",
+    "angle_between",
+    "check_direction",
+    "check_pose",
+    "check_rotation",
+    "direction_error",
     "dls_solve",
     "kdl_lma_solve",
     "model_ik_corrected",
     "model_ik_solve",
     "perturbed_robot",
+    "pose_from_quaternion",
+    "quaternion_from_rotation",
+    "rotation_error",
+    "rotation_from_quaternion",
     "targets",
 ]

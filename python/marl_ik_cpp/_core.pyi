@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['CorrectionSettings', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'read_targets', 'status_name']
+__all__: list[str] = ['CorrectionSettings', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
 class Status:
     """
     Outcome of a solve.
@@ -242,7 +242,7 @@ class Robot:
         A named continuum arm: 'stiff_flop' (3 x 50 mm, 9 chamber lengths), '2x40' or '3x40' (40 mm sections, theta in [0, pi/2]).
         """
     @staticmethod
-    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None, dim: typing.SupportsInt | typing.SupportsIndex | None = None) -> Robot:
+    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None, dim: typing.SupportsInt | typing.SupportsIndex | None = None, returns: str = 'position') -> Robot:
         """
         An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when
         dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with
@@ -252,6 +252,9 @@ class Robot:
         estimated from 1025 fk calls (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the
         farthest tip); pass them for hardware. names default to q0, q1, ...; rest to 0 where the
         limits allow, else mid-range.
+        returns='pose': fk(q) returns the 4 x 4 tip frame [R p; 0 0 0 1] (p [m]) instead, checked on
+        every call (4 x 4, finite, last row 0 0 0 1, R orthonormal within 1e-6 and det +1; a ValueError
+        names the function and the robot); the robot then has_orientation and fk_pose. Needs dims = 3.
         """
     @staticmethod
     def from_urdf(path: os.PathLike | str | bytes, *, base_link: str, tip_link: str) -> Robot:
@@ -282,6 +285,12 @@ class Robot:
         """
         Tip position [m] in the base frame, shape (3,), for joint values q, shape (n_joints,).
         """
+    def fk_pose(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        Tip frame in the base frame, shape (4, 4): [R p; 0 0 0 1], R the tip's axes as columns, p [m] = fk(q),
+        for joint values q, shape (n_joints,). ValueError naming the robot if it has no orientation
+        (has_orientation is False: a from_function arm returning positions).
+        """
     def points(self, q: typing.Any, *, per_section: typing.SupportsInt | typing.SupportsIndex = 1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         The arm's shape at q [m], shape (K, 3): the base, every joint origin or section end (per_section > 1 adds points along curved sections), the tip last.
@@ -297,6 +306,10 @@ class Robot:
     def with_rest(self, rest: typing.Any) -> Robot:
         """
         Copy with another rest pose, shape (n_joints,).
+        """
+    def with_tool_axis(self, tool_axis: typing.Any) -> Robot:
+        """
+        Copy with another tool axis, shape (3,), in the tip frame (finite, not of length 0; normalised).
         """
     @property
     def active_joints(self) -> list[int]:
@@ -330,6 +343,11 @@ class Robot:
     def function(self) -> typing.Any:
         """
         The fk callable given to Robot.from_function, else None.
+        """
+    @property
+    def has_orientation(self) -> bool:
+        """
+        True if fk_pose gives the tip frame: KDL chains, continuum arms, from_function arms with returns='pose'.
         """
     @property
     def is_planar(self) -> bool:
@@ -397,6 +415,11 @@ class Robot:
     @property
     def tip_link(self) -> str:
         ...
+    @property
+    def tool_axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        The tool's pointing axis in the tip frame, unit, shape (3,) (default +z): what a direction target points. Not part of the fingerprint.
+        """
     @property
     def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -1410,6 +1433,31 @@ class ModelIkResult:
     @property
     def status(self) -> ModelIkStatus:
         ...
+def angle_between(a: typing.Any, b: typing.Any) -> float:
+    """
+    The angle [rad] in [0, pi] between two directions, shape (3,), not of length 0 (e.g. a tool axis and a
+    target direction): atan2(|a x b|, a . b), exact near 0 and near pi.
+    """
+def check_direction(direction: typing.Any, *, name: str = 'direction') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    The unit vector along direction, shape (3,). ValueError naming `name` for another size, a NaN or
+    infinity, or length 0.
+    """
+def check_pose(pose: typing.Any, *, name: str = 'pose') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    The pose, shape (4, 4), unchanged, if it is a homogeneous transform [R p; 0 0 0 1]: finite, last row
+    (0, 0, 0, 1), R orthonormal within 1e-6 with det +1. ValueError naming `name` (and the entry) otherwise.
+    """
+def check_rotation(rotation: typing.Any, *, name: str = 'rotation') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    The rotation, shape (3, 3), unchanged, if it is one: finite, orthonormal within 1e-6, det +1.
+    ValueError naming `name` otherwise.
+    """
+def direction_error(current: typing.Any, target: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    The rotation vector [rad], shape (3,), of the shortest rotation turning direction `current` onto
+    `target` (both shape (3,), not of length 0): axis current x target, norm angle_between.
+    """
 def dls_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
     """
     Damped least squares within the limits, with a central-difference Jacobian of the model (any model; the continuum arm's solver); target [m], shape (3,) (or (2,) for a planar arm); start: shape (n_joints,), default rest.
@@ -1432,11 +1480,30 @@ def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') ->
     """
 def perturbed_robot(nominal: Robot, perturbation: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> Robot:
     """
-    A 'true' arm: `nominal` with its geometry off by the relative error `perturbation` (lengths x (1 + e u), axes tilted, zero offsets and bending-plane offsets of e u rad, u uniform in [-1, 1) from `seed`); the same names, limits, rest and locks. KDL chains and continuum arms; see perturbation.hpp.
+    A 'true' arm: `nominal` with its geometry off by the relative error `perturbation` (lengths x (1 + e u), axes tilted, zero offsets and bending-plane offsets of e u rad, u uniform in [-1, 1) from `seed`); the same names, limits, rest, locks and tool axis. KDL chains and continuum arms; see perturbation.hpp.
+    """
+def pose_from_quaternion(position: typing.Any, quaternion: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    The 4 x 4 pose of a position [m], shape (3,), and a quaternion (w, x, y, z) (as rotation_from_quaternion).
+    """
+def quaternion_from_rotation(rotation: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+    """
+    The unit quaternion (w, x, y, z), shape (4,), w >= 0, of a rotation matrix (checked as check_rotation).
     """
 def read_targets(path: os.PathLike | str | bytes) -> numpy.typing.NDArray[numpy.float64]:
     """
     Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).
+    """
+def rotation_error(current: typing.Any, target: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    The rotation vector [rad], shape (3,), axis times angle (angle in [0, pi]), of the rotation that takes
+    `current` to `target` in the base frame: expm([w]x) @ current = target. Both rotations (3, 3), checked.
+    Exact to rounding near 0 and near pi. Its norm is the angle between the two orientations.
+    """
+def rotation_from_quaternion(quaternion: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    The rotation matrix, shape (3, 3), of the quaternion (w, x, y, z): its norm must be within 1e-3 of 1
+    (it is normalised); ValueError naming `quaternion` otherwise.
     """
 def status_name(status: Status) -> str:
     ...

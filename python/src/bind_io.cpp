@@ -66,6 +66,7 @@ py::dict robot_getstate(const Robot& r) {
     d["origin"] = r.origin();
     d["reach"] = r.reach_estimated() ? py::none() : py::cast(r.reach());
     if (r.reach_estimated()) d["origin"] = py::none();
+    d["returns"] = r.has_orientation() ? "pose" : "position";  // a function has orientation iff it returns poses
   } else {
     const RobotState s = robot_state(r);
     d["model_kind"] = s.model_kind;
@@ -80,7 +81,13 @@ py::dict robot_getstate(const Robot& r) {
     if (r.locked()[i]) locked.push_back(r.joint_names()[i]);
   }
   d["locked"] = locked;
+  d["tool_axis"] = r.tool_axis();
   return d;
+}
+
+/// A state's tool axis (states pickled before there were tool axes have none: +z).
+Robot with_state_tool_axis(const Robot& robot, const py::dict& d) {
+  return d.contains("tool_axis") ? robot.with_tool_axis(to_vector(d["tool_axis"], "tool_axis")) : robot;
 }
 
 Robot robot_setstate(const py::dict& d) {
@@ -90,8 +97,10 @@ Robot robot_setstate(const py::dict& d) {
         cls.attr("from_function")(d["function"], d["lower"], d["upper"], py::arg("rest") = d["rest"],
                                   py::arg("names") = d["names"], py::arg("dims") = d["dims"],
                                   py::arg("origin") = d["origin"], py::arg("reach") = d["reach"],
-                                  py::arg("name") = d["name"]);
-    return robot.cast<Robot>().with_locked(d["locked"].cast<std::vector<std::string>>());
+                                  py::arg("name") = d["name"],
+                                  py::arg("returns") =
+                                      d.contains("returns") ? py::object(d["returns"]) : py::str("position"));
+    return with_state_tool_axis(robot.cast<Robot>().with_locked(d["locked"].cast<std::vector<std::string>>()), d);
   }
   RobotState s;
   s.model_kind = d["model_kind"].cast<std::string>();
@@ -101,7 +110,7 @@ Robot robot_setstate(const py::dict& d) {
   s.upper = to_vector(d["upper"], "upper");
   s.rest = to_vector(d["rest"], "rest");
   s.locked = d["locked"].cast<std::vector<std::string>>();
-  return robot_from_state(s);
+  return with_state_tool_axis(robot_from_state(s), d);
 }
 
 py::tuple result_getstate(const SolveResult& r) {

@@ -150,7 +150,7 @@ void bind_model_ik(py::module_& m) {
   m.def("perturbed_robot", &perturbed_robot, py::arg("nominal"), py::arg("perturbation"), py::arg("seed"),
         "A 'true' arm: `nominal` with its geometry off by the relative error `perturbation` (lengths x (1 + e u), "
         "axes tilted, zero offsets and bending-plane offsets of e u rad, u uniform in [-1, 1) from `seed`); the same "
-        "names, limits, rest and locks. KDL chains and continuum arms; see perturbation.hpp.");
+        "names, limits, rest, locks and tool axis. KDL chains and continuum arms; see perturbation.hpp.");
 }
 
 }  // namespace marl_ik::bindings

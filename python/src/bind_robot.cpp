@@ -66,6 +66,31 @@ struct PythonFk {
   }
 };
 
+/// The C++ side of Robot.from_function(..., returns="pose")'s fk: as PythonFk, but the
+/// return is a 2-D array, the tip frame; FunctionModel checks its shape and entries.
+struct PythonPoseFk {
+  std::shared_ptr<PyCallable> holder;
+  std::string name, robot;
+
+  Eigen::MatrixXd operator()(const Eigen::VectorXd& q) const {
+    py::gil_scoped_acquire gil;
+    py::array_t<double> qa(q.size());
+    std::copy(q.data(), q.data() + q.size(), qa.mutable_data());
+    const py::object out = holder->fn(qa);
+    Array a;
+    try {
+      a = Array::ensure(out);
+    } catch (const py::error_already_set&) {
+    }
+    if (!a || a.ndim() != 2) {
+      throw std::invalid_argument("fk function '" + name + "' of robot '" + robot + "' must return the 4 x 4 tip "
+                                  "frame (returns='pose'), got " + std::string(py::str(py::repr(out))));
+    }
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    return Eigen::Map<const RowMajor>(a.data(), a.shape(0), a.shape(1));
+  }
+};
+
 py::dict continuum_dict(const ContinuumParams& p) {
   return py::dict(py::arg("sections") = p.sections, py::arg("section_length") = p.section_length,
                   py::arg("lengths") = p.lengths, py::arg("actuation") = to_string(p.actuation),
@@ -134,7 +159,8 @@ void bind_robot(py::module_& m) {
           [](const py::object& fk, const py::object& lower, const py::object& upper, const py::object& rest,
              const std::optional<std::vector<std::string>>& names, int dims, const py::object& origin,
              const std::optional<double>& reach, const std::optional<std::string>& name,
-             const std::optional<int>& dim) {
+             const std::optional<int>& dim, const std::string& returns) {
+            const FunctionReturns kind = parse_function_returns(returns);
             if (!PyCallable_Check(fk.ptr())) {
               throw py::type_error("fk must be callable (q -> tip position), got " +
                                    std::string(py::str(py::type::of(fk).attr("__name__"))));
@@ -163,6 +189,15 @@ void bind_robot(py::module_& m) {
             dims = dim.value_or(dims);
             arm.dims = dims;
             arm.name = name.value_or(fn_name);
+            if (kind == FunctionReturns::Pose) {
+              if (dims != 3) {
+                throw py::value_error("returns='pose' needs dims = 3 (a 4 x 4 frame is 3-D), got dims = " +
+                                      std::to_string(dims));
+              }
+              auto model = FunctionModel::returning_pose(
+                  n, PythonPoseFk{std::make_shared<PyCallable>(fk), fn_name, arm.name}, fn_name, arm.name);
+              return Robot::from_model(std::move(model), std::move(arm));
+            }
             auto model = std::make_shared<FunctionModel>(
                 n, PythonFk{std::make_shared<PyCallable>(fk), fn_name}, dims, fn_name);
             return Robot::from_model(std::move(model), std::move(arm));
@@ -170,6 +205,7 @@ void bind_robot(py::module_& m) {
           py::arg("fk"), py::arg("lower"), py::arg("upper"), py::kw_only(), py::arg("rest") = py::none(),
           py::arg("names") = py::none(), py::arg("dims") = 3, py::arg("origin") = py::none(),
           py::arg("reach") = py::none(), py::arg("name") = py::none(), py::arg("dim") = py::none(),
+          py::arg("returns") = "position",
           "An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when\n"
           "dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with\n"
           "n_joints = len(lower). fk may run a simulator or move real hardware. Solves call it with the\n"
@@ -177,7 +213,10 @@ void bind_robot(py::module_& m) {
           "run one at a time (concurrent is False), also in solve_many. Without origin / reach they are\n"
           "estimated from 1025 fk calls (rest pose + 1024 uniform samples: bounding-box centre, 1.1 x the\n"
           "farthest tip); pass them for hardware. names default to q0, q1, ...; rest to 0 where the\n"
-          "limits allow, else mid-range.")
+          "limits allow, else mid-range.\n"
+          "returns='pose': fk(q) returns the 4 x 4 tip frame [R p; 0 0 0 1] (p [m]) instead, checked on\n"
+          "every call (4 x 4, finite, last row 0 0 0 1, R orthonormal within 1e-6 and det +1; a ValueError\n"
+          "names the function and the robot); the robot then has_orientation and fk_pose. Needs dims = 3.")
       .def_property_readonly("continuum_params",
                              [](const Robot& r) -> py::object {
                                const ContinuumParams* p = continuum_params(r);
@@ -187,12 +226,24 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("function",
                              [](const Robot& r) -> py::object {
                                const FunctionModel* f = function_model(r);
-                               const PythonFk* py_fk = f ? f->function().target<PythonFk>() : nullptr;
-                               return py_fk ? py_fk->holder->fn : py::none();
+                               if (!f) return py::none();
+                               if (const PythonFk* py_fk = f->function().target<PythonFk>()) return py_fk->holder->fn;
+                               if (const auto* pose_fk = f->pose_function().target<PythonPoseFk>()) {
+                                 return pose_fk->holder->fn;
+                               }
+                               return py::none();
                              },
                              "The fk callable given to Robot.from_function, else None.")
       .def("fk", [](const Robot& r, const py::object& q) { return r.fk(to_vector(q, "q")); }, py::arg("q"),
            "Tip position [m] in the base frame, shape (3,), for joint values q, shape (n_joints,).")
+      .def("fk_pose", [](const Robot& r, const py::object& q) { return r.fk_pose(to_vector(q, "q")); }, py::arg("q"),
+           "Tip frame in the base frame, shape (4, 4): [R p; 0 0 0 1], R the tip's axes as columns, p [m] = fk(q),\n"
+           "for joint values q, shape (n_joints,). ValueError naming the robot if it has no orientation\n"
+           "(has_orientation is False: a from_function arm returning positions).")
+      .def("with_tool_axis",
+           [](const Robot& r, const py::object& axis) { return r.with_tool_axis(to_vector(axis, "tool_axis")); },
+           py::arg("tool_axis"),
+           "Copy with another tool axis, shape (3,), in the tip frame (finite, not of length 0; normalised).")
       .def("points",
            [](const Robot& r, const py::object& q, int per_section) {
              return Eigen::MatrixX3d(r.points(to_vector(q, "q"), per_section).transpose());
@@ -237,6 +288,12 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("name", &Robot::name)
       .def_property_readonly("model_kind", [](const Robot& r) { return r.model().kind(); },
                              "The forward model: 'kdl_chain', 'continuum' or 'function'.")
+      .def_property_readonly("has_orientation", &Robot::has_orientation,
+                             "True if fk_pose gives the tip frame: KDL chains, continuum arms, from_function arms "
+                             "with returns='pose'.")
+      .def_property_readonly("tool_axis", &Robot::tool_axis,
+                             "The tool's pointing axis in the tip frame, unit, shape (3,) (default +z): what a "
+                             "direction target points. Not part of the fingerprint.")
       .def_property_readonly("concurrent", &Robot::concurrent,
                              "False if solves on this robot run one at a time (e.g. a Python function).")
       .def_property_readonly("fingerprint", &Robot::fingerprint,

@@ -87,5 +87,6 @@ void bind_solver(py::module_& m);
 void bind_io(py::module_& m);
 void bind_envs(py::module_& m);
 void bind_model_ik(py::module_& m);
+void bind_pose(py::module_& m);
 
 }  // namespace marl_ik::bindings

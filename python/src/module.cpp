@@ -1,7 +1,8 @@
 // Python bindings of marl_ik: names only. Validation lives in the C++ core;
 // these files convert NumPy arrays (checking their shape by argument name),
 // release the GIL around solves, and add docstrings and __repr__. One file per
-// area: bind_robot.cpp, bind_config.cpp, bind_solver.cpp, bind_io.cpp, bind_model_ik.cpp.
+// area: bind_robot.cpp, bind_config.cpp, bind_solver.cpp, bind_io.cpp, bind_model_ik.cpp,
+// bind_pose.cpp.
 
 #include <pybind11/pybind11.h>
 
@@ -52,6 +53,7 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_io(m);  // after the classes it adds pickle support to
   bindings::bind_envs(m);
   bindings::bind_model_ik(m);
+  bindings::bind_pose(m);
 
   m.def("status_name", [](Status s) { return to_string(s); }, py::arg("status"));
 }
