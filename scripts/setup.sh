@@ -3,7 +3,8 @@
 # against (only those missing), then the Python package with what the README's
 # two commands need: the "all" extra (figures, progress bars, Ray) for
 # reproduce, the "test" extra (pytest, hypothesis, pybind11-stubgen, gymnasium,
-# pettingzoo) for the tests. Safe to run again; the C++ build is cached in build/.
+# pettingzoo, example-robot-data) for the tests. Safe to run again; the C++
+# build is cached in build/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
