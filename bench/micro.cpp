@@ -90,7 +90,10 @@ Eigen::Vector3d fk_loop(marl_ik::ForwardKinematics& fk, const marl_ik::Robot& r,
 
 // --- forward kinematics -------------------------------------------------------
 
-void BM_ForwardKinematics(benchmark::State& state) {
+/// One evaluation per iteration, the joint values changing: the tip position (kFrame
+/// false) or the whole tip frame (ForwardKinematics::pose).
+template <bool kFrame>
+void forward_kinematics_loop(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   const marl_ik::Robot& r = robot(which);
   marl_ik::ForwardKinematics fk(r);
@@ -101,14 +104,23 @@ void BM_ForwardKinematics(benchmark::State& state) {
   for (auto _ : state) {
     const int j = static_cast<int>(k % n);
     q[j] = rest[j] + 1e-3 * static_cast<double>(k & 15);
-    Eigen::Vector3d p = fk.position(q);
-    benchmark::DoNotOptimize(p.data());
+    if constexpr (kFrame) {
+      Eigen::Isometry3d f = fk.pose(q);
+      benchmark::DoNotOptimize(f.data());
+    } else {
+      Eigen::Vector3d p = fk.position(q);
+      benchmark::DoNotOptimize(p.data());
+    }
     ++k;
   }
   state.SetLabel(robot_name(which));
   state.SetItemsProcessed(state.iterations());
 }
+
+void BM_ForwardKinematics(benchmark::State& state) { forward_kinematics_loop<false>(state); }
+void BM_ForwardKinematicsPose(benchmark::State& state) { forward_kinematics_loop<true>(state); }
 BENCHMARK(BM_ForwardKinematics)->ArgName("robot")->Arg(0)->Arg(1)->Arg(2)->Arg(3);
+BENCHMARK(BM_ForwardKinematicsPose)->ArgName("robot")->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
 // --- tile coding --------------------------------------------------------------
 
