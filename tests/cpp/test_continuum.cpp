@@ -18,6 +18,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/models/continuum.hpp"
 #include "marl_ik/models/function.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
 
@@ -81,11 +82,25 @@ H planar_arc(double kappa, double length) {
   return h;
 }
 
-/// Tip of sections (kappa_i, phi_i, l_i) chained from the base.
-Eigen::Vector3d reference_tip(const std::vector<std::array<double, 3>>& sections) {
+/// Tip frame of sections (kappa_i, phi_i, l_i) chained from the base.
+H reference_frame(const std::vector<std::array<double, 3>>& sections) {
   H t = identity();
   for (const auto& [kappa, phi, l] : sections) t = mul(t, mul(rot_z(phi), mul(planar_arc(kappa, l), rot_z(-phi))));
+  return t;
+}
+
+/// Tip of sections (kappa_i, phi_i, l_i) chained from the base.
+Eigen::Vector3d reference_tip(const std::vector<std::array<double, 3>>& sections) {
+  const H t = reference_frame(sections);
   return {t[0][3], t[1][3], t[2][3]};
+}
+
+/// The largest entry of |m - h|.
+double max_difference(const Eigen::Matrix4d& m, const H& h) {
+  double out = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) out = std::max(out, std::abs(m(i, j) - h[i][j]));
+  return out;
 }
 
 Robot bend_arm(int sections, double length = 0.04) {
@@ -137,7 +152,79 @@ TEST(Continuum, SectionTransformRotatesTheTangentByTheta) {
   EXPECT_LT((aa.axis() - Eigen::Vector3d(-std::sin(0.4), std::cos(0.4), 0)).norm(), 1e-12);
 }
 
+TEST(ContinuumFrame, StraightArmFrameIsTheBaseFrameMovedAlongZ) {
+  const Robot arm = bend_arm(3);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  q << 0, 1.0, 0, -2.0, 0, 3.0;  // phi does not turn a straight section: twist-free
+  const Eigen::Matrix4d m = arm.fk_pose(q);
+  EXPECT_LT((m.topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((m.topRightCorner<3, 1>() - Eigen::Vector3d(0, 0, 0.12)).norm(), 1e-15);
+}
+
+TEST(ContinuumFrame, OneSectionTurnsByThetaAboutTheNormalOfItsBendingPlane) {
+  const Robot arm = bend_arm(1, 0.05);
+  for (const auto& [theta, phi] : {std::pair{0.7, 0.4}, std::pair{M_PI / 2, -2.0}, std::pair{1e-7, 1.0}}) {
+    const Eigen::Matrix3d r = arm.fk_pose(Eigen::Vector2d(theta, phi)).topLeftCorner<3, 3>();
+    const Eigen::Matrix3d expected =
+        Eigen::AngleAxisd(theta, Eigen::Vector3d(-std::sin(phi), std::cos(phi), 0)).toRotationMatrix();
+    EXPECT_LT((r - expected).cwiseAbs().maxCoeff(), 1e-15) << "theta " << theta << ", phi " << phi;
+    // the tool axis +z becomes the tangent at the tip
+    EXPECT_LT((r.col(2) - Eigen::Vector3d(std::cos(phi) * std::sin(theta), std::sin(phi) * std::sin(theta),
+                                          std::cos(theta))).norm(), 1e-15);
+  }
+}
+
+TEST(ContinuumFrame, TwoQuarterCirclesInOnePlaneEndUpsideDown) {
+  const double l = 0.04, r = l / (M_PI / 2);
+  const Robot arm = bend_arm(2, l);
+  Eigen::VectorXd q(4);
+  q << M_PI / 2, 0.0, M_PI / 2, 0.0;
+  const Eigen::Matrix4d m = arm.fk_pose(q);
+  // a half turn about y: x -> -x, z -> -z
+  EXPECT_LT((m.topLeftCorner<3, 3>() - Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix()).cwiseAbs().maxCoeff(),
+            1e-15);
+  EXPECT_LT((m.topRightCorner<3, 1>() - Eigen::Vector3d(2 * r, 0, 0)).norm(), kTol);
+}
+
+TEST(ContinuumFrame, FrameIsTheLastOfTheSectionFramesAndItsTranslationTheTip) {
+  const auto model = std::make_shared<marl_ik::ContinuumModel>(ContinuumParams::bend_40mm(3));
+  Eigen::VectorXd q(6);
+  q << 0.3, -1.0, 1.2, 2.0, 0.4, 0.1;
+  const Eigen::Isometry3d frame = model->frame(q);
+  EXPECT_EQ(frame.linear(), model->section_frames(q).back().linear());
+  EXPECT_LT((frame.translation() - model->section_frames(q).back().translation()).norm(), 1e-16);
+  EXPECT_EQ(frame.translation(), model->tip(q));
+}
+
 // --- against the independent implementation -----------------------------------
+
+/// The sections (kappa, phi, l) of the independent implementation for q of `arm`: bend
+/// actuators directly, tendon lengths through arc_from_tendons (checked on its own above).
+std::vector<std::array<double, 3>> reference_sections(const Robot& arm, const Eigen::VectorXd& q) {
+  const ContinuumParams& p = *marl_ik::continuum_params(arm);
+  std::vector<std::array<double, 3>> out;
+  for (int i = 0; i < p.sections; ++i) {
+    const ArcParams a = p.actuation == ContinuumActuation::Bend
+                            ? ArcParams{q[2 * i], q[2 * i + 1], p.length(i)}
+                            : marl_ik::arc_from_tendons(q[3 * i], q[3 * i + 1], q[3 * i + 2], p.tendon_radius);
+    out.push_back({a.theta / a.length, a.phi, a.length});
+  }
+  return out;
+}
+
+TEST(ContinuumFrame, FramesMatchTheProductOfHomogeneousTransforms) {
+  ContinuumParams uneven;
+  uneven.sections = 3;
+  uneven.lengths = {0.04, 0.03, 0.05};
+  std::mt19937_64 rng(17);
+  for (const Robot& arm : {Robot::continuum(uneven), Robot::continuum(ContinuumParams::stiff_flop())}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Eigen::VectorXd q = marl_ik::testing::random_pose(arm, rng);
+      EXPECT_LT(max_difference(arm.fk_pose(q), reference_frame(reference_sections(arm, q))), kTol)
+          << arm.name() << ", trial " << trial;
+    }
+  }
+}
 
 TEST(Continuum, BendArmMatchesTheProductOfHomogeneousTransforms) {
   std::mt19937_64 rng(7);
@@ -422,6 +509,110 @@ TEST(FunctionModel, ExceptionsOfTheFunctionEndTheSolveUnchanged) {
   const marl_ik::Solver solver(arm, c);
   EXPECT_EQ(error_message<std::runtime_error>([&] { solver.solve(Eigen::Vector3d(0.5, 0.5, 0), 0); }),
             "the arm hit its cage");
+}
+
+/// A pose function arm around `fk` (one joint, robot 'arm', function 'my_pose').
+Robot pose_function_robot(FunctionModel::PoseFk fk) {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = {"q0"};
+  arm.lower = Eigen::VectorXd::Constant(1, -1.0);
+  arm.upper = Eigen::VectorXd::Constant(1, 1.0);
+  arm.origin = Eigen::Vector3d::Zero();
+  arm.reach = 10.0;
+  arm.name = "arm";
+  return Robot::from_model(FunctionModel::returning_pose(1, std::move(fk), "my_pose", "arm"), arm);
+}
+
+std::string frame_error(const Eigen::MatrixXd& m) {
+  const Robot robot = pose_function_robot([m](const Eigen::VectorXd&) { return m; });
+  return error_message<std::invalid_argument>([&] { robot.fk_pose(Eigen::VectorXd::Constant(1, 0.5)); });
+}
+
+TEST(FunctionModel, WrappingTheBaxterFramesGivesItsFkPoseBitForBit) {
+  const Robot baxter = Robot::baxter_left_arm();
+  marl_ik::ArmDescription arm;
+  arm.joint_names = baxter.joint_names();
+  arm.lower = baxter.lower();
+  arm.upper = baxter.upper();
+  arm.rest = baxter.rest();
+  arm.origin = baxter.origin();
+  arm.reach = baxter.reach();
+  const auto model = FunctionModel::returning_pose(
+      7, [baxter](const Eigen::VectorXd& q) -> Eigen::MatrixXd { return baxter.fk_pose(q); }, "baxter_pose");
+  const Robot wrapped = Robot::from_model(model, arm).with_locked({"left_w2"});
+  EXPECT_TRUE(wrapped.has_orientation());
+  EXPECT_EQ(model->returns(), marl_ik::FunctionReturns::Pose);
+  EXPECT_FALSE(model->function());
+  std::mt19937_64 rng(23);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = marl_ik::testing::random_pose(baxter, rng);
+    EXPECT_EQ(wrapped.fk_pose(q), baxter.fk_pose(q)) << "trial " << trial;
+    EXPECT_EQ(wrapped.fk(q), baxter.fk(q)) << "trial " << trial;
+  }
+  // Position solves see the same tips, so they are the same solves.
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::paper_baxter();
+  c.episodes = 40;
+  const Eigen::Vector3d target(0.6, 0.5, 0.2);
+  const marl_ik::SolveResult a = marl_ik::Solver(baxter, c).solve(target, 3);
+  const marl_ik::SolveResult b = marl_ik::Solver(wrapped, c).solve(target, 3);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.status, b.status);
+}
+
+TEST(FunctionModel, PoseFunctionIsCalledOncePerEvaluation) {
+  int calls = 0;
+  const Robot robot = pose_function_robot([&](const Eigen::VectorXd& q) -> Eigen::MatrixXd {
+    ++calls;
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m(0, 3) = q[0];
+    return m;
+  });
+  marl_ik::ForwardKinematics fk(robot);
+  EXPECT_EQ(fk.position(Eigen::VectorXd::Constant(1, 0.25)), Eigen::Vector3d(0.25, 0, 0));
+  EXPECT_EQ(fk.pose(Eigen::VectorXd::Constant(1, 0.5)).translation(), Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(fk.evaluations(), 2);
+  EXPECT_EQ(robot.points(Eigen::VectorXd::Constant(1, 0.5)).col(1), Eigen::Vector3d(0.5, 0, 0));
+}
+
+TEST(FunctionModel, BadFramesNameTheFunctionTheRobotAndTheRule) {
+  const std::string prefix = "fk function 'my_pose' of robot 'arm' returned a bad tip frame for q = [0.5]: ";
+  EXPECT_EQ(frame_error(Eigen::MatrixXd::Identity(3, 4)),
+            prefix + "frame must be a 4 x 4 homogeneous transform, got shape (3, 4)");
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m(0, 3) = NAN;
+  EXPECT_EQ(frame_error(m), prefix + "frame[0, 3] must be finite, got nan");
+  m = Eigen::Matrix4d::Identity();
+  m(3, 0) = 1.0;
+  EXPECT_EQ(frame_error(m), prefix + "frame[3, :] (the last row) must be (0, 0, 0, 1), got (1, 0, 0, 1)");
+  m = Eigen::Matrix4d::Identity();
+  m(1, 1) = 1.001;
+  EXPECT_TRUE(contains(frame_error(m), prefix + "frame[:3, :3] is not a rotation: its columns are not orthonormal"));
+  m = Eigen::Matrix4d::Identity();
+  m(0, 0) = -1.0;
+  EXPECT_EQ(frame_error(m),
+            prefix + "frame[:3, :3] is a reflection, not a rotation: its determinant is -1 (a rotation's is +1)");
+  // Within the documented tolerance (kRotationTolerance) a frame passes unchanged.
+  m = Eigen::Matrix4d::Identity();
+  m(1, 1) = 1.0 + 0.4 * marl_ik::kRotationTolerance;
+  const Robot robot = pose_function_robot([m](const Eigen::VectorXd&) -> Eigen::MatrixXd { return m; });
+  EXPECT_EQ(robot.fk_pose(Eigen::VectorXd::Zero(1)), m);
+}
+
+TEST(FunctionModel, PoseModelArgumentsAreChecked) {
+  EXPECT_EQ(error_message<std::invalid_argument>([] { FunctionModel::returning_pose(2, nullptr); }),
+            "fk must be a callable, got an empty function");
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([] {
+                         FunctionModel::returning_pose(0, [](const Eigen::VectorXd&) -> Eigen::MatrixXd {
+                           return Eigen::Matrix4d::Identity();
+                         });
+                       }),
+                       "n_joints (the size of lower and upper) must be >= 1, got 0"));
+  EXPECT_EQ(marl_ik::parse_function_returns("pose"), marl_ik::FunctionReturns::Pose);
+  EXPECT_EQ(marl_ik::to_string(marl_ik::FunctionReturns::Position), "position");
+  EXPECT_EQ(error_message<std::invalid_argument>([] { marl_ik::parse_function_returns("frame"); }),
+            "returns must be 'position' (fk returns the tip position) or 'pose' (the 4 x 4 tip frame), got 'frame'");
 }
 
 TEST(FunctionModel, SolveManyOnANonConcurrentArmEvaluatesOnePoseAtATime) {
