@@ -59,6 +59,8 @@ add_library(marl_ik_core STATIC
   cpp/src/perturbation.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/learning_stage.cpp
+  cpp/src/precise.cpp
   cpp/src/sequence.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp

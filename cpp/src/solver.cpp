@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -17,6 +18,8 @@
 #include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
+#include "learning_stage.hpp"
+#include "precise.hpp"
 #include "solver_internal.hpp"
 #include "validation.hpp"
 
@@ -300,310 +303,77 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
 
 namespace {
 
-/// What one learning stage asks of the agents: reach `radius` from the arm's pose.
-struct Stage {
-  double radius;        ///< [m] goal of the stage
-  double quantum;       ///< [m] distance per reward level
-  double action_scale;  ///< multiplies config.actions
-  int steps;            ///< actions per episode
-  int episodes;         ///< episode budget
-  bool first_hit;       ///< end at the first goal hit; else the paper's greedy convergence
-};
+/// The paper's status rule: its convergence (a greedy episode reached the goal), else
+/// Reached once any episode reached it.
+Status paper_status(const detail::StageEnd& end, const detail::StopCheck& must_stop, bool reached, int goal_hits,
+                    double target_distance, double reach) {
+  if (end.diverged) return Status::Diverged;
+  if (end.converged) return Status::Converged;
+  if (must_stop.interrupted()) return Status::Interrupted;
+  if (must_stop.out_of_time()) return Status::TimeLimit;
+  if (reached || goal_hits > 0) return Status::Reached;
+  if (target_distance > reach + 1e-9) return Status::OutOfReach;
+  return Status::NotReached;
+}
 
 }  // namespace
-
-/// One attempt of a solve: a fresh learner seeded `seed`, run as the paper's
-/// single stage, or as the precise pipeline (approach stage, model-free finish,
-/// finer stages when the finish stalls). Owns the attempt's bookkeeping; the
-/// TD step is the learner's, the goal test the reward's.
-class Solver::Attempt {
- public:
-  Attempt(const Solver& solver, const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin)
-      : s_(solver), c_(solver.config_), target_(target), rng_(seed), ws_(ws), stop_(stop), start_(start),
-        begin_(begin) {}
-
-  SolveResult run() {
-    if (!begin_.keep_learners) ws_.learner.reset();
-    if (!begin_.keep_estimate) ws_.finish.reset();
-    fk_before_ = ws_.fk.evaluations();
-    res_.target = target_;
-    res_.history.reserve(c_.episodes);
-    res_.reach = s_.robot_.reach();
-    res_.target_distance = (target_ - s_.robot_.origin()).norm();
-    if (begin_.arm) {
-      arm_ = *begin_.arm;
-      arm_.travel = 0.0;
-    } else {  // the arm starts at rest; observing its tip is the first sample
-      arm_.q = s_.robot_.rest();
-      arm_.p = ws_.fk.position(arm_.q);
-    }
-    if (begin_.rest_tip) {
-      rest_p_ = *begin_.rest_tip;
-      rest_known_ = true;
-    } else if (!begin_.arm) {
-      rest_p_ = arm_.p;
-      rest_known_ = true;
-    }
-    best_ = {arm_.q, arm_.p, (arm_.p - target_).norm()};
-
-    const Reward goal{c_.target_radius, c_.reward_quantum};
-    bool converged = false;
-    if (goal.reached(best_.distance)) {
-      converged = !begin_.staged;  // the start is already inside the target radius
-    } else if (begin_.staged || c_.target_radius < c_.refine_below) {
-      precise_ = true;
-      run_precise();
-    } else {
-      const Stage paper{c_.target_radius, c_.reward_quantum, 1.0, c_.steps, c_.episodes, false};
-      converged = learn(paper).converged;
-      res_.stages = 1;
-    }
-    return result(converged, goal);
-  }
-
- private:
-  /// The caller's stop flag is read every step (a relaxed load: free, and an arm whose
-  /// fk is slow, a simulator or hardware, stops after the current step); the time
-  /// budget every kCheckEvery steps.
-  bool must_stop() {
-    if (interrupted_ || out_of_time_) return true;
-    if (stop_ && stop_->load(std::memory_order_relaxed)) interrupted_ = true;
-    if (--until_check_ > 0) return interrupted_;
-    until_check_ = kCheckEvery;
-    if (c_.max_seconds > 0.0 && std::chrono::duration<double>(Clock::now() - start_).count() > c_.max_seconds) {
-      out_of_time_ = true;
-    }
-    return interrupted_ || out_of_time_;
-  }
-
-  /// The agents learn to reach stage.radius, episode after episode, from the arm's
-  /// pose. With the reward-guided mechanism each episode starts from the best pose
-  /// of the stage and each improvement halves epsilon. Returns true if a greedy
-  /// episode reached the goal (the paper's convergence) and whether any step did.
-  struct Learnt {
-    bool converged = false;
-    bool reached = false;
-  };
-  Learnt learn(const Stage& stage, BestPose* stage_best = nullptr) {
-    const Robot& robot = s_.robot_;
-    const std::vector<int>& joints = robot.active_joints();
-    const int n_agents = robot.n_active();
-    const Eigen::VectorXd& lower = robot.lower();
-    const Eigen::VectorXd& upper = robot.upper();
-    const Reward reward{stage.radius, stage.quantum};
-    SarsaTeam& learner = ws_.learner;
-    std::vector<int32_t> s(s_.coder_.tilings());
-    std::vector<double> actions = c_.actions;
-    for (double& a : actions) a *= stage.action_scale;
-
-    // The start of later episodes (reward-guided mechanism): the stage's best pose.
-    const Eigen::VectorXd start_q = arm_.q;
-    const Eigen::Vector3d start_p = arm_.p;
-    Eigen::VectorXd best_q = start_q;
-    Eigen::Vector3d best_p = start_p;
-    double best_reward = reward((best_p - target_).norm());  // reward of the start pose
-    double best_seen = best_reward;                          // best reward of any step
-    double epsilon = c_.epsilon;
-    bool converged = false, reached = false;
-    int goal_hits = 0;
-    Eigen::VectorXd q(robot.n_joints());
-
-    for (int episode = 0; episode < stage.episodes && !diverged_ && !must_stop(); ++episode) {
-      if (converged && c_.stop_on_convergence) break;
-      if (reached && stage.first_hit) break;
-      const bool greedy = goal_hits >= c_.greedy_after;
-      if (greedy) epsilon = 0.0;
-      Eigen::Vector3d p;
-      if (c_.reward_guided) {
-        q = best_q;
-        p = best_p;
-      } else {
-        q = start_q;
-        p = start_p;
-      }
-      arm_.move(q, p);  // back to the episode's start: a motion whose tip is known
-      s_.coder_.active_features(p, s.data());
-      learner.begin_episode(s.data(), epsilon, rng_);
-
-      EpisodeRecord record;
-      record.epsilon = epsilon;
-      for (int step = 0; step < stage.steps && !must_stop(); ++step) {
-        const std::vector<int>& a = learner.actions();
-        for (int i = 0; i < n_agents; ++i) {
-          const int j = joints[i];
-          q[j] = std::clamp(q[j] + actions[a[i]], lower[j], upper[j]);
-        }
-        p = ws_.fk.position(q);
-        arm_.move(q, p);
-        const double d = (p - target_).norm();
-        const double r = reward(d);
-        record.accumulated_reward += r;
-        ++record.steps;
-        best_seen = std::max(best_seen, r);
-        best_.offer(q, p, d);
-        if (stage_best) stage_best->offer(q, p, d);
-        if (reward.reached(d)) {  // the goal is terminal
-          learner.learn_terminal(r);
-          record.reached_goal = true;
-          break;
-        }
-        if (c_.reward_guided && r > best_reward) {
-          best_reward = r;
-          best_q = q;
-          best_p = p;
-          if (!greedy) epsilon *= 0.5;
-        }
-        s_.coder_.active_features(p, s.data());
-        if (!learner.learn_step(r, s.data(), epsilon, rng_)) {
-          diverged_ = true;
-          break;
-        }
-      }
-      record.best_reward = best_seen;
-      res_.actions += record.steps;
-      res_.history.push_back(record);
-      if (record.reached_goal) {
-        ++goal_hits;
-        reached = true;
-        converged = converged || greedy;
-      }
-    }
-    res_.goal_hits += goal_hits;
-    return {converged, reached};
-  }
-
-  /// The precise pipeline (target_radius < refine_below): the agents approach to
-  /// handover_radius with coarse actions and short episodes; the model-free finish
-  /// takes the arm from the best pose to the target. When the finish stalls, the
-  /// learners take over again: near the target, a finer stage from the best pose
-  /// (half the remaining distance, actions and reward quantum shrunk alike); still
-  /// outside the handover radius, a new approach from the rest pose.
-  void run_precise() {
-    const double handover = std::max(c_.target_radius, c_.handover_radius);
-    Stage approach{handover, c_.reward_quantum, c_.approach_action_scale, c_.approach_steps, c_.approach_episodes, true};
-    const double smallest = smallest_action(), largest = largest_action();
-    FinishSettings finish;
-    finish.probe = c_.finish_probe * smallest;
-    finish.max_step = c_.finish_max_step * largest;
-    finish.budget = c_.finish_budget;
-    finish.patience = c_.finish_patience;
-
-    Stage stage = approach;
-    bool stage_reached = true;      // the last learning stage reached its radius
-    Eigen::VectorXd from_q = arm_.q;  // where the stage starts: the arm's pose, the rest pose, ...
-    Eigen::Vector3d from_p = arm_.p;
-    for (int k = 0; k < c_.stages; ++k) {
-      // The stage's own best pose: a new approach from rest must not fall back on a dead end.
-      BestPose local{from_q, from_p, (from_p - target_).norm()};
-      if (local.distance > stage.radius) {
-        arm_.move(from_q, from_p);
-        if (k > 0) ws_.learner.reset();  // a new stage is a new learning problem
-        stage_reached = learn(stage, &local).reached;
-        ++res_.stages;
-        if (diverged_ || interrupted_ || out_of_time_) return;
-      }
-      if (best_.distance <= c_.target_radius) return;
-      arm_.move(local.q, local.p);
-      const FinishEnd end = ws_.finish.run(s_.robot_, ws_.fk, arm_, local, target_, c_.target_radius, finish,
-                                           [this] { return must_stop(); });
-      best_.offer(local.q, local.p, local.distance);
-      if (end == FinishEnd::Reached || end == FinishEnd::Interrupted) return;
-      ws_.finish.reset();  // a fresh estimate after the next stage
-      if (local.distance > handover || !stage_reached) {
-        // Never got near, or a finer stage made no headway: a new approach from rest,
-        // with episodes twice as long as the last approach's (up to config.steps): short
-        // episodes are a local search, longer ones explore (the paper's 100 steps).
-        approach.steps = std::min(std::max(c_.steps, approach.steps), 2 * approach.steps);
-        stage = approach;
-        from_q = s_.robot_.rest();
-        from_p = rest_tip();
-      } else {
-        const double radius = std::max(c_.target_radius, 0.5 * local.distance);
-        const double shrink = radius / stage.radius;
-        stage.radius = radius;
-        stage.quantum *= shrink;
-        stage.action_scale = std::max(stage.action_scale * shrink, finish.probe / largest);
-        from_q = local.q;
-        from_p = local.p;
-      }
-    }
-  }
-
-  /// The tip at the rest pose: known, or observed now (one evaluation).
-  const Eigen::Vector3d& rest_tip() {
-    if (!rest_known_) {
-      rest_p_ = ws_.fk.position(s_.robot_.rest());
-      rest_known_ = true;
-    }
-    return rest_p_;
-  }
-
-  double smallest_action() const {
-    double m = 0.0;
-    for (const double a : c_.actions) {
-      if (a != 0.0 && (m == 0.0 || std::abs(a) < m)) m = std::abs(a);
-    }
-    return m > 0.0 ? m : 1.0;
-  }
-  double largest_action() const {
-    double m = 0.0;
-    for (const double a : c_.actions) m = std::max(m, std::abs(a));
-    return m > 0.0 ? m : 1.0;
-  }
-
-  SolveResult result(bool converged, const Reward& goal) {
-    arm_.move(best_.q, best_.p);  // the arm ends at the pose it returns
-    res_.episodes = static_cast<int>(res_.history.size());
-    res_.q = best_.q;
-    res_.position = best_.p;
-    res_.error = best_.distance;
-    res_.reached = goal.reached(best_.distance);
-    res_.fk_evaluations = ws_.fk.evaluations() - fk_before_;
-    res_.joint_travel = arm_.travel;
-    if (diverged_) {
-      res_.status = Status::Diverged;
-    } else if (converged) {
-      res_.status = Status::Converged;
-    } else if (interrupted_) {
-      res_.status = Status::Interrupted;
-    } else if (out_of_time_) {
-      res_.status = Status::TimeLimit;
-    } else if (res_.reached || (res_.stages <= 1 && !precise_ && res_.goal_hits > 0)) {
-      res_.status = Status::Reached;  // precise solves: only the final goal counts
-    } else if (res_.target_distance > res_.reach + 1e-9) {
-      res_.status = Status::OutOfReach;
-    } else {
-      res_.status = Status::NotReached;
-    }
-    return std::move(res_);
-  }
-
-  static constexpr int kCheckEvery = 128;
-
-  const Solver& s_;
-  const SolverConfig& c_;
-  const Eigen::Vector3d target_;
-  Rng rng_;
-  Workspace& ws_;
-  const std::atomic<bool>* stop_;
-  const Clock::time_point start_;
-  const Begin& begin_;
-  SolveResult res_;
-  ArmState arm_;
-  BestPose best_;
-  Eigen::Vector3d rest_p_ = Eigen::Vector3d::Zero();  // tip at the rest pose, once rest_known_
-  bool rest_known_ = false;
-  long long fk_before_ = 0;
-  int until_check_ = 0;
-  bool interrupted_ = false, out_of_time_ = false, diverged_ = false;
-  bool precise_ = false;  // the precise pipeline runs (target_radius < refine_below)
-};
 
 SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                                 const std::atomic<bool>* stop, Clock::time_point start,
                                 const Begin& begin) const {
-  return Attempt(*this, target, seed, ws, stop, start, begin).run();
+  if (!begin.keep_learners) ws.learner.reset();
+  if (!begin.keep_estimate) ws.finish.reset();
+  const long long fk_before = ws.fk.evaluations();
+  Rng rng(seed);
+  detail::StopCheck must_stop(stop, start, config_.max_seconds);
+  ArmState arm;
+  std::optional<Eigen::Vector3d> rest_tip;
+  if (begin.rest_tip) rest_tip = *begin.rest_tip;
+  if (begin.arm) {
+    arm = *begin.arm;
+    arm.travel = 0.0;
+  } else {  // the arm starts at rest; observing its tip is the first sample
+    arm.q = robot_.rest();
+    arm.p = ws.fk.position(arm.q);
+    if (!rest_tip) rest_tip = arm.p;
+  }
+  BestPose best{arm.q, arm.p, (arm.p - target).norm()};
+
+  SolveResult res;
+  res.target = target;
+  res.reach = robot_.reach();
+  res.target_distance = (target - robot_.origin()).norm();
+  const Reward goal{config_.target_radius, config_.reward_quantum};
+  detail::Tally tally;
+  if (goal.reached(best.distance)) {  // the start is already inside the target radius
+    res.status = begin.staged ? Status::Reached : Status::Converged;
+  } else if (begin.staged || config_.target_radius < config_.refine_below) {
+    detail::PreciseInputs in{robot_, config_, target, ws.fk, rng, must_stop, ws.learner, coder_, ws.finish, rest_tip};
+    detail::PreciseOutcome out = detail::run_precise(in, arm, best);
+    res.status = out.status;
+    tally = std::move(out.tally);
+  } else {  // the paper's single stage
+    tally.history.reserve(static_cast<std::size_t>(config_.episodes));
+    const detail::StageContext ctx{robot_, config_, target, ws.fk, ws.learner, coder_, rng, must_stop, arm, best, tally};
+    const detail::Stage paper{config_.target_radius, config_.reward_quantum, 1.0, config_.steps, config_.episodes, false};
+    const detail::StageEnd end = detail::run_stage(ctx, paper);
+    tally.stages = 1;
+    res.status = paper_status(end, must_stop, goal.reached(best.distance), tally.goal_hits, res.target_distance,
+                              res.reach);
+  }
+  arm.move(best.q, best.p);  // the arm ends at the pose it returns
+  res.q = best.q;
+  res.position = best.p;
+  res.error = best.distance;
+  res.reached = goal.reached(best.distance);
+  res.history = std::move(tally.history);
+  res.episodes = static_cast<int>(res.history.size());
+  res.actions = tally.actions;
+  res.goal_hits = tally.goal_hits;
+  res.stages = tally.stages;
+  res.fk_evaluations = ws.fk.evaluations() - fk_before;
+  res.joint_travel = arm.travel;
+  return res;
 }
 
 }  // namespace marl_ik

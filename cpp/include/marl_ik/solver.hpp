@@ -158,7 +158,6 @@ class Solver {
   struct Workspace;      // the mutable learner state of one solve (solver.cpp)
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
-  class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
   struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
   struct Sequence;       // the experience of solve_sequence and its workspace
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,

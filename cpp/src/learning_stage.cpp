@@ -1,0 +1,136 @@
+#include "learning_stage.hpp"
+
+#include <algorithm>
+
+#include "marl_ik/reward.hpp"
+
+namespace marl_ik::detail {
+
+namespace {
+
+/// One stage's run: what it carries from episode to episode.
+class StageRun {
+ public:
+  StageRun(const StageContext& ctx, const Stage& stage, BestPose* stage_best)
+      : ctx_(ctx),
+        stage_(stage),
+        stage_best_(stage_best),
+        reward_{stage.radius, stage.quantum},
+        s_(static_cast<std::size_t>(ctx.coder.tilings())),
+        actions_(ctx.config.actions),
+        start_q_(ctx.arm.q),
+        start_p_(ctx.arm.p),
+        best_q_(start_q_),
+        best_p_(start_p_),
+        best_reward_(reward_((best_p_ - ctx.target).norm())),  // reward of the start pose
+        best_seen_(best_reward_),
+        epsilon_(ctx.config.epsilon),
+        q_(ctx.robot.n_joints()) {
+    for (double& a : actions_) a *= stage.action_scale;
+  }
+
+  StageEnd run() {
+    const SolverConfig& c = ctx_.config;
+    StageEnd end;
+    int goal_hits = 0;
+    for (int episode = 0; episode < stage_.episodes && !end.diverged && !ctx_.must_stop(); ++episode) {
+      if (end.converged && c.stop_on_convergence) break;
+      if (end.reached && stage_.first_hit) break;
+      const bool greedy = goal_hits >= c.greedy_after;
+      if (greedy) epsilon_ = 0.0;
+      EpisodeRecord record;
+      end.diverged = !run_episode(greedy, record);
+      ctx_.tally.actions += record.steps;
+      ctx_.tally.history.push_back(record);
+      if (record.reached_goal) {
+        ++goal_hits;
+        end.reached = true;
+        end.converged = end.converged || greedy;
+      }
+    }
+    ctx_.tally.goal_hits += goal_hits;
+    return end;
+  }
+
+ private:
+  /// One episode from the stage's start (reward-guided: its best pose). Returns false
+  /// if the weights diverged.
+  bool run_episode(bool greedy, EpisodeRecord& record) {
+    const SolverConfig& c = ctx_.config;
+    const std::vector<int>& joints = ctx_.robot.active_joints();
+    const Eigen::VectorXd& lower = ctx_.robot.lower();
+    const Eigen::VectorXd& upper = ctx_.robot.upper();
+    SarsaTeam& learners = ctx_.learners;
+    Eigen::Vector3d p;
+    if (c.reward_guided) {
+      q_ = best_q_;
+      p = best_p_;
+    } else {
+      q_ = start_q_;
+      p = start_p_;
+    }
+    ctx_.arm.move(q_, p);  // back to the episode's start: a motion whose tip is known
+    ctx_.coder.active_features(p, s_.data());
+    learners.begin_episode(s_.data(), epsilon_, ctx_.rng);
+
+    record.epsilon = epsilon_;
+    bool diverged = false;
+    for (int step = 0; step < stage_.steps && !ctx_.must_stop(); ++step) {
+      const std::vector<int>& a = learners.actions();
+      for (std::size_t i = 0; i < joints.size(); ++i) {
+        const int j = joints[i];
+        q_[j] = std::clamp(q_[j] + actions_[static_cast<std::size_t>(a[i])], lower[j], upper[j]);
+      }
+      p = ctx_.fk.position(q_);
+      ctx_.arm.move(q_, p);
+      const double d = (p - ctx_.target).norm();
+      const double r = reward_(d);
+      record.accumulated_reward += r;
+      ++record.steps;
+      best_seen_ = std::max(best_seen_, r);
+      ctx_.best.offer(q_, p, d);
+      if (stage_best_) stage_best_->offer(q_, p, d);
+      if (reward_.reached(d)) {  // the goal is terminal
+        learners.learn_terminal(r);
+        record.reached_goal = true;
+        break;
+      }
+      if (c.reward_guided && r > best_reward_) {
+        best_reward_ = r;
+        best_q_ = q_;
+        best_p_ = p;
+        if (!greedy) epsilon_ *= 0.5;
+      }
+      ctx_.coder.active_features(p, s_.data());
+      if (!learners.learn_step(r, s_.data(), epsilon_, ctx_.rng)) {
+        diverged = true;
+        break;
+      }
+    }
+    record.best_reward = best_seen_;
+    return !diverged;
+  }
+
+  const StageContext& ctx_;
+  const Stage& stage_;
+  BestPose* stage_best_;
+  const Reward reward_;
+  std::vector<int32_t> s_;        // the active features of the current state
+  std::vector<double> actions_;   // config.actions * stage.action_scale
+  const Eigen::VectorXd start_q_;  // the stage's start
+  const Eigen::Vector3d start_p_;
+  Eigen::VectorXd best_q_;        // the start of later episodes (reward-guided mechanism)
+  Eigen::Vector3d best_p_;
+  double best_reward_;            // reward of best_q_
+  double best_seen_;              // best reward of any step of the stage
+  double epsilon_;
+  Eigen::VectorXd q_;
+};
+
+}  // namespace
+
+StageEnd run_stage(const StageContext& ctx, const Stage& stage, BestPose* stage_best) {
+  return StageRun(ctx, stage, stage_best).run();
+}
+
+}  // namespace marl_ik::detail
