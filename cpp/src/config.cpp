@@ -179,6 +179,12 @@ struct EnumNames<RangeMode> {
                                                                  {RangeMode::Estimate, "estimate"}};
 };
 
+template <>
+struct EnumNames<SolveMode> {
+  static constexpr std::pair<SolveMode, const char*> values[] = {
+      {SolveMode::Paper, "paper"}, {SolveMode::Precise, "precise"}, {SolveMode::Auto, "auto"}};
+};
+
 template <typename E>
 std::string enum_name(E value) {
   for (const auto& [v, name] : EnumNames<E>::values) {
@@ -202,6 +208,7 @@ E parse_enum(const std::string& text, const std::string& field) {
 std::string to_string(TraceMode mode) { return enum_name(mode); }
 std::string to_string(OffsetMode mode) { return enum_name(mode); }
 std::string to_string(RangeMode mode) { return enum_name(mode); }
+std::string to_string(SolveMode mode) { return enum_name(mode); }
 TraceMode parse_trace_mode(const std::string& text, const std::string& field) {
   return parse_enum<TraceMode>(text, field);
 }
@@ -210,6 +217,9 @@ OffsetMode parse_offset_mode(const std::string& text, const std::string& field) 
 }
 RangeMode parse_range_mode(const std::string& text, const std::string& field) {
   return parse_enum<RangeMode>(text, field);
+}
+SolveMode parse_solve_mode(const std::string& text, const std::string& field) {
+  return parse_enum<SolveMode>(text, field);
 }
 
 // --------------------------------------------------------------------------- text and JSON
@@ -303,6 +313,9 @@ void from_text(const std::string& field, const std::string& text, OffsetMode& ou
 }
 void from_text(const std::string& field, const std::string& text, RangeMode& out) {
   out = parse_range_mode(unquote(text), field);
+}
+void from_text(const std::string& field, const std::string& text, SolveMode& out) {
+  out = parse_solve_mode(unquote(text), field);
 }
 
 std::string json_number(double v) {

@@ -73,7 +73,7 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     Begin begin;
     begin.arm = &arm;
     begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
-    begin.staged = true;
+    begin.in_sequence = true;
     begin.keep_learners = config_.keep_learners;
     begin.keep_estimate = keep_estimate;
     SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);

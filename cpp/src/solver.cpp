@@ -316,6 +316,11 @@ Status paper_status(const detail::StageEnd& end, const detail::StopCheck& must_s
   return Status::NotReached;
 }
 
+/// The pipeline an attempt runs: config.mode, where auto means precise in a sequence.
+SolveMode pipeline(const SolverConfig& c, bool in_sequence) {
+  return c.mode == SolveMode::Auto && in_sequence ? SolveMode::Precise : c.mode;
+}
+
 }  // namespace
 
 SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
@@ -345,9 +350,11 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   res.target_distance = (target - robot_.origin()).norm();
   const Reward goal{config_.target_radius, config_.reward_quantum};
   detail::Tally tally;
+  const SolveMode mode = pipeline(config_, begin.in_sequence);
   if (goal.reached(best.distance)) {  // the start is already inside the target radius
-    res.status = begin.staged ? Status::Reached : Status::Converged;
-  } else if (begin.staged || config_.target_radius < config_.refine_below) {
+    res.status = mode == SolveMode::Precise ? Status::Reached : Status::Converged;
+  } else if (mode == SolveMode::Precise ||
+             (mode == SolveMode::Auto && config_.target_radius < config_.refine_below)) {
     detail::PreciseInputs in{robot_, config_, target, ws.fk, rng, must_stop, ws.learner, coder_, ws.finish, rest_tip};
     detail::PreciseOutcome out = detail::run_precise(in, arm, best);
     res.status = out.status;

@@ -39,11 +39,11 @@ struct Solver::Workspace {
 
 /// Where an attempt starts and what it keeps. The default is a solve from scratch:
 /// the arm at rest (its tip observed), fresh learners, no estimate, and the
-/// pipeline the target radius asks for.
+/// pipeline config.mode asks for.
 struct Solver::Begin {
   const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
   const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
-  bool staged = false;         ///< the precise pipeline whatever the target radius
+  bool in_sequence = false;    ///< solve_sequence: mode auto runs the precise pipeline whatever the radius
   bool keep_learners = false;  ///< the learners' weights carry over
   bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
 };

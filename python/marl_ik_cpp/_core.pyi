@@ -406,6 +406,56 @@ class SolverConfig:
     """
     Every parameter of a solve. Setting a field checks its own rule at once; the rules between fields (r_min < r_max) are checked by validate() and Solver().
     """
+    class SolveMode:
+        """
+        Which pipeline a solve runs (the field mode).
+        
+        Members:
+        
+          paper : the paper's single learning stage, whatever the target radius
+        
+          precise : the precise pipeline (learners approach, model-free finish), any radius
+        
+          auto : the precise pipeline when target_radius < refine_below, else the paper's
+        """
+        __members__: typing.ClassVar[dict[str, SolverConfig.SolveMode]]
+        auto: typing.ClassVar[SolverConfig.SolveMode]
+        paper: typing.ClassVar[SolverConfig.SolveMode]
+        precise: typing.ClassVar[SolverConfig.SolveMode]
+        @typing.overload
+        def __eq__(self, other: SolverConfig.SolveMode) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: SolverConfig.SolveMode) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
     __hash__: typing.ClassVar[None] = None
     @staticmethod
     def field_names() -> list[str]:
@@ -621,6 +671,14 @@ class SolverConfig:
     def max_seconds(self, arg1: typing.Any) -> None:
         ...
     @property
+    def mode(self) -> SolverConfig.SolveMode:
+        """
+        Which pipeline runs: paper (the paper's single learning stage), precise (learners to handover_radius, then the model-free finish) or auto (precise when target_radius < refine_below).
+        """
+    @mode.setter
+    def mode(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def offsets(self) -> OffsetMode:
         """
         Tiling displacement: uniform or asymmetric.
@@ -655,7 +713,7 @@ class SolverConfig:
     @property
     def refine_below(self) -> float:
         """
-        [m] a target_radius below this runs the precise pipeline: learners to handover_radius, then the model-free finish (0 = never; the paper: 0.008).
+        [m] mode auto: a target_radius below this runs the precise pipeline (0 = never; the paper: 0.008).
         """
     @refine_below.setter
     def refine_below(self, arg1: typing.Any) -> None:

@@ -92,6 +92,7 @@ template <typename E>
 const char* enum_type_name() {
   if constexpr (std::is_same_v<E, TraceMode>) return "a TraceMode or its name";
   if constexpr (std::is_same_v<E, OffsetMode>) return "an OffsetMode or its name";
+  if constexpr (std::is_same_v<E, SolveMode>) return "a SolverConfig.SolveMode or its name";
   return "a RangeMode or its name";
 }
 
@@ -102,6 +103,7 @@ void from_python(const char* field, const py::handle& v, E& out) {
       if constexpr (std::is_same_v<E, TraceMode>) out = parse_trace_mode(v.cast<std::string>(), field);
       if constexpr (std::is_same_v<E, OffsetMode>) out = parse_offset_mode(v.cast<std::string>(), field);
       if constexpr (std::is_same_v<E, RangeMode>) out = parse_range_mode(v.cast<std::string>(), field);
+      if constexpr (std::is_same_v<E, SolveMode>) out = parse_solve_mode(v.cast<std::string>(), field);
     } catch (const std::invalid_argument& e) {
       throw py::value_error(e.what());
     }
@@ -179,6 +181,11 @@ void bind_config(py::module_& m) {
   py::class_<SolverConfig> cls(m, "SolverConfig",
                                "Every parameter of a solve. Setting a field checks its own rule at once; the "
                                "rules between fields (r_min < r_max) are checked by validate() and Solver().");
+  // Nested in SolverConfig, the one class whose field takes it.
+  py::enum_<SolveMode>(cls, "SolveMode", "Which pipeline a solve runs (the field mode).")
+      .value("paper", SolveMode::Paper, "the paper's single learning stage, whatever the target radius")
+      .value("precise", SolveMode::Precise, "the precise pipeline (learners approach, model-free finish), any radius")
+      .value("auto", SolveMode::Auto, "the precise pipeline when target_radius < refine_below, else the paper's");
   cls.def(py::init([](const py::kwargs& kwargs) { return config_with(SolverConfig{}, kwargs); }),
           "SolverConfig(**fields): the defaults are Table 1 of the paper; keywords set fields (in any order).")
       .def_static("paper_planar", &SolverConfig::paper_planar, "Table 1 of the paper: the planar 6-DOF arm.")

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "marl_ik/config.hpp"
+#include "marl_ik/models/continuum.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
 #include "test_helpers.hpp"
@@ -18,6 +19,7 @@ namespace {
 
 using marl_ik::OffsetMode;
 using marl_ik::RangeMode;
+using marl_ik::SolveMode;
 using marl_ik::SolverConfig;
 using marl_ik::TraceMode;
 using marl_ik::testing::contains;
@@ -91,6 +93,21 @@ TEST(SolverConfig, EnumsHaveNames) {
   EXPECT_EQ(marl_ik::to_string(OffsetMode::Asymmetric), "asymmetric");
   EXPECT_EQ(marl_ik::to_string(RangeMode::Given), "given");
   EXPECT_EQ(marl_ik::to_string(RangeMode::Estimate), "estimate");
+  EXPECT_EQ(marl_ik::to_string(SolveMode::Paper), "paper");
+  EXPECT_EQ(marl_ik::to_string(SolveMode::Precise), "precise");
+  EXPECT_EQ(marl_ik::to_string(SolveMode::Auto), "auto");
+  EXPECT_EQ(marl_ik::parse_solve_mode("precise"), SolveMode::Precise);
+}
+
+TEST(SolverConfig, ModeIsAutoInEveryPreset) {
+  EXPECT_EQ(SolverConfig{}.mode, SolveMode::Auto);
+  EXPECT_EQ(SolverConfig::paper_planar().mode, SolveMode::Auto);
+  EXPECT_EQ(SolverConfig::paper_baxter().mode, SolveMode::Auto);
+  using marl_ik::Robot;
+  for (const Robot& robot : {Robot::planar(6, 1.0), Robot::planar(3, 2.0), Robot::baxter_left_arm(),
+                             Robot::continuum(marl_ik::ContinuumParams::preset("3x40"))}) {
+    EXPECT_EQ(SolverConfig::for_robot(robot).mode, SolveMode::Auto) << robot.name();
+  }
 }
 
 // --- tile coding ---------------------------------------------------------------------
@@ -266,6 +283,10 @@ TEST(SolverConfigFields, SetFromTextParsesEveryType) {
   EXPECT_FALSE(c.reward_guided);
   EXPECT_EQ(c.trace_mode, marl_ik::TraceMode::Accumulating);
   EXPECT_EQ(c.actions, (std::vector<double>{-0.1, 0.0, 0.1}));
+  marl_ik::set_config_field(c, "mode", "precise");
+  EXPECT_EQ(c.mode, SolveMode::Precise);
+  marl_ik::set_config_field(c, "mode", "\"paper\"");
+  EXPECT_EQ(c.mode, SolveMode::Paper);
 }
 
 TEST(SolverConfigFields, SetFromTextNamesTheFieldAndTheText) {
@@ -278,6 +299,7 @@ TEST(SolverConfigFields, SetFromTextNamesTheFieldAndTheText) {
   EXPECT_EQ(message("alpha", "2"), "alpha must be in (0, 1], got 2");
   EXPECT_EQ(message("trace_mode", "replace"),
             "trace_mode must be one of 'accumulating', 'replacing', got 'replace'");
+  EXPECT_EQ(message("mode", "staged"), "mode must be one of 'paper', 'precise', 'auto', got 'staged'");
   EXPECT_TRUE(contains(message("bogus", "1"), "SolverConfig has no field 'bogus'; fields: tilings, tiles"));
   EXPECT_EQ(c.tilings, SolverConfig{}.tilings);  // a failed set keeps the old value
 }
@@ -300,6 +322,7 @@ TEST(SolverConfigFields, ToJsonHoldsEveryField) {
   }
   EXPECT_TRUE(contains(json, "\"tiles\":[30,6,20]"));
   EXPECT_TRUE(contains(json, "\"offsets\":\"asymmetric\""));
+  EXPECT_TRUE(contains(json, "\"mode\":\"auto\""));
 }
 
 TEST(SolverConfigFields, ForRobotGivesThePaperPresetsForThePapersArms) {

@@ -36,6 +36,7 @@ namespace {
 using marl_ik::EpisodeRecord;
 using marl_ik::Reward;
 using marl_ik::Robot;
+using marl_ik::SolveMode;
 using marl_ik::SolveResult;
 using marl_ik::Solver;
 using marl_ik::SolverConfig;
@@ -672,6 +673,63 @@ TEST(SolverPrecision, TheTargetRadiusDecidesThePipeline) {
   EXPECT_EQ(unrefined.episodes, 5);
 }
 
+TEST(SolverPrecision, ModeAutoPicksThePipelineByRefineBelow) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(1));
+  SolverConfig c = precise(arm, 1e-3);
+  SolverConfig forced = c;
+  forced.mode = SolveMode::Precise;
+  expect_identical(Solver(arm, c).solve(target, 2), Solver(arm, forced).solve(target, 2));
+  c = SolverConfig::paper_planar();  // 8 mm: the paper's single stage
+  forced = c;
+  forced.mode = SolveMode::Paper;
+  expect_identical(Solver(arm, c).solve(target, 2), Solver(arm, forced).solve(target, 2));
+}
+
+TEST(SolverPrecision, ModePaperRunsThePapersStageAtAnyRadius) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(0));
+  SolverConfig paper = precise(arm, 1e-3);
+  paper.episodes = 5;
+  paper.mode = SolveMode::Paper;
+  SolverConfig never = paper;  // the older spelling: never refine
+  never.mode = SolveMode::Auto;
+  never.refine_below = 0.0;
+  const SolveResult r = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(r.stages, 1);
+  EXPECT_EQ(r.episodes, 5);
+  expect_identical(r, Solver(arm, never).solve(target, 1));
+}
+
+TEST(SolverPrecision, ModePreciseRunsThePrecisePipelineAtThePapersRadius) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(2));
+  SolverConfig c = SolverConfig::paper_planar();  // 8 mm
+  c.mode = SolveMode::Precise;
+  const SolveResult r = Solver(arm, c).solve(target, 4);
+  EXPECT_EQ(r.status, Status::Reached);  // the precise pipeline's status: no convergence
+  EXPECT_LE(r.error, c.target_radius);
+  // The same pipeline as the first target of a sequence (which starts at rest, afresh).
+  Eigen::MatrixXd one(1, 3);
+  one.row(0) = target.transpose();
+  const SolveResult first = Solver(arm, SolverConfig::paper_planar()).solve_sequence(one, 4)[0];
+  expect_identical(r, first);
+  EXPECT_EQ(r.stages, first.stages);
+  EXPECT_EQ(r.joint_travel, first.joint_travel);
+}
+
+TEST(SolverPrecision, ModePreciseStartingInsideTheRadiusIsReachedNotConverged) {
+  const Robot arm = Robot::planar(6, 1.0);
+  SolverConfig c = SolverConfig::paper_planar();
+  const Eigen::Vector3d at_rest = arm.fk(arm.rest());
+  EXPECT_EQ(Solver(arm, c).solve(at_rest, 0).status, Status::Converged);  // the paper's stage
+  c.mode = SolveMode::Precise;
+  const SolveResult r = Solver(arm, c).solve(at_rest, 0);
+  EXPECT_EQ(r.status, Status::Reached);
+  EXPECT_EQ(r.episodes, 0);
+  EXPECT_EQ(r.stages, 0);
+}
+
 TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
   // One episode of 3 steps from rest with reward guidance off: the travel is the
   // sum of the three steps' |dq|_1 plus nothing else (the episode starts at rest).
@@ -716,6 +774,21 @@ TEST(SolverSequence, FollowsAPathFiveMillimetresApartInAFewSamplesPerTarget) {
   EXPECT_LE(after_ten, 30 * 5);  // measured: about one sample a target
   EXPECT_EQ(solver.experience().solved.size(), 40u);
   EXPECT_EQ(solver.experience().q, results.back().q);  // the arm stays where the last target left it
+}
+
+TEST(SolverSequence, ModePaperRunsThePapersStageForEveryTarget) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd targets(3, 3);
+  for (int i = 0; i < 3; ++i) targets.row(i) = arm.fk(planar_q(i)).transpose();
+  SolverConfig c = SolverConfig::for_robot(arm);
+  c.mode = SolveMode::Paper;
+  c.episodes = 40;
+  Solver solver(arm, c);
+  for (const SolveResult& r : solver.solve_sequence(targets, 3)) {
+    EXPECT_EQ(r.stages, 1);
+    EXPECT_LE(r.episodes, 40);
+    EXPECT_NE(r.status, Status::Diverged);
+  }
 }
 
 TEST(SolverSequence, IsDeterministicAndForgetStartsAfresh) {

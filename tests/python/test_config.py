@@ -215,6 +215,25 @@ def test_enum_fields_accept_their_names() -> None:
         c.trace_mode = "replace"
 
 
+def test_mode_names_the_pipeline_and_is_auto_in_every_preset() -> None:
+    SolveMode = mik.SolverConfig.SolveMode
+    assert list(SolveMode.__members__) == ["paper", "precise", "auto"]
+    for preset in (mik.SolverConfig(), mik.SolverConfig.paper_planar(), mik.SolverConfig.paper_baxter(),
+                   mik.SolverConfig.for_robot(mik.Robot.continuum_preset("3x40"))):
+        assert preset.mode == SolveMode.auto
+        assert preset.to_dict()["mode"] == "auto"
+    c = mik.SolverConfig(mode="precise")
+    assert c.mode == SolveMode.precise
+    c.mode = SolveMode.paper
+    assert c.to_dict()["mode"] == "paper"
+    c.set_from_text("mode", "auto")
+    assert c.mode == SolveMode.auto
+    with pytest.raises(ValueError, match=r"^mode must be one of 'paper', 'precise', 'auto', got 'staged'"):
+        c.mode = "staged"
+    with pytest.raises(TypeError, match=r"^mode must be a SolverConfig.SolveMode or its name, got 1"):
+        c.mode = 1
+
+
 def test_numpy_scalars_are_accepted() -> None:
     c = mik.SolverConfig(tilings=np.int64(8), alpha=np.float32(0.25), reward_guided=np.bool_(False))
     assert (c.tilings, c.alpha, c.reward_guided) == (8, 0.25, False)

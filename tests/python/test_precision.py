@@ -49,6 +49,31 @@ def test_the_papers_mode_is_kept_at_its_radius_and_when_refinement_is_off():
     assert mik.Solver(robot, off).solve(target, seed=2).stages == 1
 
 
+def _numbers(results):
+    return [(r.status, r.error, r.fk_evaluations, r.joint_travel, r.episodes, r.stages, r.q.tolist())
+            for r in results]
+
+
+def test_mode_precise_is_the_precise_pipeline_at_the_papers_radius():
+    robot = mik.Robot.baxter_left_arm()
+    targets = mik.targets.random_reachable(robot, 6, seed=4)
+    cfg = mik.SolverConfig.for_robot(robot)  # 8 mm
+    precise = mik.Solver(robot, cfg.replace(mode="precise")).solve_many(targets, seed=1)
+    assert all(r.status in (mik.Status.reached, mik.Status.not_reached) for r in precise)  # no convergence
+    # the same results as the older spelling, refine_below just above the radius
+    older = mik.Solver(robot, cfg.replace(refine_below=cfg.target_radius * 1.0001)).solve_many(targets, seed=1)
+    assert _numbers(precise) == _numbers(older)
+
+
+def test_mode_paper_is_the_papers_single_stage_at_any_radius():
+    robot = mik.Robot.planar(n_joints=6, length=1.0)
+    targets = mik.targets.random_reachable(robot, 4, seed=4)
+    cfg = mik.SolverConfig.paper_planar().replace(target_radius=1e-3, episodes=20)
+    paper = mik.Solver(robot, cfg.replace(mode="paper")).solve_many(targets, seed=1)
+    assert all(r.stages == 1 for r in paper)
+    assert _numbers(paper) == _numbers(mik.Solver(robot, cfg.replace(refine_below=0.0)).solve_many(targets, seed=1))
+
+
 def test_precision_fields_are_validated_by_name():
     with pytest.raises(ValueError, match=r"^handover_radius must be > 0, got 0"):
         mik.SolverConfig(handover_radius=0.0)

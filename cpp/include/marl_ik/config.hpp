@@ -26,6 +26,13 @@ enum class RangeMode {
   Estimate,  ///< sampled from the robot's forward kinematics (SphericalRanges::estimate)
 };
 
+/// Which pipeline a solve runs (docs/algorithm.md, "Precision").
+enum class SolveMode {
+  Paper,    ///< the paper's single learning stage, whatever the target radius
+  Precise,  ///< the precise pipeline (the learners approach, the model-free finish ends), whatever the radius
+  Auto,     ///< the precise pipeline when target_radius < refine_below, else the paper's stage
+};
+
 /// The rule on one field's value alone; checked when the field is set and by validate().
 namespace rule {
 struct Any {};                                 ///< every value of the type
@@ -91,7 +98,8 @@ struct SolverConfig {
   int attempts = 1;  ///< fresh learners (new seeds) tried in turn until one reaches the goal; 1 = the paper
 
   // --- precision (beyond the paper; docs/algorithm.md, "Precision") ---
-  double refine_below = 0.008;        ///< [m] a target_radius below this runs the precise pipeline
+  SolveMode mode = SolveMode::Auto;   ///< which pipeline runs: paper, precise, or auto (by refine_below)
+  double refine_below = 0.008;        ///< [m] mode auto: a target_radius below this runs the precise pipeline
   double handover_radius = 0.2;       ///< [m] the learners' goal before the model-free finish takes over
   int approach_steps = 10;            ///< actions per episode while approaching the handover radius
   int approach_episodes = 100;        ///< episodes of one approach before a new one from the rest pose
@@ -146,9 +154,13 @@ struct SolverConfig {
                        "Stop at the first greedy episode that reaches the goal."});
     v(Field<int, AtLeast>{"attempts", &C::attempts, {1},
                           "Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper)."});
+    v(Field<SolveMode, Any>{"mode", &C::mode, {},
+                            "Which pipeline runs: paper (the paper's single learning stage), precise (learners "
+                            "to handover_radius, then the model-free finish) or auto (precise when target_radius "
+                            "< refine_below)."});
     v(Field<double, NonNegative>{"refine_below", &C::refine_below, {"never"},
-                                 "[m] a target_radius below this runs the precise pipeline: learners to "
-                                 "handover_radius, then the model-free finish (0 = never; the paper: 0.008)."});
+                                 "[m] mode auto: a target_radius below this runs the precise pipeline (0 = never; "
+                                 "the paper: 0.008)."});
     v(Field<double, Positive>{"handover_radius", &C::handover_radius, {},
                               "[m] the learners' goal radius before the model-free finish takes over (precise "
                               "pipeline)."});
@@ -219,13 +231,15 @@ template <typename T>
 void check(const char*, const T&, const Any&) {}
 }  // namespace rule
 
-/// Names of enum values ("replacing", "asymmetric", "estimate") and back; parse
+/// Names of enum values ("replacing", "asymmetric", "estimate", "precise") and back; parse
 /// throws std::invalid_argument naming `field` and listing the valid names.
 std::string to_string(TraceMode mode);
 std::string to_string(OffsetMode mode);
 std::string to_string(RangeMode mode);
+std::string to_string(SolveMode mode);
 TraceMode parse_trace_mode(const std::string& text, const std::string& field = "trace_mode");
 OffsetMode parse_offset_mode(const std::string& text, const std::string& field = "offsets");
 RangeMode parse_range_mode(const std::string& text, const std::string& field = "ranges");
+SolveMode parse_solve_mode(const std::string& text, const std::string& field = "mode");
 
 }  // namespace marl_ik

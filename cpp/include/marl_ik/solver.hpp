@@ -61,7 +61,7 @@ struct SolveResult {
   int attempts = 1;            ///< attempts made (config.attempts is the most; 0 if refused as OutOfReach)
   double joint_travel = 0.0;   ///< sum over every motion of |dq|_1 [rad or m]: learning steps, returns
                                ///< to the best pose, probes and finish steps (the cost on real hardware)
-  int stages = 0;              ///< learning stages run (1 in the paper's mode; see refine_below)
+  int stages = 0;              ///< learning stages run (1 in the paper's mode; see SolverConfig::mode)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
@@ -116,7 +116,8 @@ class Solver {
   /// starts each target where the last one left it; it may first move to the pose
   /// that reached the solved target nearest to the new one; the finish's Jacobian
   /// estimate and the learners' weights are kept; every target runs the precise
-  /// pipeline (even at the paper's 8 mm). Target i uses seed + i. The experience
+  /// pipeline (even at the paper's 8 mm) unless config.mode is paper (then the paper's
+  /// single stage, from where the arm is). Target i uses seed + i. The experience
   /// persists across calls (forget() clears it; save() keeps it). Not for two
   /// threads at once: calls on one solver run one after the other.
   std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
