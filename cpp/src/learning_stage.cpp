@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "marl_ik/reward.hpp"
+#include "reach_step.hpp"
 
 namespace marl_ik::detail {
 
@@ -57,9 +58,6 @@ class StageRun {
   /// if the weights diverged.
   bool run_episode(bool greedy, EpisodeRecord& record) {
     const SolverConfig& c = ctx_.config;
-    const std::vector<int>& joints = ctx_.robot.active_joints();
-    const Eigen::VectorXd& lower = ctx_.robot.lower();
-    const Eigen::VectorXd& upper = ctx_.robot.upper();
     SarsaTeam& learners = ctx_.learners;
     Eigen::Vector3d p;
     if (c.reward_guided) {
@@ -77,20 +75,19 @@ class StageRun {
     bool diverged = false;
     for (int step = 0; step < stage_.steps && !ctx_.must_stop(); ++step) {
       const std::vector<int>& a = learners.actions();
-      for (std::size_t i = 0; i < joints.size(); ++i) {
-        const int j = joints[i];
-        q_[j] = std::clamp(q_[j] + actions_[static_cast<std::size_t>(a[i])], lower[j], upper[j]);
-      }
-      p = ctx_.fk.position(q_);
+      const ReachStepOutcome step_out = reach_step(ctx_.robot, ctx_.fk, reward_, ctx_.target, q_, [&](std::size_t i) {
+        return actions_[static_cast<std::size_t>(a[i])];
+      });
+      p = step_out.tip;
       ctx_.arm.move(q_, p);
-      const double d = (p - ctx_.target).norm();
-      const double r = reward_(d);
+      const double d = step_out.distance;
+      const double r = step_out.reward;
       record.accumulated_reward += r;
       ++record.steps;
       best_seen_ = std::max(best_seen_, r);
       ctx_.best.offer(q_, p, d);
       if (stage_best_) stage_best_->offer(q_, p, d);
-      if (reward_.reached(d)) {  // the goal is terminal
+      if (step_out.reached) {  // the goal is terminal
         learners.learn_terminal(r);
         record.reached_goal = true;
         break;

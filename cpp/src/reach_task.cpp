@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "reach_step.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
@@ -144,36 +145,30 @@ void ReachTask::check_increments(const Eigen::Ref<const Eigen::VectorXd>& increm
 ReachStep ReachTask::step(const Eigen::Ref<const ActionIndices>& a) {
   check_running(nullptr);
   check_actions(a, "actions");
-  scratch_ = q_;
-  const std::vector<int>& joints = robot_.active_joints();
-  for (std::size_t i = 0; i < joints.size(); ++i) scratch_[joints[i]] += actions_[static_cast<std::size_t>(a[i])];
-  return apply();
+  return apply([&](std::size_t i) { return actions_[static_cast<std::size_t>(a[static_cast<Eigen::Index>(i)])]; });
 }
 
 ReachStep ReachTask::step_increments(const Eigen::Ref<const Eigen::VectorXd>& increments) {
   check_running(nullptr);
   check_increments(increments, "increments");
-  scratch_ = q_;
-  const std::vector<int>& joints = robot_.active_joints();
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    scratch_[joints[i]] += std::clamp(increments[static_cast<Eigen::Index>(i)], -max_increment_, max_increment_);
-  }
-  return apply();
+  return apply([&](std::size_t i) {
+    return std::clamp(increments[static_cast<Eigen::Index>(i)], -max_increment_, max_increment_);
+  });
 }
 
-ReachStep ReachTask::apply() {
-  // The solver's step: q[j] = clamp(q[j] + increment, lower[j], upper[j]), then one FK.
-  for (int j : robot_.active_joints()) scratch_[j] = std::clamp(scratch_[j], robot_.lower()[j], robot_.upper()[j]);
-  const Eigen::Vector3d tip = fk_.position(scratch_);  // may throw (a function arm): then nothing changed
+template <typename Increment>
+ReachStep ReachTask::apply(Increment&& increment) {
+  scratch_ = q_;  // the solver's step, on a copy: an FK that throws (a function arm) changes nothing
+  const detail::ReachStepOutcome s = detail::reach_step(robot_, fk_, reward_, target_, scratch_, increment);
   q_.swap(scratch_);
-  tip_ = tip;
-  distance_ = (tip_ - target_).norm();
+  tip_ = s.tip;
+  distance_ = s.distance;
   ++steps_;
   ReachStep out;
   out.tip = tip_;
   out.distance = distance_;
-  out.reward = reward_(distance_);
-  out.terminated = terminated_ = reward_.reached(distance_);
+  out.reward = s.reward;
+  out.terminated = terminated_ = s.reached;
   out.truncated = truncated_ = steps_ >= max_steps_;
   return out;
 }

@@ -124,7 +124,9 @@ class ReachTask {
   void check_running(const char* name, int row = -1) const;
 
  private:
-  ReachStep apply();  // clamps scratch_ into the limits, FK, commits, scores
+  /// The solver's step (cpp/src/reach_step.hpp) with increment(i) for the i-th unlocked joint: commits, scores.
+  template <typename Increment>
+  ReachStep apply(Increment&& increment);
 
   Robot robot_;
   ForwardKinematics fk_;
@@ -132,7 +134,7 @@ class ReachTask {
   double max_increment_ = 0.0;
   Reward reward_;
   int max_steps_ = 0;
-  Eigen::VectorXd q_, scratch_;  // scratch_: q + increments before the FK commits it
+  Eigen::VectorXd q_, scratch_;  // scratch_: the stepped pose before the FK commits it
   Eigen::Vector3d tip_ = Eigen::Vector3d::Zero(), target_ = Eigen::Vector3d::Zero();
   double distance_ = 0.0;
   int steps_ = 0;
