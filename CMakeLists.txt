@@ -62,6 +62,7 @@ add_library(marl_ik_core STATIC
   cpp/src/learning_stage.cpp
   cpp/src/precise.cpp
   cpp/src/sequence.cpp
+  cpp/src/solver_io.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp

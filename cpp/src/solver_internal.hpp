@@ -1,6 +1,6 @@
 #pragma once
-// Internal to the solver's sources (solver.cpp, sequence.cpp): the mutable state of
-// solves, which solver.hpp only declares.
+// Internal to the solver's sources (solver.cpp, sequence.cpp, solver_io.cpp): the
+// mutable state of solves, which solver.hpp only declares.
 
 #include <mutex>
 
