@@ -2,11 +2,15 @@
 
 #include <cerrno>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
+
+#include "validation.hpp"
 
 namespace marl_ik::detail::json {
 
@@ -267,6 +271,73 @@ const char* type_name(Value::Type type) {
 }
 
 Value parse(const std::string& text, const std::string& source) { return Parser(text, source).document(); }
+
+// --------------------------------------------------------------------------- Reader
+
+void Reader::fail(const std::string& what) const { detail::fail(source_, ": ", what); }
+
+void Reader::fail(const Value& at, const std::string& what) const {
+  if (lines_) detail::fail(source_, ":", at.line, ": ", what);
+  fail(what);
+}
+
+const Value& Reader::field(const Value& object, const std::string& name) const {
+  const Value* f = object.find(name);
+  if (!f) fail(object, "missing \"" + name + "\"");
+  return *f;
+}
+
+double Reader::number(const Value& v, const std::string& what) const {
+  if (v.type != Value::Type::Number) fail(v, what + " must be a number, got " + type_name(v.type));
+  return v.number;
+}
+
+int Reader::integer(const Value& v, const std::string& what) const {
+  const double x = number(v, what);
+  if (x != std::floor(x) || std::abs(x) > INT_MAX) {
+    std::ostringstream text;
+    text.precision(17);
+    text << x;
+    fail(v, what + " must be an integer, got " + text.str());
+  }
+  return static_cast<int>(x);
+}
+
+const std::string& Reader::string(const Value& v, const std::string& what) const {
+  if (v.type != Value::Type::String) fail(v, what + " must be a string, got " + type_name(v.type));
+  return v.string;
+}
+
+bool Reader::boolean(const Value& v, const std::string& what) const {
+  if (v.type != Value::Type::Bool) fail(v, what + " must be true or false, got " + type_name(v.type));
+  return v.boolean;
+}
+
+const std::vector<Value>& Reader::list(const Value& v, const std::string& what, const std::string& expected) const {
+  if (v.type != Value::Type::Array) fail(v, what + " must be " + expected + ", got " + type_name(v.type));
+  return v.array;
+}
+
+std::vector<double> Reader::numbers(const Value& v, const std::string& what, long long size) const {
+  const std::vector<Value>& items = list(v, what);
+  if (size >= 0 && static_cast<long long>(items.size()) != size) {
+    fail(v, what + " must have " + std::to_string(size) + " numbers, got " + std::to_string(items.size()));
+  }
+  std::vector<double> out;
+  out.reserve(items.size());
+  for (const Value& item : items) out.push_back(number(item, what));
+  return out;
+}
+
+std::vector<std::string> Reader::strings(const Value& v, const std::string& what, const std::string& expected) const {
+  if (v.type != Value::Type::Array) fail(v, what + " must be " + expected);
+  std::vector<std::string> out;
+  for (const Value& item : v.array) {
+    if (item.type != Value::Type::String) fail(item, what + " must be " + expected);
+    out.push_back(item.string);
+  }
+  return out;
+}
 
 std::string number(double value) {
   if (!std::isfinite(value)) return "null";

@@ -302,8 +302,9 @@ RobotSpec spec_from_value(const detail::json::Value& doc, const std::string& sou
   if (doc.type != Value::Type::Object) fail(source, " must be a JSON object, got ", detail::json::type_name(doc.type));
   const Value* kind_value = doc.find("kind");
   if (!kind_value || kind_value->type != Value::Type::String) fail(source, " needs \"kind\", a string");
+  const detail::json::Reader in(source);
   const RobotKind* k = find_kind(kind_value->string);
-  if (!k) fail(source, ": unknown kind '", kind_value->string, "'; kinds: ", join(robot_kind_names()));
+  if (!k) in.fail("unknown kind '" + kind_value->string + "'; kinds: " + join(robot_kind_names()));
   RobotSpec spec;
   spec.kind = k->name;
   std::vector<std::string> known = {"kind"};
@@ -312,55 +313,33 @@ RobotSpec spec_from_value(const detail::json::Value& doc, const std::string& sou
   known.emplace_back("locked");
   for (const auto& [key, value] : doc.object) {
     if (std::find(known.begin(), known.end(), key) == known.end()) {
-      fail(source, ": kind '", spec.kind, "' has no field '", key, "'; fields: ", join(known));
+      in.fail("kind '" + spec.kind + "' has no field '" + key + "'; fields: " + join(known));
     }
   }
   for (const SpecField& f : k->fields) {
     const Value* v = doc.find(f.name);
     if (!v) {
-      if (f.required) fail(source, ": kind '", spec.kind, "' needs \"", f.name, "\"");
+      if (f.required) in.fail("kind '" + spec.kind + "' needs \"" + f.name + "\"");
       continue;
     }
+    const std::string what = "\"" + std::string(f.name) + "\"";
     std::visit(
         [&](auto member) {
           auto& out = spec.*member;
           using T = std::decay_t<decltype(out)>;
           if constexpr (std::is_same_v<T, std::string>) {
-            if (f.spec) {  // a nested spec, kept as its canonical JSON
-              out = spec_from_value(*v, source + ": \"" + f.name + "\"").to_json();
-              return;
-            }
-            if (v->type != Value::Type::String) {
-              fail(source, ": \"", f.name, "\" must be a string, got ", detail::json::type_name(v->type));
-            }
-            out = v->string;
+            // a nested spec is kept as its canonical JSON
+            out = f.spec ? spec_from_value(*v, source + ": " + what).to_json() : in.string(*v, what);
+          } else if constexpr (std::is_same_v<T, int>) {
+            out = in.integer(*v, what);
           } else {
-            if (v->type != Value::Type::Number) {
-              fail(source, ": \"", f.name, "\" must be a number, got ", detail::json::type_name(v->type));
-            }
-            if constexpr (std::is_same_v<T, int>) {
-              if (v->number != std::floor(v->number) || std::abs(v->number) > INT_MAX) {
-                fail(source, ": \"", f.name, "\" must be an integer, got ", v->number);
-              }
-              out = static_cast<int>(v->number);
-            } else {
-              out = v->number;
-            }
+            out = in.number(*v, what);
           }
         },
         f.member);
   }
-  if (const Value* v = doc.find("locked")) {
-    if (v->type != Value::Type::Array) fail(source, ": \"locked\" must be a list of joint names");
-    for (const Value& item : v->array) {
-      if (item.type != Value::Type::String) fail(source, ": \"locked\" must be a list of joint names");
-      spec.locked.push_back(item.string);
-    }
-  }
-  if (const Value* v = doc.find("fingerprint")) {
-    if (v->type != Value::Type::String) fail(source, ": \"fingerprint\" must be a string");
-    spec.fingerprint = v->string;
-  }
+  if (const Value* v = doc.find("locked")) spec.locked = in.strings(*v, "\"locked\"", "a list of joint names");
+  if (const Value* v = doc.find("fingerprint")) spec.fingerprint = in.string(*v, "\"fingerprint\"");
   return spec;
 }
 

@@ -48,48 +48,20 @@ std::string strings(const std::vector<std::string>& v) {
   return out + "]";
 }
 
-/// Reads a saved solver's JSON, naming the file and the field in every error.
-struct Reader {
-  std::string source;
-  [[noreturn]] void bad(const std::string& what) const { fail(source, ": ", what); }
-  const json::Value& field(const json::Value& v, const char* name) const {
-    const json::Value* f = v.find(name);
-    if (!f) bad(std::string("missing \"") + name + "\"");
-    return *f;
-  }
-  double number(const json::Value& v, const std::string& what) const {
-    if (v.type != json::Value::Type::Number) bad(what + " must be a number");
-    return v.number;
-  }
-  const std::string& string(const json::Value& v, const std::string& what) const {
-    if (v.type != json::Value::Type::String) bad(what + " must be a string");
-    return v.string;
-  }
-  bool boolean(const json::Value& v, const std::string& what) const {
-    if (v.type != json::Value::Type::Bool) bad(what + " must be true or false");
-    return v.boolean;
-  }
-  const std::vector<json::Value>& list(const json::Value& v, const std::string& what) const {
-    if (v.type != json::Value::Type::Array) bad(what + " must be a list");
-    return v.array;
-  }
-  Eigen::VectorXd vector(const json::Value& v, const std::string& what, Eigen::Index size = -1) const {
-    const auto& items = list(v, what);
-    if (size >= 0 && static_cast<Eigen::Index>(items.size()) != size) {
-      bad(what + " must have " + std::to_string(size) + " numbers, got " + std::to_string(items.size()));
-    }
-    Eigen::VectorXd out(static_cast<Eigen::Index>(items.size()));
-    for (std::size_t i = 0; i < items.size(); ++i) out[static_cast<Eigen::Index>(i)] = number(items[i], what);
-    return out;
-  }
-  Eigen::Matrix3Xd matrix(const json::Value& v, const std::string& what, int cols) const {
-    const auto& rows = list(v, what);
-    if (rows.size() != 3) bad(what + " must have 3 rows");
-    Eigen::Matrix3Xd out(3, cols);
-    for (int r = 0; r < 3; ++r) out.row(r) = vector(rows[static_cast<std::size_t>(r)], what, cols).transpose();
-    return out;
-  }
-};
+/// A list of numbers as a vector (json::Reader::numbers: the file and `what` in errors).
+Eigen::VectorXd read_vector(const json::Reader& in, const json::Value& v, const std::string& what, Eigen::Index size = -1) {
+  const std::vector<double> items = in.numbers(v, what, size);
+  return Eigen::Map<const Eigen::VectorXd>(items.data(), static_cast<Eigen::Index>(items.size()));
+}
+
+/// Three rows of `cols` numbers as a 3 x cols matrix.
+Eigen::Matrix3Xd read_matrix(const json::Reader& in, const json::Value& v, const std::string& what, int cols) {
+  const auto& rows = in.list(v, what);
+  if (rows.size() != 3) in.fail(what + " must have 3 rows");
+  Eigen::Matrix3Xd out(3, cols);
+  for (int r = 0; r < 3; ++r) out.row(r) = read_vector(in, rows[static_cast<std::size_t>(r)], what, cols).transpose();
+  return out;
+}
 
 /// A JSON number as set_config_field's text: whole numbers without a fraction (integer
 /// fields take only those), others in their shortest exact form.
@@ -99,8 +71,8 @@ std::string number_text(double x) {
 }
 
 /// The config's JSON object (to_json) back, field by field through set_config_field.
-SolverConfig config_of(const json::Value& v, const Reader& in) {
-  if (v.type != json::Value::Type::Object) in.bad("\"config\" must be an object");
+SolverConfig config_of(const json::Value& v, const json::Reader& in) {
+  if (v.type != json::Value::Type::Object) in.fail("\"config\" must be an object");
   SolverConfig c;
   for (const auto& [name, value] : v.object) {
     std::string text;
@@ -113,12 +85,12 @@ SolverConfig config_of(const json::Value& v, const Reader& in) {
           text += (text.empty() ? "" : ",") + number_text(in.number(item, "config." + name));
         }
         break;
-      default: in.bad("config." + name + " has an unexpected type");
+      default: in.fail("config." + name + " has an unexpected type");
     }
     try {
       set_config_field(c, name, text);
     } catch (const std::invalid_argument& e) {
-      in.bad(std::string("config: ") + e.what());
+      in.fail(std::string("config: ") + e.what());
     }
   }
   c.validate();
@@ -185,39 +157,39 @@ std::string Solver::experience_json() const {
 namespace {
 
 /// The experience of experience_json() into a fresh one for `robot` (learners from `seq`).
-void read_experience(const json::Value& ex, const Reader& in, const Robot& robot, Experience& e,
+void read_experience(const json::Value& ex, const json::Reader& in, const Robot& robot, Experience& e,
                      std::vector<JointAgent>& agents) {
   const int n = robot.n_joints(), n_active = robot.n_active();
   e = Experience{};
   e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
   if (e.arm_known) {
-    e.q = in.vector(in.field(ex, "q"), "experience.q", n);
-    e.tip = in.vector(in.field(ex, "tip"), "experience.tip", 3);
+    e.q = read_vector(in, in.field(ex, "q"), "experience.q", n);
+    e.tip = read_vector(in, in.field(ex, "tip"), "experience.tip", 3);
   }
   if (const json::Value* t = ex.find("rest_tip")) {
-    e.rest_tip = in.vector(*t, "experience.rest_tip", 3);
+    e.rest_tip = read_vector(in, *t, "experience.rest_tip", 3);
     e.rest_tip_known = true;
   }
-  if (const json::Value* j = ex.find("jacobian")) e.jacobian = in.matrix(*j, "experience.jacobian", n_active);
+  if (const json::Value* j = ex.find("jacobian")) e.jacobian = read_matrix(in, *j, "experience.jacobian", n_active);
   for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
     SolvedTarget st;
-    st.target = in.vector(in.field(s, "target"), "experience.solved[].target", 3);
-    st.q = in.vector(in.field(s, "q"), "experience.solved[].q", n);
-    st.tip = in.vector(in.field(s, "tip"), "experience.solved[].tip", 3);
-    if (const json::Value* j = s.find("jacobian")) st.jacobian = in.matrix(*j, "experience.solved[].jacobian", n_active);
+    st.target = read_vector(in, in.field(s, "target"), "experience.solved[].target", 3);
+    st.q = read_vector(in, in.field(s, "q"), "experience.solved[].q", n);
+    st.tip = read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3);
+    if (const json::Value* j = s.find("jacobian")) st.jacobian = read_matrix(in, *j, "experience.solved[].jacobian", n_active);
     e.solved.push_back(std::move(st));
   }
   const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
-  if (learners.size() != agents.size()) in.bad("experience.learners must have one entry per agent");
+  if (learners.size() != agents.size()) in.fail("experience.learners must have one entry per agent");
   for (std::size_t a = 0; a < agents.size(); ++a) {
     agents[a].reset();
     for (const json::Value& row : in.list(learners[a], "experience.learners[]")) {
-      const Eigen::VectorXd v = in.vector(row, "experience.learners[][]", 1 + agents[a].n_actions());
+      const Eigen::VectorXd v = read_vector(in, row, "experience.learners[][]", 1 + agents[a].n_actions());
       std::vector<double> weights(v.data() + 1, v.data() + v.size());
       try {
         agents[a].set_weights(static_cast<int32_t>(v[0]), weights);
       } catch (const std::invalid_argument& err) {
-        in.bad(std::string("experience.learners: ") + err.what());
+        in.fail(std::string("experience.learners: ") + err.what());
       }
     }
   }
@@ -226,7 +198,7 @@ void read_experience(const json::Value& ex, const Reader& in, const Robot& robot
 }  // namespace
 
 void Solver::load_experience(const std::string& text, const std::string& source) {
-  const Reader in{source};
+  const json::Reader in(source);
   const json::Value doc = json::parse(text, source);
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
@@ -262,30 +234,28 @@ std::string Solver::to_json() const {
 }
 
 Solver Solver::from_json(const std::string& text, const std::string& source) {
-  const Reader in{source};
+  const json::Reader in(source);
   const json::Value doc = json::parse(text, source);
   if (doc.type != json::Value::Type::Object || !doc.find("format") ||
       doc.find("format")->type != json::Value::Type::String || doc.find("format")->string != kFormat) {
-    in.bad("not a solver saved by marl_ik_cpp (\"format\" is not \"" + std::string(kFormat) + "\")");
+    in.fail("not a solver saved by marl_ik_cpp (\"format\" is not \"" + std::string(kFormat) + "\")");
   }
   if (in.number(in.field(doc, "version"), "version") != kFormatVersion) {
-    in.bad("version " + json::number(doc.find("version")->number) + " is not " + std::to_string(kFormatVersion));
+    in.fail("version " + json::number(doc.find("version")->number) + " is not " + std::to_string(kFormatVersion));
   }
   const json::Value& r = in.field(doc, "robot");
   RobotState state;
   state.model_kind = in.string(in.field(r, "model_kind"), "robot.model_kind");
   state.content = in.string(in.field(r, "content"), "robot.content");
   state.name = in.string(in.field(r, "name"), "robot.name");
-  state.lower = in.vector(in.field(r, "lower"), "robot.lower");
-  state.upper = in.vector(in.field(r, "upper"), "robot.upper", state.lower.size());
-  state.rest = in.vector(in.field(r, "rest"), "robot.rest", state.lower.size());
-  for (const json::Value& name : in.list(in.field(r, "locked"), "robot.locked")) {
-    state.locked.push_back(in.string(name, "robot.locked"));
-  }
+  state.lower = read_vector(in, in.field(r, "lower"), "robot.lower");
+  state.upper = read_vector(in, in.field(r, "upper"), "robot.upper", state.lower.size());
+  state.rest = read_vector(in, in.field(r, "rest"), "robot.rest", state.lower.size());
+  state.locked = in.strings(in.field(r, "locked"), "robot.locked", "a list of joint names");
   const Robot robot = robot_from_state(state);
   const std::string fingerprint = in.string(in.field(r, "fingerprint"), "robot.fingerprint");
   if (robot.fingerprint() != fingerprint) {
-    in.bad("the robot rebuilt from the file has fingerprint " + robot.fingerprint() + ", the file says " +
+    in.fail("the robot rebuilt from the file has fingerprint " + robot.fingerprint() + ", the file says " +
            fingerprint);
   }
   Solver solver(robot, config_of(in.field(doc, "config"), in));

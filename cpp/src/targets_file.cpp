@@ -224,36 +224,28 @@ class JsonReader : public TargetFileReader::Impl {
   JsonReader(const std::string& text, std::string src) {
     using detail::json::Value;
     source = std::move(src);
+    const detail::json::Reader in(source, true);  // messages give the line of the value
     const Value doc = detail::json::parse(text, source);
     const Value* list = &doc;
     if (doc.type == Value::Type::Object) {
       list = doc.find("targets");
-      if (!list) fail(source, ": a JSON object must hold a \"targets\" list");
+      if (!list) in.fail("a JSON object must hold a \"targets\" list");
     }
-    if (list->type != Value::Type::Array) {
-      fail(source, ":", list->line, ": the targets must be a list, got ", detail::json::type_name(list->type));
-    }
-    if (list->array.empty()) fail(source, ": no targets");
-    for (std::size_t i = 0; i < list->array.size(); ++i) {
-      const Value& t = list->array[i];
-      const std::string where = source + ":" + std::to_string(t.line) + ": targets[" + std::to_string(i) + "]";
-      if (t.type != Value::Type::Array) {
-        fail(where, " must be a list [x, y] or [x, y, z], got ", detail::json::type_name(t.type));
-      }
+    const std::vector<Value>& targets = in.list(*list, "the targets");
+    if (targets.empty()) in.fail("no targets");
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const Value& t = targets[i];
+      const std::string name = "targets[" + std::to_string(i) + "]";
+      const std::vector<Value>& xyz = in.list(t, name, "a list [x, y] or [x, y, z]");
       if (i == 0) {
-        if (t.array.size() != 2 && t.array.size() != 3) {
-          fail(where, " has ", t.array.size(), " values; a target has 2 (x, y) or 3 (x, y, z)");
+        if (xyz.size() != 2 && xyz.size() != 3) {
+          in.fail(t, name + " has " + std::to_string(xyz.size()) + " values; a target has 2 (x, y) or 3 (x, y, z)");
         }
-        dims = static_cast<int>(t.array.size());
-      } else if (t.array.size() != static_cast<std::size_t>(dims)) {
-        fail(where, " has ", t.array.size(), " values, targets[0] has ", dims);
+        dims = static_cast<int>(xyz.size());
+      } else if (xyz.size() != static_cast<std::size_t>(dims)) {
+        in.fail(t, name + " has " + std::to_string(xyz.size()) + " values, targets[0] has " + std::to_string(dims));
       }
-      for (std::size_t j = 0; j < t.array.size(); ++j) {
-        if (t.array[j].type != Value::Type::Number) {
-          fail(where, "[", j, "] must be a number, got ", detail::json::type_name(t.array[j].type));
-        }
-        values_.push_back(t.array[j].number);
-      }
+      for (std::size_t j = 0; j < xyz.size(); ++j) values_.push_back(in.number(xyz[j], name + "[" + std::to_string(j) + "]"));
       lines_.push_back(t.line);
     }
   }
