@@ -1040,6 +1040,24 @@ TEST(SolverFile, ATrainedSolverRoundTripsToIdenticalResults) {
   std::remove(path.c_str());
 }
 
+TEST(SolverFile, FromJsonNamesTheFieldOfAWrongValue) {
+  const Robot arm = Robot::planar(3, 1.0);
+  const std::string text = Solver(arm, SolverConfig::for_robot(arm)).to_json();
+  const auto error = [&](const std::string& from, const std::string& to) {
+    std::string bad = text;
+    const std::size_t at = bad.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    bad.replace(at, from.size(), to);
+    return error_message<std::invalid_argument>([&] { Solver::from_json(bad, "arm.json"); });
+  };
+  EXPECT_EQ(error("\"version\":1", "\"version\":\"1\""), "arm.json: version must be a number, got a string");
+  EXPECT_EQ(error("\"name\":\"planar-3\"", "\"name\":3"), "arm.json: robot.name must be a string, got a number");
+  EXPECT_EQ(error("\"locked\":[]", "\"locked\":[1]"), "arm.json: robot.locked must be a list of joint names");
+  EXPECT_EQ(error("\"rest\":[0.0,0.0,0.0]", "\"rest\":[0.0,0.0]"), "arm.json: robot.rest must have 3 numbers, got 2");
+  EXPECT_EQ(error("\"lower\":[", "\"lower\":{\"x\":1},\"was\":["), "arm.json: robot.lower must be a list, got an object");
+  EXPECT_EQ(error("\"model_kind\":", "\"kind\":"), "arm.json: missing \"model_kind\"");
+}
+
 TEST(SolverFile, LoadNamesTheFileAndWhatIsWrong) {
   const std::string path = ::testing::TempDir() + "/marl_ik_not_a_solver.json";
   {
