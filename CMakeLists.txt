@@ -66,6 +66,7 @@ add_library(marl_ik_core STATIC
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp
+  cpp/src/robot_state.cpp
   cpp/src/targets_file.cpp
   cpp/src/result_format.cpp
   cpp/src/reach_task.cpp

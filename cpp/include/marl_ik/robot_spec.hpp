@@ -3,11 +3,11 @@
 /// One way to name a robot, shared by `marl_ik`, `python -m marl_ik_cpp` and the
 /// experiment rows: the text of --robot ("planar", "planar:N", "planar:N:LENGTH",
 /// "baxter", "continuum:PRESET", "perturbed:E:SEED:ROBOT", a URDF path) with its flags,
-/// and a canonical JSON form that rebuilds the same robot. The kinds are one table in robot_spec.cpp (kRobotKinds): a new
-/// kind of arm is one entry there.
+/// and a canonical JSON form that rebuilds the same robot. The kinds are one table in
+/// robot_spec.cpp (kinds()): a new kind of arm is one entry there.
 ///
-/// Also the state that rebuilds a Robot without any file (RobotState), behind
-/// pickle and copy in Python.
+/// Also the state that rebuilds a Robot without any file (RobotState, robot_state.cpp),
+/// behind pickle and copy in Python and the robot of a saved solver.
 
 #include <Eigen/Core>
 

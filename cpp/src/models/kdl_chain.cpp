@@ -268,6 +268,46 @@ void resolve_mimic_joints(const std::vector<std::string>& chain_joints, const ur
   }
 }
 
+/// Every movable joint of the chain needs a non-zero, finite axis.
+void check_joint_axes(const std::vector<std::string>& chain_joints, const urdf::ModelInterface& model,
+                      const std::string& source) {
+  for (const std::string& name : chain_joints) {
+    const urdf::JointConstSharedPtr joint = model.getJoint(name);
+    if (!joint) continue;
+    const urdf::Vector3& axis = joint->axis;
+    const double norm = std::sqrt(axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
+    if (!(norm > 1e-12) || !std::isfinite(norm)) {
+      fail("joint '", name, "' in '", source, "' has axis (", axis.x, ", ", axis.y, ", ", axis.z,
+           "): a movable joint needs a non-zero, finite axis");
+    }
+  }
+}
+
+/// arm.lower and arm.upper of arm.joint_names from the URDF: revolute and prismatic
+/// joints take the URDF's limits; a continuous joint gets [-pi, pi] unless its <limit>
+/// gives a range (lower < upper).
+void set_joint_limits(const urdf::ModelInterface& model, const std::string& source, ArmDescription& arm) {
+  const int n = static_cast<int>(arm.joint_names.size());
+  arm.lower.resize(n);
+  arm.upper.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const urdf::JointConstSharedPtr joint = model.getJoint(arm.joint_names[i]);
+    double lo = -M_PI, hi = M_PI;
+    if (joint && joint->limits) {
+      const bool continuous = joint->type == urdf::Joint::CONTINUOUS;
+      if (!continuous || joint->limits->lower < joint->limits->upper) {
+        lo = joint->limits->lower;
+        hi = joint->limits->upper;
+      }
+    }
+    if (!(lo <= hi)) {
+      fail("joint '", arm.joint_names[i], "' in '", source, "' has lower limit ", lo, " above upper limit ", hi);
+    }
+    arm.lower[i] = lo;
+    arm.upper[i] = hi;
+  }
+}
+
 }  // namespace
 
 KdlChainModel::KdlChainModel(KDL::Chain chain, std::string content, std::vector<JointCoupling> coupling)
@@ -397,41 +437,11 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   KDL::Chain compact = merge_fixed_segments(chain);
   std::vector<std::string> chain_joints;
   for (const KDL::Segment& seg : compact.segments) chain_joints.push_back(seg.getJoint().getName());
-  for (const std::string& name : chain_joints) {
-    const auto joint = model->getJoint(name);
-    if (!joint) continue;
-    const urdf::Vector3& axis = joint->axis;
-    const double norm = std::sqrt(axis.x * axis.x + axis.y * axis.y + axis.z * axis.z);
-    if (!(norm > 1e-12) || !std::isfinite(norm)) {
-      fail("joint '", name, "' in '", source, "' has axis (", axis.x, ", ", axis.y, ", ", axis.z,
-           "): a movable joint needs a non-zero, finite axis");
-    }
-  }
+  check_joint_axes(chain_joints, *model, source);
   ArmDescription arm;
   std::vector<JointCoupling> coupling;
   resolve_mimic_joints(chain_joints, *model, source, arm.joint_names, coupling);
-  const int n = static_cast<int>(arm.joint_names.size());
-  arm.lower.resize(n);
-  arm.upper.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const auto joint = model->getJoint(arm.joint_names[i]);
-    // Revolute and prismatic joints take the URDF's limits. A continuous joint
-    // gets [-pi, pi] unless its <limit> gives a range (lower < upper).
-    double lo = -M_PI, hi = M_PI;
-    if (joint && joint->limits) {
-      const bool continuous = joint->type == urdf::Joint::CONTINUOUS;
-      if (!continuous || joint->limits->lower < joint->limits->upper) {
-        lo = joint->limits->lower;
-        hi = joint->limits->upper;
-      }
-    }
-    if (!(lo <= hi)) {
-      fail("joint '", arm.joint_names[i], "' in '", source, "' has lower limit ", lo,
-           " above upper limit ", hi);
-    }
-    arm.lower[i] = lo;
-    arm.upper[i] = hi;
-  }
+  set_joint_limits(*model, source, arm);
   arm.base_link = base_link;
   arm.tip_link = tip_link;
   arm.name = model->getName();
