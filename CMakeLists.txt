@@ -100,8 +100,16 @@ if(MARL_IK_INSTALL)
                 cmake/marl_ikDependencies.cmake DESTINATION "${_marl_ik_cmake_dir}")
 endif()
 
+# The testable parts of the marl_ik executable (cli.hpp): the commands, the command
+# line, the help and the output; the executable, test_cli and fuzz_cli compile them.
+set(MARL_IK_CLI_SOURCES
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_args.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_help.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_output.cpp")
+
 if(MARL_IK_BUILD_APPS)
-  add_executable(marl_ik cpp/apps/marl_ik.cpp cpp/apps/cli.cpp)
+  add_executable(marl_ik cpp/apps/marl_ik.cpp ${MARL_IK_CLI_SOURCES})
   target_include_directories(marl_ik PRIVATE cpp/apps)
   target_link_libraries(marl_ik PRIVATE marl_ik::core)
   target_compile_options(marl_ik PRIVATE -Wall -Wextra)

@@ -1,8 +1,9 @@
 #pragma once
 /// \file cli.hpp
 /// The parts of the `marl_ik` command-line program that can be tested without
-/// a terminal: argument parsing, the config from --set, the output formats and
-/// the --out file. The robot spec (robot_spec.hpp), the target files
+/// a terminal: argument parsing and the config from --set (cli_args.cpp), the help
+/// (cli_help.cpp), the output formats and the --out file (cli_output.cpp), and the
+/// commands (cli.cpp). The robot spec (robot_spec.hpp), the target files
 /// (targets_file.hpp) and the result text (result_format.hpp) come from the core,
 /// shared with Python. Every bad argument throws UsageError naming the flag;
 /// bad files throw std::invalid_argument naming the file and line.

@@ -1,5 +1,5 @@
 /// \file marl_ik.cpp
-/// The `marl_ik` command-line program. All the work is in cli.cpp; this file
+/// The `marl_ik` command-line program. All the work is in cli*.cpp (cli.hpp); this file
 /// only turns exceptions into messages and exit codes:
 ///   0  success (also when a target is not reached: that is the status, not an error)
 ///   1  an unexpected internal error

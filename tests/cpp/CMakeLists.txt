@@ -27,7 +27,7 @@ target_include_directories(test_robot PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PR
 
 # The marl_ik command line: its parsing functions, then the binary end to end.
 if(TARGET marl_ik)
-  add_executable(test_cli test_cli.cpp ${PROJECT_SOURCE_DIR}/cpp/apps/cli.cpp)
+  add_executable(test_cli test_cli.cpp ${MARL_IK_CLI_SOURCES})
   target_include_directories(test_cli PRIVATE ${PROJECT_SOURCE_DIR}/cpp/apps)
   target_link_libraries(test_cli PRIVATE marl_ik::core GTest::gtest_main)
   target_compile_definitions(test_cli PRIVATE MARL_IK_TEST_DATA_DIR="${MARL_IK_TEST_DATA_DIR}")

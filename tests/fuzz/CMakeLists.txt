@@ -15,7 +15,7 @@
 set(MARL_IK_FUZZ_DIR "${CMAKE_CURRENT_LIST_DIR}")
 set(_marl_ik_apps_dir "${PROJECT_SOURCE_DIR}/cpp/apps")
 set(_marl_ik_fuzz_urdf_sources "${MARL_IK_FUZZ_DIR}/fuzz_urdf.cpp")
-set(_marl_ik_fuzz_cli_sources "${MARL_IK_FUZZ_DIR}/fuzz_cli.cpp" "${_marl_ik_apps_dir}/cli.cpp")
+set(_marl_ik_fuzz_cli_sources "${MARL_IK_FUZZ_DIR}/fuzz_cli.cpp" ${MARL_IK_CLI_SOURCES})
 
 # Links the core and puts the program in <build>/tests/fuzz/, where the
 # scripts and docs/reliability.md expect it.
