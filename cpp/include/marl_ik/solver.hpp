@@ -1,7 +1,8 @@
 #pragma once
 /// \file solver.hpp
 /// The multi-agent Sarsa(lambda) IK solver: one agent per unlocked joint, one
-/// global reward, reward-guided restarts.
+/// global reward, reward-guided restarts; below the paper's radius (or with
+/// SolverConfig::mode = Precise) the precise pipeline.
 
 #include <Eigen/Core>
 
@@ -156,14 +157,15 @@ class Solver {
 
  private:
   using Clock = std::chrono::steady_clock;
-  struct Workspace;      // the mutable learner state of one solve (solver.cpp)
+  struct Workspace;      // the mutable learner state of one solve (solver_internal.hpp)
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
   struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
   struct Sequence;       // the experience of solve_sequence and its workspace
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop, const Begin& begin) const;
-  /// One attempt seeded `seed`; `start` is when the solve began.
+  /// One attempt seeded `seed`: the paper's single stage or the precise pipeline (as
+  /// config.mode chooses; cpp/src/precise.hpp); `start` is when the solve began.
   SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                           const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
 
