@@ -1,7 +1,8 @@
 #pragma once
 /// \file solver.hpp
 /// The multi-agent Sarsa(lambda) IK solver: one agent per unlocked joint, one
-/// global reward, reward-guided restarts.
+/// global reward, reward-guided restarts; below the paper's radius (or with
+/// SolverConfig::mode = Precise) the precise pipeline.
 
 #include <Eigen/Core>
 
@@ -61,7 +62,7 @@ struct SolveResult {
   int attempts = 1;            ///< attempts made (config.attempts is the most; 0 if refused as OutOfReach)
   double joint_travel = 0.0;   ///< sum over every motion of |dq|_1 [rad or m]: learning steps, returns
                                ///< to the best pose, probes and finish steps (the cost on real hardware)
-  int stages = 0;              ///< learning stages run (1 in the paper's mode; see refine_below)
+  int stages = 0;              ///< learning stages run (1 in the paper's mode; see SolverConfig::mode)
   double target_distance = 0.0;  ///< |target - first joint origin| [m]
   double reach = 0.0;          ///< Robot::reach() [m]: a target_distance above it is out of reach
   double seconds = 0.0;        ///< wall time of the solve [s]
@@ -116,7 +117,8 @@ class Solver {
   /// starts each target where the last one left it; it may first move to the pose
   /// that reached the solved target nearest to the new one; the finish's Jacobian
   /// estimate and the learners' weights are kept; every target runs the precise
-  /// pipeline (even at the paper's 8 mm). Target i uses seed + i. The experience
+  /// pipeline (even at the paper's 8 mm) unless config.mode is paper (then the paper's
+  /// single stage, from where the arm is). Target i uses seed + i. The experience
   /// persists across calls (forget() clears it; save() keeps it). Not for two
   /// threads at once: calls on one solver run one after the other.
   std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
@@ -155,15 +157,15 @@ class Solver {
 
  private:
   using Clock = std::chrono::steady_clock;
-  struct Workspace;      // the mutable learner state of one solve (solver.cpp)
+  struct Workspace;      // the mutable learner state of one solve (solver_internal.hpp)
   struct WorkspacePool;  // idle workspaces, reused by later solves
   class Lease;           // a workspace borrowed from the pool
-  class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
   struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
   struct Sequence;       // the experience of solve_sequence and its workspace
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop, const Begin& begin) const;
-  /// One attempt seeded `seed`; `start` is when the solve began.
+  /// One attempt seeded `seed`: the paper's single stage or the precise pipeline (as
+  /// config.mode chooses; cpp/src/precise.hpp); `start` is when the solve began.
   SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                           const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
 
