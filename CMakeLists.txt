@@ -60,10 +60,14 @@ add_library(marl_ik_core STATIC
   cpp/src/perturbation.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/learning_stage.cpp
+  cpp/src/precise.cpp
   cpp/src/sequence.cpp
+  cpp/src/solver_io.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp
+  cpp/src/robot_state.cpp
   cpp/src/targets_file.cpp
   cpp/src/result_format.cpp
   cpp/src/reach_task.cpp
@@ -97,8 +101,16 @@ if(MARL_IK_INSTALL)
                 cmake/marl_ikDependencies.cmake DESTINATION "${_marl_ik_cmake_dir}")
 endif()
 
+# The testable parts of the marl_ik executable (cli.hpp): the commands, the command
+# line, the help and the output; the executable, test_cli and fuzz_cli compile them.
+set(MARL_IK_CLI_SOURCES
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_args.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_help.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_output.cpp")
+
 if(MARL_IK_BUILD_APPS)
-  add_executable(marl_ik cpp/apps/marl_ik.cpp cpp/apps/cli.cpp)
+  add_executable(marl_ik cpp/apps/marl_ik.cpp ${MARL_IK_CLI_SOURCES})
   target_include_directories(marl_ik PRIVATE cpp/apps)
   target_link_libraries(marl_ik PRIVATE marl_ik::core)
   target_compile_options(marl_ik PRIVATE -Wall -Wextra)
