@@ -7,7 +7,7 @@ On the same random reachable targets (``random_reachable(arm, n, seed)``) of the
 
 - ``ours``: ``SolverConfig.for_robot(arm)`` with ``target_radius`` set, seed = target
   index. At 8 mm that is the paper's mode; ``ours (precise)`` is the precise pipeline
-  at 8 mm too (``refine_below`` just above 8 mm).
+  at 8 mm too (``mode = "precise"``).
 - ``cmaes``: PyPI ``cmaes`` (sigma 0.3, bounded by the limits; ``marl_ik_cpp.peers``).
 - ``nelder_mead``: scipy's Nelder-Mead with bounds (``marl_ik_cpp.peers``).
 - ``kdl_lma``: KDL's LMA solver on the model (position only), the model-based reference
@@ -52,7 +52,7 @@ def arms() -> dict:
 def run_ours(robot, targets, radius, precise_at_8mm=False) -> list[dict]:
     cfg = mik.SolverConfig.for_robot(robot).replace(target_radius=radius)
     if precise_at_8mm:
-        cfg.refine_below = radius * 1.0001
+        cfg.mode = "precise"
     solver = mik.Solver(robot, cfg)
     rows = []
     for i, t in enumerate(targets):

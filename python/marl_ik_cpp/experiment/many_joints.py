@@ -32,7 +32,8 @@ def many_joints(
 ) -> CarryOverResult:
     """Planar arms of each joint count, total length 1 m, `n` random reachable targets
     each: ours per target in the paper's mode (``marl_ik``, SolverConfig.for_robot) and
-    in the precise pipeline (``marl_ik_precise``), ours in sequence, and the peers. `say`
+    in the precise pipeline (``marl_ik_precise``, ``mode = "precise"``), ours in sequence, and
+    the peers. `say`
     gets a line per arm as it is done; `run`: the fields of :class:`RunOptions`, or `options`."""
     t0 = time.perf_counter()
     opts = RunOptions.build(options, run, "many_joints")
@@ -42,7 +43,7 @@ def many_joints(
         arm = robot_from_spec(spec)
         cfg = solver_config(arm, radius=radius)
         c = config_dict(cfg)
-        precise = config_dict(cfg.replace(refine_below=radius * 1.0001))
+        precise = config_dict(cfg.replace(mode="precise"))
         targets = random_reachable(arm, n, seed=seed)
         labels = {"joints": int(k)}
         arm_blocks = [per_target_block(name, labels, spec, c, targets, seed, "marl_ik"),
