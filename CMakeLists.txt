@@ -55,6 +55,9 @@ add_library(marl_ik_core STATIC
   cpp/src/agent.cpp
   cpp/src/learner.cpp
   cpp/src/finish.cpp
+  cpp/src/controller.cpp
+  cpp/src/surrogate.cpp
+  cpp/src/memory.cpp
   cpp/src/model_ik.cpp
   cpp/src/perturbation.cpp
   cpp/src/config.cpp

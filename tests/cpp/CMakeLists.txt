@@ -7,7 +7,7 @@ set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 # skip themselves when it is absent.
 set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared")
 
-foreach(_concept IN ITEMS robot tile_coder agent solver config finish continuum io reach_task model_ik
+foreach(_concept IN ITEMS robot tile_coder agent solver config finish controller surrogate continuum io reach_task model_ik
                          perturbation)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)

@@ -1,0 +1,106 @@
+// Tests of marl_ik::Controller: the model-free trust-region controller of precise
+// solves. It may only observe tip positions, and every observation is counted.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "marl_ik/controller.hpp"
+#include "marl_ik/models/continuum.hpp"
+#include "marl_ik/robot.hpp"
+#include "test_helpers.hpp"
+
+namespace {
+
+using marl_ik::ArmSession;
+using marl_ik::ArmState;
+using marl_ik::BestPose;
+using marl_ik::Controller;
+using marl_ik::ControllerEnd;
+using marl_ik::ControllerSettings;
+using marl_ik::ControllerStart;
+using marl_ik::ForwardKinematics;
+using marl_ik::Rng;
+using marl_ik::Robot;
+
+/// One solve from rest to `target` at `radius` with at most `budget` evaluations.
+struct Scene {
+  Scene(const Robot& r, const Eigen::Vector3d& t, double radius, long long budget = 3000)
+      : robot(r), fk(r), target(t), session(robot, fk, arm, best, target, radius, budget, [] { return false; }) {
+    arm.q = robot.rest();
+    best = {arm.q, Eigen::Vector3d::Zero(), std::numeric_limits<double>::infinity()};
+    arm.p = session.observe(arm.q);
+  }
+  ControllerEnd go(uint64_t seed = 0) {
+    Controller c(robot, ControllerSettings{});
+    Rng rng(seed);
+    return c.run(session, ControllerStart{arm.q, arm.p, Eigen::MatrixXd()}, {}, rng);
+  }
+  Robot robot;
+  ForwardKinematics fk;
+  ArmState arm;
+  BestPose best;
+  Eigen::Vector3d target;
+  ArmSession session;
+};
+
+TEST(TrustRegionStep, StaysWithinItsRadiusInUnits) {
+  const Robot baxter = Robot::baxter_left_arm();
+  const Eigen::MatrixXd jac = Eigen::MatrixXd::Random(3, baxter.n_active());
+  const Eigen::VectorXd unit = Eigen::VectorXd::Constant(baxter.n_active(), 0.5);
+  const Eigen::Vector3d e(1.0, -2.0, 0.5);  // far: the step is cut to the radius
+  const Eigen::VectorXd dq = marl_ik::detail::trust_region_step(baxter, baxter.rest(), jac, e, unit, 0.2);
+  EXPECT_NEAR(dq.cwiseQuotient(unit).norm(), 0.2, 0.2 * 2e-3);
+  // Near: the Gauss-Newton step itself, which the linear model says removes the error.
+  const Eigen::Vector3d small = 1e-4 * e;
+  const Eigen::VectorXd gn = marl_ik::detail::trust_region_step(baxter, baxter.rest(), jac, small, unit, 0.2);
+  EXPECT_LT((jac * gn - small).norm(), 1e-9);
+}
+
+TEST(TrustRegionStep, LeavesOutJointsPushedAgainstALimit) {
+  const Robot planar = Robot::planar(3, 1.0);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(3);
+  q[0] = planar.upper()[0];
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(2, 3);
+  jac << 1.0, 0.2, 0.1, 0.0, 0.3, 0.2;
+  const Eigen::VectorXd dq =
+      marl_ik::detail::trust_region_step(planar, q, jac, Eigen::Vector2d(1e-3, 0.0), Eigen::VectorXd::Ones(3), 0.2);
+  EXPECT_EQ(dq[0], 0.0);          // it would push joint 0 beyond its upper limit
+  EXPECT_GT(dq.cwiseAbs().sum(), 0.0);  // the others take the motion up
+}
+
+TEST(Controller, ReachesBaxterTargetsAtATenthOfAMillimetre) {
+  const Robot baxter = Robot::baxter_left_arm();
+  std::mt19937_64 rng(5);
+  for (int i = 0; i < 20; ++i) {
+    Scene run(baxter, baxter.fk(marl_ik::testing::random_pose(baxter, rng)), 1e-4);
+    EXPECT_EQ(run.go(i), ControllerEnd::Reached) << "target " << i;
+    EXPECT_LE(run.best.distance, 1e-4);
+  }
+}
+
+TEST(Controller, CountsEveryObservationThroughTheSession) {
+  const Robot arm = Robot::continuum(marl_ik::ContinuumParams::preset("3x40"));
+  Scene run(arm, Eigen::Vector3d(0.02, 0.01, 0.1), 1e-3);
+  run.go();
+  EXPECT_EQ(run.session.evaluations(), run.fk.evaluations());
+  EXPECT_GT(run.session.evaluations(), arm.n_active());  // the probes, then steps
+}
+
+TEST(Controller, EndsWhenTheBudgetIsSpent) {
+  const Robot baxter = Robot::baxter_left_arm();
+  Scene run(baxter, Eigen::Vector3d(3.0, 0.0, 0.0), 1e-3, 25);  // beyond the reach: never reached
+  EXPECT_EQ(run.go(), ControllerEnd::Budget);
+  EXPECT_EQ(run.fk.evaluations(), 25);
+}
+
+TEST(Controller, ReachesTheTargetJustBelowAStraightContinuumTip) {
+  // At the straight rest pose the bending planes do not move the tip and a target 2 mm
+  // below it lies off every column of the Jacobian; the staircase probes bend first.
+  const Robot arm = Robot::continuum(marl_ik::ContinuumParams::preset("3x40"));
+  Scene run(arm, Eigen::Vector3d(0.0, 0.0, 0.118), 1e-3);
+  EXPECT_EQ(run.go(), ControllerEnd::Reached);
+}
+
+}  // namespace
