@@ -125,3 +125,241 @@ def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluatio
 
 #: The peers by name, as the benchmarks and experiments label them.
 PEERS = {"cmaes": cmaes_solve, "nelder_mead": nelder_mead_solve}
+
+
+# --------------------------------------------------------------------------- model-less controllers
+
+class _Arm:
+    """An arm driven by a peer: every evaluation is counted, every motion adds |dq|_1 to
+    the travel (returns to a pose whose tip is known too), the best pose is kept, and the
+    run ends at the first evaluation within the radius or when the budget is spent."""
+
+    def __init__(self, robot, target, radius, start, max_evaluations):
+        self.robot = robot
+        self.active = np.asarray(robot.active_joints, dtype=int)
+        self.lo, self.hi = robot.lower[self.active], robot.upper[self.active]
+        self.dims = 2 if robot.dims == 2 else 3
+        self.target = np.asarray(target, dtype=float)[: self.dims]
+        self.radius = float(radius)
+        self.q = np.array(start, dtype=float)
+        self.x = self.q[self.active].copy()
+        self.evaluations, self.travel, self.max_evaluations = 0, 0.0, int(max_evaluations)
+        self.best_d, self.best_q, self.best_p = np.inf, self.q.copy(), None
+
+    def done(self) -> bool:
+        return self.best_d <= self.radius or self.evaluations >= self.max_evaluations
+
+    def move(self, x) -> None:
+        x = np.clip(np.asarray(x, dtype=float), self.lo, self.hi)
+        self.travel += float(np.abs(x - self.x).sum())
+        self.x = x
+
+    def observe(self, x) -> np.ndarray:
+        self.move(x)
+        self.q[self.active] = self.x
+        p = np.asarray(self.robot.fk(self.q), dtype=float)[: self.dims]
+        self.evaluations += 1
+        d = float(np.linalg.norm(p - self.target))
+        if d < self.best_d:
+            self.best_d, self.best_q, self.best_p = d, self.q.copy(), p
+        return p
+
+    def random_pose(self, rng) -> np.ndarray:
+        return rng.uniform(self.lo, self.hi)
+
+    def result(self, t0: float) -> PeerResult:
+        return PeerResult(bool(self.best_d <= self.radius), self.best_d, self.best_q, self.evaluations, self.travel,
+                          time.perf_counter() - t0)
+
+
+def _units(arm: _Arm) -> np.ndarray:
+    """Per joint: 1 [rad or m], or the range where it is shorter."""
+    return np.minimum(1.0, arm.hi - arm.lo)
+
+
+def _forward_difference(arm: _Arm, x, p, h) -> np.ndarray:
+    """The Jacobian at x (tip p) from one probe per joint: x + h_j e_j (towards the inside
+    of the limits), n evaluations; the arm ends back at x."""
+    jac = np.zeros((len(p), len(x)))
+    for j in range(len(x)):
+        if arm.done():
+            break
+        step = h[j] if x[j] + h[j] <= arm.hi[j] else -h[j]
+        xp = x.copy()
+        xp[j] += step
+        jac[:, j] = (arm.observe(xp) - p) / step
+    arm.move(x)
+    return jac
+
+
+def _damped_step(jac, e, mu, x, lo, hi) -> np.ndarray:
+    """dq = J^T (J J^T + lambda^2 I)^-1 e with lambda^2 = mu * mean eigenvalue of J J^T,
+    over the joints not pushed against a limit in the direction of their step."""
+    free = np.ones(len(x), dtype=bool)
+    for _ in range(2):
+        jf = jac * free
+        jjt = jf @ jf.T
+        lam2 = mu * max(np.trace(jjt) / len(e), 1e-12)
+        dq = jf.T @ np.linalg.solve(jjt + lam2 * np.eye(len(e)), e)
+        blocked = ((dq > 0) & (x >= hi)) | ((dq < 0) & (x <= lo))
+        if not blocked.any():
+            break
+        free &= ~blocked
+    return dq * free
+
+
+def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=1e-4):
+    """Damped least-squares steps with Broyden updates from x (tip p) until the target is
+    reached, the budget is spent or `patience` steps in a row gain less than `min_gain` of
+    the error. Returns the best pose, its tip and the final Jacobian."""
+    mu = mu0
+    best_x, best_p = x, p
+    best_d = float(np.linalg.norm(arm.target - p))
+    stall = 0
+    while not arm.done() and stall < patience:
+        dq = _damped_step(jac, arm.target - best_p, mu, best_x, arm.lo, arm.hi)
+        scale = np.max(np.abs(dq) / max_step)
+        if scale > 1.0:
+            dq = dq / scale
+        xn = np.clip(best_x + dq, arm.lo, arm.hi)
+        dq = xn - best_x
+        moved = float(dq @ dq)
+        if not moved > 0.0:
+            break
+        pn = arm.observe(xn)
+        jac = jac + np.outer(pn - best_p - jac @ dq, dq) / moved
+        dn = float(np.linalg.norm(arm.target - pn))
+        if dn < best_d:
+            stall = 0 if dn < best_d * (1.0 - min_gain) else stall + 1
+            best_x, best_p, best_d = xn, pn, dn
+            mu = max(mu * 0.5, 1e-12)
+        else:
+            stall += 1
+            mu = min(mu * 4.0, 1e6)
+            arm.move(best_x)  # back to the best pose
+    return best_x, best_p, jac
+
+
+def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, max_evaluations: int = 3000,
+                  probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3
+                  ) -> PeerResult:
+    """The model-less Broyden controller with restarts, as a roboticist writes it in 60 lines.
+
+    From the rest pose (or `start`): a forward-difference Jacobian (one probe of `probe`
+    [rad, or that fraction of a range shorter than 1] per joint), then damped least-squares
+    steps ``dq = J^T (J J^T + lambda^2 I)^-1 e`` with adaptive damping (halved on progress;
+    x4 and back to the best pose on failure), each joint's step capped at `max_step` [rad]
+    (or that fraction of a range shorter than 1), Broyden's rank-one update after every
+    step, joints pushed against a limit left out of the step; after `patience` steps
+    without an error drop of `min_gain` (0.1 %), a restart from a uniform random in-limit
+    pose (seeded by `seed`) with a new forward-difference Jacobian. Stops at the first
+    evaluation within `radius` [m] or after `max_evaluations`.
+    """
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    unit = _units(arm)
+    x = arm.x.copy()
+    while not arm.done():
+        p = arm.observe(x)
+        if arm.done():
+            break
+        jac = _forward_difference(arm, x, p, probe * unit)
+        _broyden_descent(arm, x, p, jac, max_step=max_step * unit, patience=patience, min_gain=min_gain)
+        x = arm.random_pose(rng)
+    return arm.result(t0)
+
+
+def least_squares_solve(robot, target, radius: float, *, seed: int = 0, start=None,
+                        max_evaluations: int = 3000) -> PeerResult:
+    """scipy's ``least_squares`` (trust-region reflective, bounded by the limits, a
+    2-point finite-difference Jacobian) on the tip residual, from the rest pose (or
+    `start`), restarted from a uniform random in-limit pose (seeded by `seed`) whenever it
+    ends without reaching `radius` [m]. Every residual evaluation, finite differences
+    included, is a sample; stops at the first one within the radius or after
+    `max_evaluations`."""
+    from scipy.optimize import least_squares
+
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    span = arm.hi - arm.lo
+    x0 = np.clip(arm.x, arm.lo + 1e-9 * span, arm.hi - 1e-9 * span)
+    fixed = span <= 0.0
+
+    def residual(x):
+        if arm.done():
+            raise _Reached
+        return arm.observe(np.where(fixed, arm.lo, x)) - arm.target
+
+    lo = np.where(fixed, arm.lo - 1e-12, arm.lo)
+    hi = np.where(fixed, arm.hi + 1e-12, arm.hi)
+    try:
+        while not arm.done():
+            least_squares(residual, x0, jac="2-point", bounds=(lo, hi), method="trf",
+                          max_nfev=max(1, arm.max_evaluations - arm.evaluations), xtol=1e-12, ftol=1e-12, gtol=1e-12)
+            x0 = arm.random_pose(rng)
+    except _Reached:
+        pass
+    return arm.result(t0)
+
+
+@dataclass
+class _Solved:
+    tip: np.ndarray
+    x: np.ndarray
+    jac: np.ndarray
+
+
+def broyden_sequence(robot, targets, radius: float, *, seed: int = 0, max_evaluations: int = 3000,
+                     probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3
+                     ) -> list[PeerResult]:
+    """The memory variant of :func:`broyden_solve` for targets in a row, as one arm moves.
+
+    The arm starts each target where the last one left it (the first at rest, with a
+    forward-difference Jacobian). If a solved target's tip is nearer the new target than
+    the arm's tip, the arm moves to that solved pose (observing its tip: one sample) and
+    takes the Jacobian estimate kept there; then the same Broyden steps and random
+    restarts as :func:`broyden_solve`. Target i's restarts are seeded by seed + i; each
+    result counts that target's samples and travel."""
+    out, solved = [], []
+    x = p = jac = None
+    for i, t in enumerate(np.asarray(targets, dtype=float)):
+        t0 = time.perf_counter()
+        rng = np.random.default_rng(seed + i)
+        q0 = robot.rest.copy() if x is None else out[-1].q
+        arm = _Arm(robot, t, radius, q0, max_evaluations)
+        unit = _units(arm)
+        if x is None:
+            x = arm.x.copy()
+            p = arm.observe(x)
+            jac = _forward_difference(arm, x, p, probe * unit) if not arm.done() else None
+        else:
+            arm.x = x.copy()
+            if np.linalg.norm(p - arm.target) <= radius:
+                p = arm.observe(x)  # confirm where the arm is
+        if solved and not arm.done():
+            k = int(np.argmin([np.linalg.norm(s.tip - arm.target) for s in solved]))
+            if np.linalg.norm(solved[k].tip - arm.target) < np.linalg.norm(p - arm.target):
+                x, jac = solved[k].x.copy(), solved[k].jac.copy()
+                p = arm.observe(x)
+        while not arm.done():
+            if jac is None:
+                jac = _forward_difference(arm, x, p, probe * unit)
+            x, p, jac = _broyden_descent(arm, x, p, jac, max_step=max_step * unit, patience=patience,
+                                         min_gain=min_gain)
+            if arm.done():
+                break
+            x = arm.random_pose(rng)
+            p = arm.observe(x)
+            jac = None
+        x, p = arm.best_q[arm.active].copy(), arm.best_p
+        arm.move(x)  # the arm ends at the pose it returns
+        res = arm.result(t0)
+        if res.reached:
+            solved.append(_Solved(p.copy(), x.copy(), (jac if jac is not None else np.zeros((arm.dims, len(x)))).copy()))
+        out.append(res)
+    return out
+
+
+PEERS.update({"broyden": broyden_solve, "least_squares": least_squares_solve})
