@@ -58,6 +58,7 @@ add_library(marl_ik_core STATIC
   cpp/src/controller.cpp
   cpp/src/surrogate.cpp
   cpp/src/memory.cpp
+  cpp/src/reaching.cpp
   cpp/src/model_ik.cpp
   cpp/src/perturbation.cpp
   cpp/src/config.cpp

@@ -55,7 +55,7 @@ void ObservationMemory::add(const Eigen::VectorXd& q, const Eigen::Vector3d& p) 
 }
 
 void ObservationMemory::annotate_newest(const Eigen::MatrixXd& jacobian) {
-  if (items_.empty()) return;
+  if (items_.empty() || jacobian.cols() == 0) return;
   Remembered& r = items_.back();
   const bool indexed = r.jacobian.cols() > 0;
   r.jacobian = jacobian;

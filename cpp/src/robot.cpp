@@ -117,6 +117,7 @@ Robot Robot::from_model(std::shared_ptr<const ForwardModel> model, ArmDescriptio
 }
 
 void Robot::derive_reach() {
+  setup_evaluations_ = 0;
   if (origin_given_ && reach_given_) {
     reach_estimated_ = false;
     return;
@@ -146,6 +147,7 @@ void Robot::derive_reach() {
       }
       tips.col(s) = fk.position(q);
     }
+    setup_evaluations_ = fk.evaluations();
     if (!origin_given_) origin_ = 0.5 * (tips.rowwise().minCoeff() + tips.rowwise().maxCoeff());
     if (dims_ == 2) origin_[2] = 0.0;
     if (!reach_given_) {

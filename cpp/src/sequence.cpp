@@ -46,10 +46,11 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     }
     const long long fk_before = ws.fk.evaluations();
     ArmState arm;
-    double travel_before = 0.0;
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
       arm.p = ws.fk.position(arm.q);
+      ex.memory.add(arm.q, arm.p);
+      if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;
       ex.rest_tip_known = true;
       ex.arm_known = true;
@@ -57,32 +58,17 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
       arm.q = ex.q;
       arm.p = ex.tip;
     }
-    bool keep_estimate = ex.jacobian.cols() == robot_.n_active();
-    if (keep_estimate) ws.finish.set_jacobian(ex.jacobian);
-    // A solved target nearer than the arm's tip: go to its pose (observing the tip
-    // there, for the arm may not return exactly) and take its estimate.
-    const SolvedTarget* near = ex.nearest(target);
-    if (!goal.reached((arm.p - target).norm()) && near &&
-        (near->tip - target).norm() < (arm.p - target).norm()) {
-      travel_before = (near->q - arm.q).lpNorm<1>();
-      arm.q = near->q;
-      arm.p = ws.fk.position(arm.q);
-      keep_estimate = near->jacobian.cols() == robot_.n_active();
-      if (keep_estimate) ws.finish.set_jacobian(near->jacobian);
-    }
     Begin begin;
     begin.arm = &arm;
     begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
     begin.staged = true;
     begin.keep_learners = config_.keep_learners;
-    begin.keep_estimate = keep_estimate;
+    begin.experience = &ex;
     SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
     r.fk_evaluations = ws.fk.evaluations() - fk_before;
-    r.joint_travel += travel_before;
     ex.q = r.q;
     ex.tip = r.position;
-    ex.jacobian = ws.finish.has_estimate() ? ws.finish.jacobian() : Eigen::Matrix3Xd();
-    if (r.reached) ex.solved.push_back({target, r.q, r.position, ex.jacobian});
+    if (r.reached) ex.solved.push_back({target, r.q, r.position});
     results[i] = std::move(r);
   }
   return results;
@@ -97,10 +83,17 @@ Experience Solver::experience() const {
 void Solver::forget() {
   if (sequence_) {
     std::lock_guard<std::mutex> lock(sequence_->mutex);
-    sequence_->experience = Experience{};
+    sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();
     sequence_->ws.finish.reset();
   }
+}
+
+Experience Solver::fresh_experience() const {
+  Experience e;
+  e.memory = ObservationMemory(std::max(robot_.reach() / 16.0, 1e-6), static_cast<std::size_t>(config_.memory_capacity));
+  if (config_.surrogate) e.surrogate = SurrogateModel::make(robot_);
+  return e;
 }
 
 // --------------------------------------------------------------------------- save and load
@@ -111,7 +104,7 @@ namespace json = detail::json;
 using detail::fail;
 
 constexpr const char* kFormat = "marl_ik_cpp.solver";
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: the observation memory and the surrogate (1: solved targets only)
 
 std::string numbers(const double* v, Eigen::Index n) {
   std::string out = "[";
@@ -123,9 +116,9 @@ std::string numbers(const Vector& v) {
   const Eigen::VectorXd copy = v;
   return numbers(copy.data(), copy.size());
 }
-std::string matrix(const Eigen::Matrix3Xd& m) {  // rows of a 3 x n matrix
+std::string matrix(const Eigen::MatrixXd& m) {  // its rows
   std::string out = "[";
-  for (int r = 0; r < 3; ++r) out += (r ? "," : "") + numbers(Eigen::VectorXd(m.row(r).transpose()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r) out += (r ? "," : "") + numbers(Eigen::VectorXd(m.row(r).transpose()));
   return out + "]";
 }
 std::string strings(const std::vector<std::string>& v) {
@@ -168,11 +161,11 @@ struct Reader {
     for (std::size_t i = 0; i < items.size(); ++i) out[static_cast<Eigen::Index>(i)] = number(items[i], what);
     return out;
   }
-  Eigen::Matrix3Xd matrix(const json::Value& v, const std::string& what, int cols) const {
+  Eigen::MatrixXd matrix(const json::Value& v, const std::string& what, int n_rows, int cols) const {
     const auto& rows = list(v, what);
-    if (rows.size() != 3) bad(what + " must have 3 rows");
-    Eigen::Matrix3Xd out(3, cols);
-    for (int r = 0; r < 3; ++r) out.row(r) = vector(rows[static_cast<std::size_t>(r)], what, cols).transpose();
+    if (static_cast<int>(rows.size()) != n_rows) bad(what + " must have " + std::to_string(n_rows) + " rows");
+    Eigen::MatrixXd out(n_rows, cols);
+    for (int r = 0; r < n_rows; ++r) out.row(r) = vector(rows[static_cast<std::size_t>(r)], what, cols).transpose();
     return out;
   }
 };
@@ -245,11 +238,24 @@ std::string Solver::experience_json() const {
   for (std::size_t i = 0; i < e.solved.size(); ++i) {
     const SolvedTarget& s = e.solved[i];
     out << (i ? "," : "") << "{\"target\":" << numbers(s.target) << ",\"q\":" << numbers(s.q)
-        << ",\"tip\":" << numbers(s.tip);
-    if (s.jacobian.cols() > 0) out << ",\"jacobian\":" << matrix(s.jacobian);
-    out << "}";
+        << ",\"tip\":" << numbers(s.tip) << "}";
   }
-  out << "],\"learners\":[";
+  // Every observation held: [q..., tip..., and the Jacobian's rows flattened if it has one].
+  out << "],\"memory\":[";
+  for (std::size_t i = 0; i < e.memory.size(); ++i) {
+    const Remembered& r = e.memory.at(i);
+    Eigen::VectorXd row(r.q.size() + 3 + r.jacobian.size());
+    row << r.q, r.p, Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd(r.jacobian.transpose()).data(), r.jacobian.size());
+    out << (i ? "," : "") << numbers(row);
+  }
+  out << "]";
+  if (e.surrogate) {
+    const SurrogateModel::State st = e.surrogate->state();
+    out << ",\"surrogate\":{\"observations\":" << st.observations << ",\"fitted\":" << st.fitted
+        << ",\"gram\":" << matrix(st.gram) << ",\"moment\":" << matrix(st.moment)
+        << ",\"weights\":" << matrix(st.weights) << "}";
+  }
+  out << ",\"learners\":[";
   const auto& agents = sequence_->ws.learner.agents();
   for (std::size_t a = 0; a < agents.size(); ++a) {
     out << (a ? "," : "") << "[";
@@ -270,11 +276,10 @@ std::string Solver::experience_json() const {
 
 namespace {
 
-/// The experience of experience_json() into a fresh one for `robot` (learners from `seq`).
+/// The experience of experience_json() into `e`, a fresh one for `robot` (learners from `seq`).
 void read_experience(const json::Value& ex, const Reader& in, const Robot& robot, Experience& e,
                      std::vector<JointAgent>& agents) {
-  const int n = robot.n_joints(), n_active = robot.n_active();
-  e = Experience{};
+  const int n = robot.n_joints(), n_active = robot.n_active(), dims = robot.is_planar() ? 2 : 3;
   e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
   if (e.arm_known) {
     e.q = in.vector(in.field(ex, "q"), "experience.q", n);
@@ -284,14 +289,40 @@ void read_experience(const json::Value& ex, const Reader& in, const Robot& robot
     e.rest_tip = in.vector(*t, "experience.rest_tip", 3);
     e.rest_tip_known = true;
   }
-  if (const json::Value* j = ex.find("jacobian")) e.jacobian = in.matrix(*j, "experience.jacobian", n_active);
+  if (const json::Value* j = ex.find("jacobian")) e.jacobian = in.matrix(*j, "experience.jacobian", dims, n_active);
   for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
     SolvedTarget st;
     st.target = in.vector(in.field(s, "target"), "experience.solved[].target", 3);
     st.q = in.vector(in.field(s, "q"), "experience.solved[].q", n);
     st.tip = in.vector(in.field(s, "tip"), "experience.solved[].tip", 3);
-    if (const json::Value* j = s.find("jacobian")) st.jacobian = in.matrix(*j, "experience.solved[].jacobian", n_active);
     e.solved.push_back(std::move(st));
+  }
+  for (const json::Value& row : in.list(in.field(ex, "memory"), "experience.memory")) {
+    const Eigen::VectorXd v = in.vector(row, "experience.memory[]");
+    const Eigen::Index plain = n + 3, with_jacobian = n + 3 + dims * n_active;
+    if (v.size() != plain && v.size() != with_jacobian) {
+      in.bad("experience.memory[] must have " + std::to_string(plain) + " or " + std::to_string(with_jacobian) +
+             " numbers, got " + std::to_string(v.size()));
+    }
+    e.memory.add(v.head(n), v.segment<3>(n));
+    if (v.size() == with_jacobian) {
+      e.memory.annotate_newest(Eigen::Map<const Eigen::MatrixXd>(v.data() + n + 3, n_active, dims).transpose());
+    }
+  }
+  if (const json::Value* sur = ex.find("surrogate")) {
+    if (!e.surrogate) in.bad("experience.surrogate is given, but this robot and config have none");
+    const int f = e.surrogate->features();
+    SurrogateModel::State st;
+    st.observations = static_cast<long long>(in.number(in.field(*sur, "observations"), "experience.surrogate.observations"));
+    st.fitted = static_cast<long long>(in.number(in.field(*sur, "fitted"), "experience.surrogate.fitted"));
+    st.gram = in.matrix(in.field(*sur, "gram"), "experience.surrogate.gram", f, f);
+    st.moment = in.matrix(in.field(*sur, "moment"), "experience.surrogate.moment", f, dims);
+    st.weights = in.matrix(in.field(*sur, "weights"), "experience.surrogate.weights", f, dims);
+    try {
+      e.surrogate->restore(st, "experience.surrogate");
+    } catch (const std::invalid_argument& err) {
+      in.bad(err.what());
+    }
   }
   const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
   if (learners.size() != agents.size()) in.bad("experience.learners must have one entry per agent");
@@ -317,10 +348,10 @@ void Solver::load_experience(const std::string& text, const std::string& source)
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   if (doc.type == json::Value::Type::Null) {
-    sequence_->experience = Experience{};
+    sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();
   } else {
-    Experience e;
+    Experience e = fresh_experience();
     SarsaTeam learner = make_learner(*this);
     read_experience(doc, in, robot_, e, learner.agents());
     sequence_->experience = std::move(e);
@@ -378,6 +409,7 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
   const json::Value& ex = in.field(doc, "experience");
   if (ex.type != json::Value::Type::Null) {
     solver.sequence_ = std::make_unique<Sequence>(solver);
+    solver.sequence_->experience = solver.fresh_experience();
     read_experience(ex, in, robot, solver.sequence_->experience, solver.sequence_->ws.learner.agents());
   }
   return solver;

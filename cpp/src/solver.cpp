@@ -14,6 +14,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/finish.hpp"
+#include "reaching.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
@@ -37,14 +38,20 @@ std::string to_string(Status status) {
 
 namespace {
 
-TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
+/// The agents' tile coder. Ranges are estimated (kRangeSamples + 1 evaluations, added to
+/// `evaluations`) only if the config asks for it and its solves can run learners; a
+/// solver whose solves never do codes the reach bound's ball instead and spends none.
+TileCoder make_coder(const Robot& robot, const SolverConfig& c, long long& evaluations) {
   c.validate();
   const Eigen::Vector3d origin = robot.origin();
   SphericalRanges ranges;
   if (c.ranges == RangeMode::Given) {
     ranges = {c.r_min, c.r_max, c.theta_min, c.theta_max};
+  } else if (c.runs_learners()) {
+    ranges = SphericalRanges::estimate(robot, origin, Solver::kRangeSamples);
+    evaluations += Solver::kRangeSamples + 1;
   } else {
-    ranges = SphericalRanges::estimate(robot, origin);
+    ranges = {0.0, std::max(robot.reach(), 1e-9), 0.0, M_PI};
   }
   return TileCoder(c.tilings, c.tiles, ranges, origin, robot.is_planar(), c.offsets);
 }
@@ -94,7 +101,7 @@ class Solver::Lease {
 Solver::Solver(Robot robot, SolverConfig config)
     : robot_(std::move(robot)),
       config_(std::move(config)),
-      coder_(make_coder(robot_, config_)),
+      coder_(make_coder(robot_, config_, setup_evaluations_)),
       pool_(std::make_shared<WorkspacePool>()) {
   // Weight indices are feature * n_actions + action, in 32 bits.
   const int64_t weights = int64_t{coder_.n_features()} * static_cast<int64_t>(config_.actions.size());
@@ -104,7 +111,11 @@ Solver::Solver(Robot robot, SolverConfig config)
 }
 
 Solver::Solver(const Solver& other)
-    : robot_(other.robot_), config_(other.config_), coder_(other.coder_), pool_(other.pool_) {
+    : robot_(other.robot_),
+      config_(other.config_),
+      setup_evaluations_(other.setup_evaluations_),
+      coder_(other.coder_),
+      pool_(other.pool_) {
   if (other.sequence_) {
     std::lock_guard<std::mutex> lock(other.sequence_->mutex);
     sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
@@ -346,6 +357,9 @@ class Solver::Attempt {
       rest_known_ = true;
     }
     best_ = {arm_.q, arm_.p, (arm_.p - target_).norm()};
+    // In a sequence the arm's tip is remembered, not observed: only an observation of
+    // this solve may reach the target.
+    if (begin_.experience) best_.distance = std::numeric_limits<double>::infinity();
 
     const Reward goal{c_.target_radius, c_.reward_quantum};
     bool converged = false;
@@ -353,7 +367,11 @@ class Solver::Attempt {
       converged = !begin_.staged;  // the start is already inside the target radius
     } else if (begin_.staged || c_.target_radius < c_.refine_below) {
       precise_ = true;
-      run_precise();
+      if (c_.precise_learners) {
+        run_precise();
+      } else {
+        run_controller();
+      }
     } else {
       const Stage paper{c_.target_radius, c_.reward_quantum, 1.0, c_.steps, c_.episodes, false};
       converged = learn(paper).converged;
@@ -530,6 +548,14 @@ class Solver::Attempt {
     }
   }
 
+  /// The precise solve without learners (reaching.hpp): the controller, from what the
+  /// sequence's experience offers first.
+  void run_controller() {
+    detail::ReachingInputs in{s_.robot_, c_, target_, ws_.fk, rng_, [this] { return must_stop(); },
+                              begin_.experience};
+    detail::run_reaching(in, arm_, best_);
+  }
+
   /// The tip at the rest pose: known, or observed now (one evaluation).
   const Eigen::Vector3d& rest_tip() {
     if (!rest_known_) {
@@ -557,7 +583,7 @@ class Solver::Attempt {
     res_.episodes = static_cast<int>(res_.history.size());
     res_.q = best_.q;
     res_.position = best_.p;
-    res_.error = best_.distance;
+    res_.error = std::isfinite(best_.distance) ? best_.distance : (best_.p - target_).norm();
     res_.reached = goal.reached(best_.distance);
     res_.fk_evaluations = ws_.fk.evaluations() - fk_before_;
     res_.joint_travel = arm_.travel;

@@ -46,12 +46,13 @@ struct Solver::Begin {
   bool staged = false;         ///< the precise pipeline whatever the target radius
   bool keep_learners = false;  ///< the learners' weights carry over
   bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
+  Experience* experience = nullptr;  ///< a sequence's experience: remembered, and offered to the solve
 };
 
 /// What solve_sequence carries over: the experience and the workspace that holds
 /// the learners and the finish's estimate, behind a mutex (one sequence at a time).
 struct Solver::Sequence {
-  explicit Sequence(const Solver& solver) : ws(solver) {}
+  explicit Sequence(const Solver& solver) : experience(solver.fresh_experience()), ws(solver) {}
   Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
   std::mutex mutex;
   Experience experience;

@@ -7,6 +7,7 @@
 
 #include "marl_ik/models/continuum.hpp"
 #include "marl_ik/models/kdl_chain.hpp"
+#include "validation.hpp"
 
 namespace marl_ik {
 
@@ -275,6 +276,25 @@ Eigen::Vector3d SurrogateModel::predict(const Eigen::VectorXd& q, Eigen::MatrixX
   p.head(dims_) = weights_.transpose() * phi;
   jacobian = weights_.transpose() * d;
   return p;
+}
+
+void SurrogateModel::restore(const State& st, const std::string& what) {
+  const Eigen::Index f = gram_.rows(), d = moment_.cols();
+  if (st.gram.rows() != f || st.gram.cols() != f || st.moment.rows() != f || st.moment.cols() != d ||
+      st.weights.rows() != f || st.weights.cols() != d) {
+    detail::fail(what, " must hold ", f, " features x ", d, " coordinates for this robot");
+  }
+  if (!st.gram.allFinite() || !st.moment.allFinite() || !st.weights.allFinite()) {
+    detail::fail(what, " must be finite");
+  }
+  if (st.observations < 0 || st.fitted < 0 || st.fitted > st.observations) {
+    detail::fail(what, " counts must satisfy 0 <= fitted <= observations, got ", st.fitted, " and ", st.observations);
+  }
+  gram_ = st.gram;
+  moment_ = st.moment;
+  weights_ = st.weights;
+  observations_ = st.observations;
+  fitted_ = st.fitted;
 }
 
 void SurrogateModel::clear() {

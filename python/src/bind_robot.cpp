@@ -232,6 +232,9 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("reach", &Robot::reach, "Bound on the distance [m] from origin to the tip.")
       .def_property_readonly("reach_estimated", &Robot::reach_estimated,
                              "True if origin and reach were estimated from FK samples, not proven.")
+      .def_property_readonly("setup_evaluations", &Robot::setup_evaluations,
+                             "FK evaluations building the robot made: 1025 for an estimated origin or reach "
+                             "(a function arm without them), else 0.")
       .def_property_readonly("base_link", &Robot::base_link)
       .def_property_readonly("tip_link", &Robot::tip_link)
       .def_property_readonly("name", &Robot::name)

@@ -139,6 +139,10 @@ void bind_solver(py::module_& m) {
       .def_property_readonly("tile_coder", &Solver::tile_coder, py::return_value_policy::reference_internal)
       .def_property_readonly("learner_bytes", &Solver::learner_bytes,
                              "Bytes of learner state (weights, trace slots) one solve allocates.")
+      .def_property_readonly("setup_evaluations", &Solver::setup_evaluations,
+                             "FK evaluations building the solver made: the tile coder's estimated ranges "
+                             "(4097 when ranges = estimate and its solves can run learners), else 0. On an arm "
+                             "that moves each is a motion: charge them to the targets they serve.")
       .def("__repr__", [](const Solver& s) {
         return "Solver(robot='" + s.robot().name() + "', n_agents=" + std::to_string(s.robot().n_active()) +
                ", features=" + std::to_string(s.tile_coder().n_features()) + ")";

@@ -102,6 +102,14 @@ struct SolverConfig {
   int finish_patience = 6;            ///< finish steps without progress before it hands back
   int stages = 6;                     ///< most learning stages of a precise solve
   bool keep_learners = true;          ///< solve_sequence: the learners' weights carry over between targets
+  bool precise_learners = false;      ///< precise solves: the learners approach the handover radius first
+  int max_evaluations = 3000;         ///< FK evaluations of one precise solve at most (0 = no limit)
+  double trust_radius = 0.25;         ///< largest |dq / unit|_2 of one controller step (unit: min(1, range))
+  double controller_probe = 1e-3;     ///< probe motion of the controller, as a fraction of a joint's unit
+  int controller_patience = 3;        ///< controller steps without a 0.1 % gain before it re-probes or restarts
+  bool memory = true;                 ///< solve_sequence starts from the remembered observation nearest the target
+  bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
+  int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
@@ -171,6 +179,24 @@ struct SolverConfig {
     v(Field<int, AtLeast>{"stages", &C::stages, {1}, "Most learning stages of a precise solve (>= 1)."});
     v(Field<bool, Any>{"keep_learners", &C::keep_learners, {},
                        "solve_sequence: the learners' weights carry over from one target to the next."});
+    v(Field<bool, Any>{"precise_learners", &C::precise_learners, {},
+                       "Precise solves: the learners approach the handover radius before the controller, and "
+                       "restarts are new approaches from rest (off: the controller alone, with uniform restarts)."});
+    v(Field<int, AtLeast>{"max_evaluations", &C::max_evaluations, {0},
+                          "FK evaluations of one precise solve at most (0 = no limit); then not_reached."});
+    v(Field<double, Positive>{"trust_radius", &C::trust_radius, {},
+                              "Largest |dq / unit|_2 of one controller step; unit = min(1, upper - lower) per joint."});
+    v(Field<double, Interval>{"controller_probe", &C::controller_probe, {0.0, 1.0, true, false},
+                              "Probe motion of the controller per joint, as a fraction of its unit, in (0, 1]."});
+    v(Field<int, AtLeast>{"controller_patience", &C::controller_patience, {1},
+                          "Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1)."});
+    v(Field<bool, Any>{"memory", &C::memory, {},
+                       "solve_sequence: start from the remembered observation nearest the target."});
+    v(Field<bool, Any>{"surrogate", &C::surrogate, {},
+                       "solve_sequence: fit a forward model to every observation where the arm's class has one "
+                       "(revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first."});
+    v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1},
+                          "Observations solve_sequence remembers at most; beyond it the oldest are forgotten."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},
@@ -189,6 +215,11 @@ struct SolverConfig {
   /// theta in [0, pi] so that no fk call is spent on an estimate; docs/arms.md).
   /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
+
+  /// True if a solve with this config can run the learners: the paper's mode
+  /// (target_radius >= refine_below) or precise_learners. solve_sequence runs the
+  /// precise pipeline, so it runs them only with precise_learners.
+  bool runs_learners() const { return precise_learners || target_radius >= refine_below; }
 
   /// Throws std::invalid_argument naming the first field out of range: the rule of
   /// each field, then the rules between fields (r_min < r_max, theta_min < theta_max).

@@ -23,8 +23,8 @@ namespace marl_ik {
 /// Settings of the controller (SolverConfig's controller fields, in actuator units).
 struct ControllerSettings {
   double probe = 1e-3;        ///< probe motion of a joint, as a fraction of its unit (below)
-  double trust_radius = 0.2;  ///< largest |dq / unit|_2 of one step; a failed step shrinks it
-  int patience = 4;           ///< steps in a row without a 0.1 % gain before it re-probes, then restarts
+  double trust_radius = 0.25;  ///< largest |dq / unit|_2 of one step; a failed step shrinks it
+  int patience = 3;            ///< steps in a row without a 0.1 % gain before it re-probes, then restarts
   bool refresh = true;        ///< re-probe the Jacobian where it stalls before restarting
   bool restarts = true;       ///< restart from another pose when re-probing did not help
 };

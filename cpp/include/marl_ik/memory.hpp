@@ -28,7 +28,7 @@ class ObservationMemory {
   static constexpr std::size_t kDefaultCapacity = 200000;
 
   /// `cell` [m]: the grid's cell size (e.g. 1/16 of the reach), > 0; `capacity` >= 1.
-  ObservationMemory(double cell, std::size_t capacity = kDefaultCapacity);
+  explicit ObservationMemory(double cell = 0.01, std::size_t capacity = kDefaultCapacity);
 
   /// Remembers an observation (forgetting the oldest beyond capacity()).
   void add(const Eigen::VectorXd& q, const Eigen::Vector3d& p);

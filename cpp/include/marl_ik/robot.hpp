@@ -150,6 +150,10 @@ class Robot {
   double reach() const { return reach_; }
   /// True if origin() and reach() were estimated from FK samples, not proven.
   bool reach_estimated() const { return reach_estimated_; }
+  /// FK evaluations building this robot made: kEstimateSamples + 1 for an estimated origin
+  /// or reach (the last from_model or with_limits), else 0. On an arm that moves, each
+  /// was a motion and a measurement: benchmarks charge them to the targets they served.
+  long long setup_evaluations() const { return setup_evaluations_; }
   /// Base and tip frame names (planar arms: "base" and "tip").
   const std::string& base_link() const { return base_link_; }
   const std::string& tip_link() const { return tip_link_; }
@@ -179,6 +183,7 @@ class Robot {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double reach_ = 0.0;
   bool reach_estimated_ = false;
+  long long setup_evaluations_ = 0;
   bool origin_given_ = false, reach_given_ = false;  // kept when the limits change
   std::string base_link_, tip_link_, name_;
 

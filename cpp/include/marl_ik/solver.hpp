@@ -152,6 +152,12 @@ class Solver {
   const TileCoder& tile_coder() const { return coder_; }
   /// Bytes of learner state (weights, trace slots) that one solve allocates.
   std::size_t learner_bytes() const;
+  /// FK evaluations building this solver made (the tile coder's estimated ranges:
+  /// kRangeSamples + 1 when config.ranges == Estimate and its solves can run learners,
+  /// SolverConfig::runs_learners; else 0). The robot's own are Robot::setup_evaluations.
+  long long setup_evaluations() const { return setup_evaluations_; }
+  /// The FK samples behind estimated tile-coder ranges.
+  static constexpr int kRangeSamples = 4096;
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -161,6 +167,8 @@ class Solver {
   class Attempt;         // one attempt's stages and bookkeeping (solver.cpp)
   struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
   struct Sequence;       // the experience of solve_sequence and its workspace
+  /// An empty experience for this robot and config (memory, surrogate).
+  Experience fresh_experience() const;
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
                   const std::atomic<bool>* stop, const Begin& begin) const;
   /// One attempt seeded `seed`; `start` is when the solve began.
@@ -169,6 +177,7 @@ class Solver {
 
   Robot robot_;
   SolverConfig config_;
+  long long setup_evaluations_ = 0;  // declared before coder_, which counts into it
   TileCoder coder_;
   std::shared_ptr<WorkspacePool> pool_;  // shared by copies: their workspaces fit either
   std::unique_ptr<Sequence> sequence_;    // created by the first solve_sequence

@@ -26,6 +26,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "marl_ik/robot.hpp"
 
@@ -72,6 +73,17 @@ class SurrogateModel {
 
   /// Forgets every observation.
   void clear();
+
+  /// What the fit holds (save/load): sum phi phi^T (features x features, its lower
+  /// triangle used), sum phi p^T and the weights (features x dims), and the counts.
+  struct State {
+    Eigen::MatrixXd gram, moment, weights;
+    long long observations = 0, fitted = 0;
+  };
+  State state() const { return {gram_, moment_, weights_, observations_, fitted_}; }
+  /// Restores a state() of the surrogate of the same robot. Throws std::invalid_argument
+  /// naming `what` for wrong sizes, non-finite entries or counts out of order.
+  void restore(const State& state, const std::string& what);
 
  private:
   SurrogateModel(const Robot& robot, SurrogateBasis basis, int features);

@@ -1,0 +1,202 @@
+#include "reaching.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace marl_ik::detail {
+
+namespace {
+
+/// Candidates of the memory considered for the start of a sequence target.
+constexpr std::size_t kMemoryCandidates = 20;
+/// Restarts taken from the memory before uniform poses, and how far apart they must be
+/// (|dq / unit|_1) from the start and from each other.
+constexpr std::size_t kMemoryRestarts = 3;
+constexpr double kRestartSpread = 0.5;
+/// Observations of a model's answer: the first, then corrections by the observed bias.
+constexpr int kModelTries = 3;
+/// A model's answer counts if the model puts it this fraction of the radius from the target.
+constexpr double kModelTolerance = 1e-2;
+
+bool fit_due(const SurrogateModel& model) {
+  const long long unfitted = model.unfitted();
+  return unfitted > 0 && unfitted >= std::max<long long>(10, model.observations() / 20);
+}
+
+/// The memory's start for `target` and its restarts: among the nearest remembered tips
+/// with a Jacobian estimate, the one from which the linear model reaches the target best
+/// (a joint pushed against a limit leaves its step); others far apart in joint space
+/// become the restarts.
+bool start_from_memory(const Robot& robot, const ObservationMemory& memory, const Eigen::Vector3d& target,
+                       const Eigen::VectorXd& unit, int dims, ControllerStart& start,
+                       std::vector<ControllerStart>& restarts) {
+  const std::vector<std::size_t> near = memory.nearest(target, kMemoryCandidates);
+  if (near.empty()) return false;
+  const double unbounded = std::numeric_limits<double>::max();
+  std::size_t chosen = near.front();
+  double best_residual = std::numeric_limits<double>::infinity();
+  for (const std::size_t i : near) {
+    const Remembered& r = memory.at(i);
+    const Eigen::VectorXd e = (target - r.p).head(dims);
+    const Eigen::VectorXd dq = trust_region_step(robot, r.q, r.jacobian, e, unit, unbounded);
+    const double residual = (e - r.jacobian * dq).norm();
+    if (residual < best_residual) {
+      best_residual = residual;
+      chosen = i;
+    }
+  }
+  const auto spread = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < robot.active_joints().size(); ++k) {
+      const int j = robot.active_joints()[k];
+      d += std::abs(a[j] - b[j]) / unit[static_cast<Eigen::Index>(k)];
+    }
+    return d;
+  };
+  const Remembered& c = memory.at(chosen);
+  start = {c.q, c.p, c.jacobian};
+  restarts.clear();
+  for (const std::size_t i : near) {
+    if (restarts.size() >= kMemoryRestarts) break;
+    const Remembered& r = memory.at(i);
+    bool apart = spread(r.q, c.q) > kRestartSpread;
+    for (const ControllerStart& o : restarts) apart = apart && spread(r.q, o.q) > kRestartSpread;
+    if (apart) restarts.push_back({r.q, r.p, r.jacobian});
+  }
+  return true;
+}
+
+/// The model's answer for `target` with the least joint motion from the arm's pose, from
+/// the arm's pose and the poses of the remembered tips nearest the target.
+bool answer_on_model(const Robot& robot, const SurrogateModel& model, const ObservationMemory& memory,
+                     const Eigen::Vector3d& target, const Eigen::VectorXd& from, const Eigen::VectorXd& unit,
+                     double tolerance, Eigen::VectorXd& answer) {
+  std::vector<Eigen::VectorXd> seeds{from};
+  for (const std::size_t i : memory.nearest(target, 3)) seeds.push_back(memory.at(i).q);
+  double least = std::numeric_limits<double>::infinity();
+  for (const Eigen::VectorXd& seed : seeds) {
+    double distance = 0.0;
+    Eigen::VectorXd q = solve_on_model(robot, model, target, seed, unit, distance);
+    if (!(distance <= tolerance)) continue;
+    const double motion = (q - from).lpNorm<1>();
+    if (motion < least) {
+      least = motion;
+      answer = std::move(q);
+    }
+  }
+  return std::isfinite(least);
+}
+
+}  // namespace
+
+ControllerSettings controller_settings(const SolverConfig& c) {
+  ControllerSettings s;
+  s.probe = c.controller_probe;
+  s.trust_radius = c.trust_radius;
+  s.patience = c.controller_patience;
+  return s;
+}
+
+Eigen::VectorXd solve_on_model(const Robot& robot, const SurrogateModel& model, const Eigen::Vector3d& target,
+                               const Eigen::VectorXd& seed, const Eigen::VectorXd& unit, double& distance) {
+  const int dims = robot.is_planar() ? 2 : 3;
+  const std::vector<int>& joints = robot.active_joints();
+  Eigen::VectorXd q = seed, next = seed;
+  Eigen::MatrixXd jac, next_jac;
+  Eigen::Vector3d p = model.predict(q, jac);
+  distance = (target - p).head(dims).norm();
+  double radius = 0.5;
+  for (int it = 0; it < 200 && distance > 0.0 && radius > 1e-10; ++it) {
+    const Eigen::VectorXd e = (target - p).head(dims);
+    const Eigen::VectorXd dq = trust_region_step(robot, q, jac, e, unit, radius);
+    for (std::size_t k = 0; k < joints.size(); ++k) {
+      const int j = joints[k];
+      next[j] = std::clamp(q[j] + dq[static_cast<Eigen::Index>(k)], robot.lower()[j], robot.upper()[j]);
+    }
+    const Eigen::Vector3d pn = model.predict(next, next_jac);
+    const double dn = (target - pn).head(dims).norm();
+    if (dn < distance) {
+      q = next;
+      p = pn;
+      jac.swap(next_jac);
+      if (distance - dn < 1e-3 * distance && dn < 1e-9) break;
+      distance = dn;
+      radius = std::min(2.0 * radius, 1.0);
+    } else {
+      radius *= 0.25;
+      next = q;
+    }
+  }
+  return q;
+}
+
+ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
+  const Robot& robot = in.robot;
+  const SolverConfig& c = in.config;
+  Experience* ex = in.experience;
+  ArmSession session(robot, in.fk, arm, best, in.target, c.target_radius, c.max_evaluations, in.must_stop);
+  if (ex) {
+    session.on_observation = [ex](const Eigen::VectorXd& q, const Eigen::Vector3d& p) {
+      ex->memory.add(q, p);
+      if (ex->surrogate) ex->surrogate->add(q, p);
+    };
+    session.on_jacobian = [ex](const Eigen::MatrixXd& jac) { ex->memory.annotate_newest(jac); };
+  }
+  Controller controller(robot, controller_settings(c));
+  const int dims = session.dims();
+  ControllerStart start{arm.q, arm.p, Eigen::MatrixXd()};
+  if (ex && ex->jacobian.rows() == dims && ex->jacobian.cols() == robot.n_active()) start.jacobian = ex->jacobian;
+  std::vector<ControllerStart> restarts;
+  const auto finish = [&]() {
+    if (session.reached()) return ReachingEnd::Reached;
+    return session.stopped() ? ReachingEnd::Stopped : ReachingEnd::Budget;
+  };
+  if (session.done()) return finish();
+  // A remembered tip within the radius is confirmed by observing it (never reached from memory alone).
+  if (!std::isfinite(best.distance) && (arm.p - in.target).norm() <= c.target_radius) {
+    session.observe(arm.q);
+    if (start.jacobian.cols() > 0) session.annotate(start.jacobian);
+    if (session.done()) return finish();
+  }
+
+  bool from_model = false;
+  if (ex && ex->surrogate && c.surrogate) {
+    SurrogateModel& model = *ex->surrogate;
+    if (fit_due(model)) model.fit();
+    Eigen::VectorXd q;
+    if (model.ready() && answer_on_model(robot, model, ex->memory, in.target, arm.q, controller.unit(),
+                                         kModelTolerance * c.target_radius, q)) {
+      // Confirm on the arm; where it misses, correct by the bias the arm shows there.
+      Eigen::MatrixXd jac;
+      for (int k = 0; k < kModelTries && !session.done(); ++k) {
+        const Eigen::Vector3d p = session.observe(q);
+        model.predict(q, jac);
+        session.annotate(jac);
+        if (session.done()) break;
+        const Eigen::Vector3d aim = in.target - (p - model.predict(q));
+        double distance = 0.0;
+        q = solve_on_model(robot, model, aim, q, controller.unit(), distance);
+      }
+      model.predict(best.q, jac);
+      ex->jacobian = jac;
+      if (session.done()) return finish();
+      start = {best.q, best.p, jac};
+      from_model = true;
+    }
+  }
+  if (!from_model && ex && c.memory) {
+    ControllerStart remembered;
+    if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts)) {
+      if ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0) {
+        start = remembered;
+      }
+    }
+  }
+  controller.run(session, start, std::move(restarts), in.rng);
+  if (ex) ex->jacobian = controller.jacobian();
+  return finish();
+}
+
+}  // namespace marl_ik::detail
