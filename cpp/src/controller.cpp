@@ -205,8 +205,12 @@ ControllerEnd Controller::run(ArmSession& s, const ControllerStart& start, std::
     if (!settings_.restarts) return ControllerEnd::Stalled;
     if (next_restart < restarts.size()) {
       const ControllerStart& r = restarts[next_restart++];
-      s.move(r.q, r.p);
       jac = r.jacobian;
+      if (jac.cols() == 0) {
+        s.observe(r.q);  // probed from here: its tip observed first
+      } else {
+        s.move(r.q, r.p);  // a remembered pose with its estimate: the first step is taken from memory
+      }
       continue;
     }
     // A uniform in-limit pose (locked joints at rest), observed, then probed.

@@ -19,6 +19,14 @@ constexpr double kRestartSpread = 0.5;
 constexpr int kModelTries = 3;
 /// A model's answer counts if the model puts it this fraction of the radius from the target.
 constexpr double kModelTolerance = 1e-2;
+/// Uniform seeds tried on the model when the arm's and the memory's do not lead to the target.
+constexpr int kModelRestarts = 64;
+
+Eigen::VectorXd uniform_pose(const Robot& robot, Rng& rng) {
+  Eigen::VectorXd q = robot.rest();
+  for (const int j : robot.active_joints()) q[j] = robot.lower()[j] + rng.uniform() * (robot.upper()[j] - robot.lower()[j]);
+  return q;
+}
 
 bool fit_due(const SurrogateModel& model) {
   const long long unfitted = model.unfitted();
@@ -69,23 +77,27 @@ bool start_from_memory(const Robot& robot, const ObservationMemory& memory, cons
 }
 
 /// The model's answer for `target` with the least joint motion from the arm's pose, from
-/// the arm's pose and the poses of the remembered tips nearest the target.
+/// the arm's pose and the poses of the remembered tips nearest the target; if none of
+/// them leads there on the model, from uniform in-limit poses (free: no motion, no
+/// observation), up to kModelRestarts.
 bool answer_on_model(const Robot& robot, const SurrogateModel& model, const ObservationMemory& memory,
                      const Eigen::Vector3d& target, const Eigen::VectorXd& from, const Eigen::VectorXd& unit,
-                     double tolerance, Eigen::VectorXd& answer) {
+                     double tolerance, Rng& rng, Eigen::VectorXd& answer) {
   std::vector<Eigen::VectorXd> seeds{from};
   for (const std::size_t i : memory.nearest(target, 3)) seeds.push_back(memory.at(i).q);
   double least = std::numeric_limits<double>::infinity();
-  for (const Eigen::VectorXd& seed : seeds) {
+  auto offer = [&](const Eigen::VectorXd& seed) {
     double distance = 0.0;
     Eigen::VectorXd q = solve_on_model(robot, model, target, seed, unit, distance);
-    if (!(distance <= tolerance)) continue;
+    if (!(distance <= tolerance)) return;
     const double motion = (q - from).lpNorm<1>();
     if (motion < least) {
       least = motion;
       answer = std::move(q);
     }
-  }
+  };
+  for (const Eigen::VectorXd& seed : seeds) offer(seed);
+  for (int k = 0; k < kModelRestarts && !std::isfinite(least); ++k) offer(uniform_pose(robot, rng));
   return std::isfinite(least);
 }
 
@@ -96,6 +108,7 @@ ControllerSettings controller_settings(const SolverConfig& c) {
   s.probe = c.controller_probe;
   s.trust_radius = c.trust_radius;
   s.patience = c.controller_patience;
+  s.restarts = c.controller_restarts;
   return s;
 }
 
@@ -167,33 +180,44 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     if (fit_due(model)) model.fit();
     Eigen::VectorXd q;
     if (model.ready() && answer_on_model(robot, model, ex->memory, in.target, arm.q, controller.unit(),
-                                         kModelTolerance * c.target_radius, q)) {
-      // Confirm on the arm; where it misses, correct by the bias the arm shows there.
+                                         kModelTolerance * c.target_radius, in.rng, q)) {
+      // Confirm on the arm; where it misses, correct by the bias the arm shows there, as
+      // long as each correction at least halves the miss (else the model is not yet
+      // right here, and the memory and the controller take over).
       Eigen::MatrixXd jac;
+      double miss = std::numeric_limits<double>::infinity();
       for (int k = 0; k < kModelTries && !session.done(); ++k) {
         const Eigen::Vector3d p = session.observe(q);
         model.predict(q, jac);
         session.annotate(jac);
-        if (session.done()) break;
+        const double m = (p - in.target).norm();
+        if (session.done() || !(m < 0.5 * miss)) break;
+        miss = m;
         const Eigen::Vector3d aim = in.target - (p - model.predict(q));
         double distance = 0.0;
         q = solve_on_model(robot, model, aim, q, controller.unit(), distance);
       }
+      if (session.done()) {
+        model.predict(best.q, jac);
+        ex->jacobian = jac;
+        return finish();
+      }
       model.predict(best.q, jac);
-      ex->jacobian = jac;
-      if (session.done()) return finish();
       start = {best.q, best.p, jac};
       from_model = true;
     }
   }
-  if (!from_model && ex && c.memory) {
+  if (ex && c.memory) {
+    // Without the model's answer: the remembered observation from which the target looks
+    // nearest (with its own Jacobian estimate), if it is nearer than where the arm is.
+    // Far apart ones become the restarts.
     ControllerStart remembered;
-    if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts)) {
-      if ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0) {
-        start = remembered;
-      }
+    if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts) &&
+        !from_model && ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0)) {
+      start = remembered;
     }
   }
+  if (ex) restarts.push_back({robot.rest(), ex->rest_tip, Eigen::MatrixXd()});  // then the rest pose, probed
   controller.run(session, start, std::move(restarts), in.rng);
   if (ex) ex->jacobian = controller.jacobian();
   return finish();

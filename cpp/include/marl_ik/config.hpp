@@ -107,6 +107,7 @@ struct SolverConfig {
   double trust_radius = 0.25;         ///< largest |dq / unit|_2 of one controller step (unit: min(1, range))
   double controller_probe = 1e-3;     ///< probe motion of the controller, as a fraction of a joint's unit
   int controller_patience = 3;        ///< controller steps without a 0.1 % gain before it re-probes or restarts
+  bool controller_restarts = true;    ///< the controller restarts from other poses when it stalls
   bool memory = true;                 ///< solve_sequence starts from the remembered observation nearest the target
   bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
   int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
@@ -190,6 +191,9 @@ struct SolverConfig {
                               "Probe motion of the controller per joint, as a fraction of its unit, in (0, 1]."});
     v(Field<int, AtLeast>{"controller_patience", &C::controller_patience, {1},
                           "Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1)."});
+    v(Field<bool, Any>{"controller_restarts", &C::controller_restarts, {},
+                       "The controller restarts from other poses (remembered ones, then uniform in-limit poses) "
+                       "when it stalls; off: the solve ends not_reached where it stalls."});
     v(Field<bool, Any>{"memory", &C::memory, {},
                        "solve_sequence: start from the remembered observation nearest the target."});
     v(Field<bool, Any>{"surrogate", &C::surrogate, {},

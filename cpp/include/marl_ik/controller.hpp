@@ -112,8 +112,9 @@ class Controller {
   /// Runs from `start` until the session is done. The arm moves to start.q, whose tip
   /// start.p was observed, now or in an earlier solve (a remembered pose: its first step
   /// is then taken from memory, and only observations count towards the best pose).
-  /// Stalls restart from the poses in `restarts` (in order, each with its Jacobian
-  /// estimate), then from uniform in-limit poses drawn from `rng`.
+  /// Stalls restart from the poses in `restarts` (in order; one with a Jacobian estimate
+  /// is taken from memory, one without is observed and probed), then from uniform
+  /// in-limit poses drawn from `rng`.
   ControllerEnd run(ArmSession& session, const ControllerStart& start, std::vector<ControllerStart> restarts,
                     Rng& rng);
 
