@@ -395,6 +395,11 @@ class Robot:
         Rest pose [rad or m], shape (n_joints,).
         """
     @property
+    def setup_evaluations(self) -> int:
+        """
+        FK evaluations building the robot made: 1025 for an estimated origin or reach (a function arm without them), else 0.
+        """
+    @property
     def tip_link(self) -> str:
         ...
     @property
@@ -517,6 +522,30 @@ class SolverConfig:
     def attempts(self, arg1: typing.Any) -> None:
         ...
     @property
+    def controller_patience(self) -> int:
+        """
+        Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1).
+        """
+    @controller_patience.setter
+    def controller_patience(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def controller_probe(self) -> float:
+        """
+        Probe motion of the controller per joint, as a fraction of its unit, in (0, 1].
+        """
+    @controller_probe.setter
+    def controller_probe(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def controller_restarts(self) -> bool:
+        """
+        The controller restarts from other poses (remembered ones, then uniform in-limit poses) when it stalls; off: the solve ends not_reached where it stalls.
+        """
+    @controller_restarts.setter
+    def controller_restarts(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def divergence_limit(self) -> float:
         """
         |TD error| above this ends the solve as diverged (> 0).
@@ -613,6 +642,14 @@ class SolverConfig:
     def lambda_(self, arg1: typing.Any) -> None:
         ...
     @property
+    def max_evaluations(self) -> int:
+        """
+        FK evaluations of one precise solve at most (0 = no limit); then not_reached.
+        """
+    @max_evaluations.setter
+    def max_evaluations(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def max_seconds(self) -> float:
         """
         Wall-time budget per solve [s], 0 = none; when it runs out the status is time_limit.
@@ -621,12 +658,36 @@ class SolverConfig:
     def max_seconds(self, arg1: typing.Any) -> None:
         ...
     @property
+    def memory(self) -> bool:
+        """
+        solve_sequence: start from the remembered observation nearest the target.
+        """
+    @memory.setter
+    def memory(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def memory_capacity(self) -> int:
+        """
+        Observations solve_sequence remembers at most; beyond it the oldest are forgotten.
+        """
+    @memory_capacity.setter
+    def memory_capacity(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def offsets(self) -> OffsetMode:
         """
         Tiling displacement: uniform or asymmetric.
         """
     @offsets.setter
     def offsets(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def precise_learners(self) -> bool:
+        """
+        Precise solves: the learners approach the handover radius before the controller, and restarts are new approaches from rest (off: the controller alone, with uniform restarts).
+        """
+    @precise_learners.setter
+    def precise_learners(self, arg1: typing.Any) -> None:
         ...
     @property
     def r_max(self) -> float:
@@ -701,6 +762,14 @@ class SolverConfig:
     def stop_on_convergence(self, arg1: typing.Any) -> None:
         ...
     @property
+    def surrogate(self) -> bool:
+        """
+        solve_sequence: fit a forward model to every observation where the arm's class has one (revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first.
+        """
+    @surrogate.setter
+    def surrogate(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def target_radius(self) -> float:
         """
         [m] goal radius (> 0).
@@ -755,6 +824,14 @@ class SolverConfig:
         """
     @trace_mode.setter
     def trace_mode(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def trust_radius(self) -> float:
+        """
+        Largest |dq / unit|_2 of one controller step; unit = min(1, upper - lower) per joint.
+        """
+    @trust_radius.setter
+    def trust_radius(self, arg1: typing.Any) -> None:
         ...
 class SolveResult:
     """
@@ -964,6 +1041,11 @@ class Solver:
     @property
     def robot(self) -> Robot:
         ...
+    @property
+    def setup_evaluations(self) -> int:
+        """
+        FK evaluations building the solver made: the tile coder's estimated ranges (4097 when ranges = estimate and its solves can run learners), else 0. On an arm that moves each is a motion: charge them to the targets they serve.
+        """
     @property
     def solved_targets(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
