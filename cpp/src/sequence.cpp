@@ -250,10 +250,15 @@ std::string Solver::experience_json() const {
   }
   out << "]";
   if (e.surrogate) {
+    // The surrogate has seen exactly the observations held (none forgotten): replaying
+    // them (fitted after the first `fitted`) rebuilds it bit for bit; else its state.
     const SurrogateModel::State st = e.surrogate->state();
-    out << ",\"surrogate\":{\"observations\":" << st.observations << ",\"fitted\":" << st.fitted
-        << ",\"gram\":" << matrix(st.gram) << ",\"moment\":" << matrix(st.moment)
-        << ",\"weights\":" << matrix(st.weights) << "}";
+    out << ",\"surrogate\":{\"observations\":" << st.observations << ",\"fitted\":" << st.fitted;
+    if (static_cast<long long>(e.memory.size()) != st.observations) {
+      out << ",\"gram\":" << matrix(st.gram) << ",\"moment\":" << matrix(st.moment)
+          << ",\"weights\":" << matrix(st.weights);
+    }
+    out << "}";
   }
   out << ",\"learners\":[";
   const auto& agents = sequence_->ws.learner.agents();
@@ -276,9 +281,27 @@ std::string Solver::experience_json() const {
 
 namespace {
 
+/// The learners' weights of experience_json() into `agents` (reset first).
+void read_learners(const json::Value& ex, const Reader& in, std::vector<JointAgent>& agents) {
+  const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
+  if (learners.size() != agents.size()) in.bad("experience.learners must have one entry per agent");
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    agents[a].reset();
+    for (const json::Value& row : in.list(learners[a], "experience.learners[]")) {
+      const Eigen::VectorXd v = in.vector(row, "experience.learners[][]", 1 + agents[a].n_actions());
+      std::vector<double> weights(v.data() + 1, v.data() + v.size());
+      try {
+        agents[a].set_weights(static_cast<int32_t>(v[0]), weights);
+      } catch (const std::invalid_argument& err) {
+        in.bad(std::string("experience.learners: ") + err.what());
+      }
+    }
+  }
+}
+
 /// The experience of experience_json() into `e`, a fresh one for `robot` (learners from `seq`).
 void read_experience(const json::Value& ex, const Reader& in, const Robot& robot, Experience& e,
-                     std::vector<JointAgent>& agents) {
+                     std::vector<JointAgent>& agents, int version) {
   const int n = robot.n_joints(), n_active = robot.n_active(), dims = robot.is_planar() ? 2 : 3;
   e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
   if (e.arm_known) {
@@ -289,15 +312,28 @@ void read_experience(const json::Value& ex, const Reader& in, const Robot& robot
     e.rest_tip = in.vector(*t, "experience.rest_tip", 3);
     e.rest_tip_known = true;
   }
-  if (const json::Value* j = ex.find("jacobian")) e.jacobian = in.matrix(*j, "experience.jacobian", dims, n_active);
+  // Version 1 kept Jacobian estimates of 3 rows also for planar arms.
+  const int saved_rows = version == 1 ? 3 : dims;
+  if (const json::Value* j = ex.find("jacobian")) {
+    e.jacobian = in.matrix(*j, "experience.jacobian", saved_rows, n_active).topRows(dims);
+  }
   for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
     SolvedTarget st;
     st.target = in.vector(in.field(s, "target"), "experience.solved[].target", 3);
     st.q = in.vector(in.field(s, "q"), "experience.solved[].q", n);
     st.tip = in.vector(in.field(s, "tip"), "experience.solved[].tip", 3);
+    if (version == 1) {  // its solved targets, with their estimates, are what it remembers
+      e.memory.add(st.q, st.tip);
+      if (e.surrogate) e.surrogate->add(st.q, st.tip);
+      if (const json::Value* j = s.find("jacobian")) {
+        e.memory.annotate_newest(in.matrix(*j, "experience.solved[].jacobian", 3, n_active).topRows(dims));
+      }
+    }
     e.solved.push_back(std::move(st));
   }
-  for (const json::Value& row : in.list(in.field(ex, "memory"), "experience.memory")) {
+  static const std::vector<json::Value> kNone;
+  const std::vector<json::Value>& memory = version == 1 ? kNone : in.list(in.field(ex, "memory"), "experience.memory");
+  for (const json::Value& row : memory) {
     const Eigen::VectorXd v = in.vector(row, "experience.memory[]");
     const Eigen::Index plain = n + 3, with_jacobian = n + 3 + dims * n_active;
     if (v.size() != plain && v.size() != with_jacobian) {
@@ -315,6 +351,19 @@ void read_experience(const json::Value& ex, const Reader& in, const Robot& robot
     SurrogateModel::State st;
     st.observations = static_cast<long long>(in.number(in.field(*sur, "observations"), "experience.surrogate.observations"));
     st.fitted = static_cast<long long>(in.number(in.field(*sur, "fitted"), "experience.surrogate.fitted"));
+    if (!sur->find("gram")) {  // replay the memory's observations
+      if (st.observations != static_cast<long long>(e.memory.size()) || st.fitted < 0 || st.fitted > st.observations) {
+        in.bad("experience.surrogate: observations must be the memory's " + std::to_string(e.memory.size()) +
+               " and fitted at most that");
+      }
+      e.surrogate->clear();
+      for (std::size_t i = 0; i < e.memory.size(); ++i) {
+        if (static_cast<long long>(i) == st.fitted) e.surrogate->fit();
+        e.surrogate->add(e.memory.at(i).q, e.memory.at(i).p);
+      }
+      if (st.fitted == st.observations) e.surrogate->fit();
+      return read_learners(ex, in, agents);
+    }
     st.gram = in.matrix(in.field(*sur, "gram"), "experience.surrogate.gram", f, f);
     st.moment = in.matrix(in.field(*sur, "moment"), "experience.surrogate.moment", f, dims);
     st.weights = in.matrix(in.field(*sur, "weights"), "experience.surrogate.weights", f, dims);
@@ -324,20 +373,7 @@ void read_experience(const json::Value& ex, const Reader& in, const Robot& robot
       in.bad(err.what());
     }
   }
-  const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
-  if (learners.size() != agents.size()) in.bad("experience.learners must have one entry per agent");
-  for (std::size_t a = 0; a < agents.size(); ++a) {
-    agents[a].reset();
-    for (const json::Value& row : in.list(learners[a], "experience.learners[]")) {
-      const Eigen::VectorXd v = in.vector(row, "experience.learners[][]", 1 + agents[a].n_actions());
-      std::vector<double> weights(v.data() + 1, v.data() + v.size());
-      try {
-        agents[a].set_weights(static_cast<int32_t>(v[0]), weights);
-      } catch (const std::invalid_argument& err) {
-        in.bad(std::string("experience.learners: ") + err.what());
-      }
-    }
-  }
+  read_learners(ex, in, agents);
 }
 
 }  // namespace
@@ -353,7 +389,7 @@ void Solver::load_experience(const std::string& text, const std::string& source)
   } else {
     Experience e = fresh_experience();
     SarsaTeam learner = make_learner(*this);
-    read_experience(doc, in, robot_, e, learner.agents());
+    read_experience(doc, in, robot_, e, learner.agents(), kFormatVersion);
     sequence_->experience = std::move(e);
     sequence_->ws.learner = std::move(learner);
   }
@@ -385,8 +421,9 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
       doc.find("format")->type != json::Value::Type::String || doc.find("format")->string != kFormat) {
     in.bad("not a solver saved by marl_ik_cpp (\"format\" is not \"" + std::string(kFormat) + "\")");
   }
-  if (in.number(in.field(doc, "version"), "version") != kFormatVersion) {
-    in.bad("version " + json::number(doc.find("version")->number) + " is not " + std::to_string(kFormatVersion));
+  const double version = in.number(in.field(doc, "version"), "version");
+  if (version != 1 && version != kFormatVersion) {
+    in.bad("version " + json::number(version) + " is not 1 or " + std::to_string(kFormatVersion));
   }
   const json::Value& r = in.field(doc, "robot");
   RobotState state;
@@ -410,7 +447,8 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
   if (ex.type != json::Value::Type::Null) {
     solver.sequence_ = std::make_unique<Sequence>(solver);
     solver.sequence_->experience = solver.fresh_experience();
-    read_experience(ex, in, robot, solver.sequence_->experience, solver.sequence_->ws.learner.agents());
+    read_experience(ex, in, robot, solver.sequence_->experience, solver.sequence_->ws.learner.agents(),
+                    static_cast<int>(version));
   }
   return solver;
 }

@@ -1,5 +1,5 @@
 """Precision positioning: target radii below the paper's 8 mm run the precise pipeline
-(learners approach to handover_radius, then the model-free finish). Only FK is used."""
+(the model-free controller; the learners only with precise_learners). Only FK is used."""
 
 import numpy as np
 import pytest
@@ -12,9 +12,9 @@ ARMS = {"planar": lambda: mik.Robot.planar(n_joints=6, length=1.0), "baxter": mi
 #: 19 of these 20.
 ACCEPTANCE = 19
 #: Reached of the 20 targets below, measured at both radii (a regression guard; the test
-#: prints it: pytest tests/python/test_precision.py -k gets_there -rP): every planar and
-#: every Baxter target, 19 of the continuum arm's (target 6 is not reached).
-MEASURED = {"planar": 20, "baxter": 20, "continuum": 19}
+#: prints it: pytest tests/python/test_precision.py -k gets_there -rP): every target of
+#: each arm (the learners' pipeline missed the continuum arm's target 6).
+MEASURED = {"planar": 20, "baxter": 20, "continuum": 20}
 
 @pytest.mark.parametrize("radius", [1e-3, 1e-4])
 @pytest.mark.parametrize("arm", ARMS)
@@ -32,7 +32,7 @@ def test_for_robot_with_a_small_target_radius_gets_there(arm, radius):
         assert r.reached == (r.error <= radius)
         assert r.status == (mik.Status.reached if r.reached else mik.Status.not_reached)
         assert np.linalg.norm(robot.fk(r.q) - t) == pytest.approx(r.error, abs=1e-15)
-        assert r.stages >= 1 and r.joint_travel > 0.0
+        assert r.stages == 0 and r.episodes == 0 and r.joint_travel > 0.0  # no learning stage by default
         assert np.all(r.q >= robot.lower) and np.all(r.q <= robot.upper)
 
 
@@ -44,8 +44,9 @@ def test_a_precise_baxter_solve_needs_tens_of_samples_not_thousands():
     samples = [r.fk_evaluations for r in results if r.reached]
     print(f"measured: {len(samples)} of 20 reached, median {np.median(samples)} samples")
     # Measured (pytest tests/python/test_precision.py -k tens_of_samples -rP): all 20 reached,
-    # a median of 58 samples; the paper's learner needs thousands for 8 mm.
-    assert len(samples) == 20 and np.median(samples) <= 58
+    # a median of 17 samples (the learners' pipeline needed 58); the paper's learner needs
+    # thousands for 8 mm.
+    assert len(samples) == 20 and np.median(samples) <= 17
 
 
 def test_the_papers_mode_is_kept_at_its_radius_and_when_refinement_is_off():
