@@ -649,7 +649,8 @@ TEST(SolverPrecision, ReachesATenthOfAMillimetreOnThePlanarArmAndTheBaxter) {
     EXPECT_TRUE(r.reached) << robot.name();
     EXPECT_LE(r.error, 1e-4) << robot.name();
     EXPECT_NEAR((robot.fk(r.q) - target).norm(), r.error, 1e-15) << robot.name();
-    EXPECT_GE(r.stages, 1) << robot.name();
+    EXPECT_EQ(r.stages, 0) << robot.name();  // the controller alone: no learning stage by default
+    EXPECT_EQ(r.episodes, 0) << robot.name();
     EXPECT_GT(r.joint_travel, 0.0) << robot.name();
     expect_within_limits(robot, r.q);
   }
