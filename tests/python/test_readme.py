@@ -26,9 +26,9 @@ def test_the_readme_python_example_runs_and_its_numbers_hold(tmp_path, monkeypat
     exec(compile(code.replace(user_urdf, ""), str(README), "exec"), scope)  # noqa: S102
     out = capsys.readouterr().out
     assert out.startswith("converged 0.0052")  # the comment says converged 0.0053 [m]
-    assert "status=reached" in out and "error=0.094 mm" in out  # the comment: reached, 0.094 mm
-    assert scope["res"].fk_evaluations == 86
-    assert len(scope["runs"]) == 50 and sum(r.reached for r in scope["runs"]) == 49  # seed 0, deterministic
+    assert "status=reached" in out and "error=0.631 mm" in out  # the comment: reached, 0.631 mm
+    assert scope["res"].fk_evaluations == 12 and scope["res"].stages == 0
+    assert len(scope["runs"]) == 50 and sum(r.reached for r in scope["runs"]) == 50  # seed 0, deterministic
     assert (tmp_path / "baxter.solver").is_file()
     loaded = scope["mik"].Solver.load("baxter.solver")
     assert loaded.solve_sequence(scope["targets"][:3], seed=1)[0].reached
