@@ -47,6 +47,7 @@ configure_file(cmake/baxter_urdf.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/b
 
 add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
+  cpp/src/pose.cpp
   cpp/src/models/kdl_chain.cpp
   cpp/src/models/continuum.cpp
   cpp/src/models/function.cpp
@@ -54,7 +55,6 @@ add_library(marl_ik_core STATIC
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
   cpp/src/learner.cpp
-  cpp/src/finish.cpp
   cpp/src/controller.cpp
   cpp/src/surrogate.cpp
   cpp/src/memory.cpp
@@ -63,10 +63,14 @@ add_library(marl_ik_core STATIC
   cpp/src/perturbation.cpp
   cpp/src/config.cpp
   cpp/src/solver.cpp
+  cpp/src/learning_stage.cpp
+  cpp/src/precise.cpp
   cpp/src/sequence.cpp
+  cpp/src/solver_io.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp
+  cpp/src/robot_state.cpp
   cpp/src/targets_file.cpp
   cpp/src/result_format.cpp
   cpp/src/reach_task.cpp
@@ -100,8 +104,16 @@ if(MARL_IK_INSTALL)
                 cmake/marl_ikDependencies.cmake DESTINATION "${_marl_ik_cmake_dir}")
 endif()
 
+# The testable parts of the marl_ik executable (cli.hpp): the commands, the command
+# line, the help and the output; the executable, test_cli and fuzz_cli compile them.
+set(MARL_IK_CLI_SOURCES
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_args.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_help.cpp"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/cli_output.cpp")
+
 if(MARL_IK_BUILD_APPS)
-  add_executable(marl_ik cpp/apps/marl_ik.cpp cpp/apps/cli.cpp)
+  add_executable(marl_ik cpp/apps/marl_ik.cpp ${MARL_IK_CLI_SOURCES})
   target_include_directories(marl_ik PRIVATE cpp/apps)
   target_link_libraries(marl_ik PRIVATE marl_ik::core)
   target_compile_options(marl_ik PRIVATE -Wall -Wextra)
@@ -118,7 +130,7 @@ if(MARL_IK_BUILD_PYTHON)
   python_add_library(_core MODULE WITH_SOABI
     python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp
     python/src/bind_io.cpp
-    python/src/bind_envs.cpp python/src/bind_model_ik.cpp)
+    python/src/bind_envs.cpp python/src/bind_model_ik.cpp python/src/bind_pose.cpp)
   target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
   install(TARGETS _core DESTINATION marl_ik_cpp)
   install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)

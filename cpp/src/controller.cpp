@@ -26,11 +26,10 @@ ArmSession::ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm,
                        const Eigen::Vector3d& target, double radius, long long budget,
                        std::function<bool()> must_stop)
     : robot_(robot), fk_(fk), arm_(arm), best_(best), target_(target), radius_(radius), budget_(budget),
-      must_stop_(std::move(must_stop)), dims_(robot.is_planar() ? 2 : 3) {}
+      must_stop_(std::move(must_stop)), dims_(robot.is_planar() ? 2 : 3), fk_start_(fk.evaluations()) {}
 
 Eigen::Vector3d ArmSession::observe(const Eigen::VectorXd& q) {
   const Eigen::Vector3d p = fk_.position(q);
-  ++evaluations_;
   arm_.move(q, p);
   best_.offer(q, p, (p - target_).norm());
   if (on_observation) on_observation(q, p);
@@ -39,7 +38,7 @@ Eigen::Vector3d ArmSession::observe(const Eigen::VectorXd& q) {
 
 bool ArmSession::done() {
   if (reached()) return true;
-  if (budget_ > 0 && evaluations_ >= budget_) return true;
+  if (budget_ > 0 && evaluations() >= budget_) return true;
   if (!stopped_ && must_stop_ && must_stop_()) stopped_ = true;
   return stopped_;
 }

@@ -174,7 +174,7 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     if (session.done()) return finish();
   }
 
-  bool from_model = false;
+  bool from_model = false, from_memory = false;
   if (ex && ex->surrogate && c.surrogate) {
     SurrogateModel& model = *ex->surrogate;
     if (fit_due(model)) model.fit();
@@ -215,7 +215,12 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts) &&
         !from_model && ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0)) {
       start = remembered;
+      from_memory = true;
     }
+  }
+  if (!from_model && !from_memory && in.approach) {  // the learners first, then the controller from their best
+    if (!in.approach(arm, best) || session.done()) return finish();
+    start = {best.q, best.p, Eigen::MatrixXd()};
   }
   if (ex) restarts.push_back({robot.rest(), ex->rest_tip, Eigen::MatrixXd()});  // then the rest pose, probed
   controller.run(session, start, std::move(restarts), in.rng);

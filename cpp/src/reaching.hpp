@@ -27,6 +27,10 @@ struct ReachingInputs {
   Rng& rng;                       ///< the restarts' draws
   std::function<bool()> must_stop;  ///< asked before every evaluation (stop flag, time budget)
   Experience* experience = nullptr;  ///< a sequence's experience (updated), or null for a lone solve
+  /// If set, run where the experience offers no start (a lone solve, or a sequence
+  /// before the model and the memory can help): it moves the arm and offers every pose it
+  /// observes to the best pose (the learners' approach); false ends the solve.
+  std::function<bool(ArmState&, BestPose&)> approach;
 };
 
 /// How a reaching solve ended.

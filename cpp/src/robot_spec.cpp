@@ -302,8 +302,9 @@ RobotSpec spec_from_value(const detail::json::Value& doc, const std::string& sou
   if (doc.type != Value::Type::Object) fail(source, " must be a JSON object, got ", detail::json::type_name(doc.type));
   const Value* kind_value = doc.find("kind");
   if (!kind_value || kind_value->type != Value::Type::String) fail(source, " needs \"kind\", a string");
+  const detail::json::Reader in(source);
   const RobotKind* k = find_kind(kind_value->string);
-  if (!k) fail(source, ": unknown kind '", kind_value->string, "'; kinds: ", join(robot_kind_names()));
+  if (!k) in.fail("unknown kind '" + kind_value->string + "'; kinds: " + join(robot_kind_names()));
   RobotSpec spec;
   spec.kind = k->name;
   std::vector<std::string> known = {"kind"};
@@ -312,55 +313,33 @@ RobotSpec spec_from_value(const detail::json::Value& doc, const std::string& sou
   known.emplace_back("locked");
   for (const auto& [key, value] : doc.object) {
     if (std::find(known.begin(), known.end(), key) == known.end()) {
-      fail(source, ": kind '", spec.kind, "' has no field '", key, "'; fields: ", join(known));
+      in.fail("kind '" + spec.kind + "' has no field '" + key + "'; fields: " + join(known));
     }
   }
   for (const SpecField& f : k->fields) {
     const Value* v = doc.find(f.name);
     if (!v) {
-      if (f.required) fail(source, ": kind '", spec.kind, "' needs \"", f.name, "\"");
+      if (f.required) in.fail("kind '" + spec.kind + "' needs \"" + f.name + "\"");
       continue;
     }
+    const std::string what = "\"" + std::string(f.name) + "\"";
     std::visit(
         [&](auto member) {
           auto& out = spec.*member;
           using T = std::decay_t<decltype(out)>;
           if constexpr (std::is_same_v<T, std::string>) {
-            if (f.spec) {  // a nested spec, kept as its canonical JSON
-              out = spec_from_value(*v, source + ": \"" + f.name + "\"").to_json();
-              return;
-            }
-            if (v->type != Value::Type::String) {
-              fail(source, ": \"", f.name, "\" must be a string, got ", detail::json::type_name(v->type));
-            }
-            out = v->string;
+            // a nested spec is kept as its canonical JSON
+            out = f.spec ? spec_from_value(*v, source + ": " + what).to_json() : in.string(*v, what);
+          } else if constexpr (std::is_same_v<T, int>) {
+            out = in.integer(*v, what);
           } else {
-            if (v->type != Value::Type::Number) {
-              fail(source, ": \"", f.name, "\" must be a number, got ", detail::json::type_name(v->type));
-            }
-            if constexpr (std::is_same_v<T, int>) {
-              if (v->number != std::floor(v->number) || std::abs(v->number) > INT_MAX) {
-                fail(source, ": \"", f.name, "\" must be an integer, got ", v->number);
-              }
-              out = static_cast<int>(v->number);
-            } else {
-              out = v->number;
-            }
+            out = in.number(*v, what);
           }
         },
         f.member);
   }
-  if (const Value* v = doc.find("locked")) {
-    if (v->type != Value::Type::Array) fail(source, ": \"locked\" must be a list of joint names");
-    for (const Value& item : v->array) {
-      if (item.type != Value::Type::String) fail(source, ": \"locked\" must be a list of joint names");
-      spec.locked.push_back(item.string);
-    }
-  }
-  if (const Value* v = doc.find("fingerprint")) {
-    if (v->type != Value::Type::String) fail(source, ": \"fingerprint\" must be a string");
-    spec.fingerprint = v->string;
-  }
+  if (const Value* v = doc.find("locked")) spec.locked = in.strings(*v, "\"locked\"", "a list of joint names");
+  if (const Value* v = doc.find("fingerprint")) spec.fingerprint = in.string(*v, "\"fingerprint\"");
   return spec;
 }
 
@@ -414,106 +393,6 @@ RobotSpec RobotSpec::pinned() const {
   if (kind == "urdf") copy.fingerprint = robot.fingerprint();
   if (kind == "perturbed") copy.nominal = robot_spec_from_json(nominal, "robot spec: nominal").pinned().to_json();
   return copy;
-}
-
-// --------------------------------------------------------------------------- state
-
-RobotState robot_state(const Robot& robot) {
-  RobotState s;
-  s.model_kind = robot.model().kind();
-  s.content = robot.model().content();
-  if (s.content.empty()) fail("a robot of model kind '", s.model_kind, "' has no content to rebuild it from");
-  s.name = robot.name();
-  s.lower = robot.lower();
-  s.upper = robot.upper();
-  s.rest = robot.rest();
-  for (int i = 0; i < robot.n_joints(); ++i) {
-    if (robot.locked()[i]) s.locked.push_back(robot.joint_names()[i]);
-  }
-  return s;
-}
-
-namespace {
-
-/// The robot of a KdlChainModel's content (models/kdl_chain.cpp writes it):
-/// "urdf\nBASE\nTIP\nXML" or "planar N LENGTH", or (perturbation.cpp)
-/// "perturbed E SEED\n" and the nominal chain's content.
-Robot kdl_robot_from_content(const std::string& content, const std::string& name) {
-  if (content.rfind("perturbed ", 0) == 0) {
-    const std::string::size_type line_end = content.find('\n');
-    std::istringstream head(content.substr(0, line_end));
-    std::string word;
-    double e = 0.0;
-    std::uint64_t seed = 0;
-    if (line_end == std::string::npos || !(head >> word >> e >> seed)) fail("robot state: malformed perturbed content");
-    return perturbed_robot(kdl_robot_from_content(content.substr(line_end + 1), name), e, seed);
-  }
-  if (content.rfind("urdf\n", 0) == 0) {
-    const std::string::size_type base_end = content.find('\n', 5);
-    const std::string::size_type tip_end =
-        base_end == std::string::npos ? std::string::npos : content.find('\n', base_end + 1);
-    if (tip_end == std::string::npos) fail("robot state: malformed URDF content");
-    return Robot::from_urdf_string(content.substr(tip_end + 1), content.substr(5, base_end - 5),
-                                   content.substr(base_end + 1, tip_end - base_end - 1), name);
-  }
-  std::istringstream in(content);
-  std::string word;
-  int n = 0;
-  double length = 0.0;
-  if (in >> word >> n >> length && word == "planar") return Robot::planar(n, length);
-  fail("robot state: unknown kdl_chain content");
-}
-
-/// The robot of a ContinuumModel's content (models/continuum.cpp writes it):
-/// "continuum ACTUATION sections N lengths L1 .. LN [tendon_radius D] [length_scale S1 .. SN]
-/// [phi_offset P1 .. PN]". The limits,
-/// which bend_max and stretch set, come from the state.
-Robot continuum_robot_from_content(const std::string& content, const std::string& name) {
-  std::istringstream in(content);
-  std::string word, actuation, key;
-  ContinuumParams p;
-  if (!(in >> word >> actuation >> key >> p.sections) || word != "continuum" || key != "sections" ||
-      !(in >> key) || key != "lengths" || p.sections < 1 || p.sections > ContinuumParams::kMaxSections) {
-    fail("robot state: malformed continuum content");
-  }
-  p.actuation = parse_continuum_actuation(actuation);
-  p.lengths.resize(static_cast<std::size_t>(p.sections));
-  for (double& l : p.lengths) {
-    if (!(in >> l)) fail("robot state: malformed continuum content");
-  }
-  while (in >> key) {  // optional: tendon_radius D, length_scale S1 .. SN, phi_offset P1 .. PN
-    if (key == "tendon_radius") {
-      if (!(in >> p.tendon_radius)) fail("robot state: malformed continuum content");
-    } else if (key == "length_scale" || key == "phi_offset") {
-      std::vector<double>& values = key == "length_scale" ? p.length_scale : p.phi_offset;
-      values.resize(static_cast<std::size_t>(p.sections));
-      for (double& v : values) {
-        if (!(in >> v)) fail("robot state: malformed continuum content");
-      }
-    } else {
-      fail("robot state: malformed continuum content");
-    }
-  }
-  p.section_length = p.lengths.front();
-  p.name = name;
-  if (p.actuation == ContinuumActuation::Tendons) p.stretch = 0.999;  // the state's limits narrow them
-  return Robot::continuum(p);
-}
-
-}  // namespace
-
-Robot robot_from_state(const RobotState& s) {
-  Robot robot = [&] {
-    if (s.model_kind == "kdl_chain") return kdl_robot_from_content(s.content, s.name);
-    if (s.model_kind == "continuum") return continuum_robot_from_content(s.content, s.name);
-    fail("robot state: cannot rebuild a robot of model kind '", s.model_kind, "'");
-  }();
-  const auto differs = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    return a.size() != b.size() || a != b;
-  };
-  if (differs(robot.lower(), s.lower) || differs(robot.upper(), s.upper)) robot = robot.with_limits(s.lower, s.upper);
-  if (differs(robot.rest(), s.rest)) robot = robot.with_rest(s.rest);
-  return robot.with_locked(s.locked).with_name(s.name);
 }
 
 }  // namespace marl_ik

@@ -1,11 +1,10 @@
 #pragma once
-// Internal to the solver's sources (solver.cpp, sequence.cpp): the mutable state of
-// solves, which solver.hpp only declares.
+// Internal to the solver's sources (solver.cpp, sequence.cpp, solver_io.cpp): the
+// mutable state of solves, which solver.hpp only declares.
 
 #include <mutex>
 
 #include "marl_ik/experience.hpp"
-#include "marl_ik/finish.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/solver.hpp"
@@ -27,30 +26,26 @@ inline SarsaTeam make_learner(const Solver& solver) {
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver)
-      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
-  /// A copy of other's learners and estimate with a workspace of its own for FK.
-  Workspace(const Solver& solver, const Workspace& other)
-      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
+  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  /// A copy of other's learners with a workspace of its own for FK.
+  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {}
   ForwardKinematics fk;
   SarsaTeam learner;
-  ModelFreeFinish finish;
 };
 
 /// Where an attempt starts and what it keeps. The default is a solve from scratch:
 /// the arm at rest (its tip observed), fresh learners, no estimate, and the
-/// pipeline the target radius asks for.
+/// pipeline config.mode asks for.
 struct Solver::Begin {
   const ArmState* arm = nullptr;              ///< where the arm is and its tip; null: at rest
   const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
-  bool staged = false;         ///< the precise pipeline whatever the target radius
+  bool in_sequence = false;    ///< solve_sequence: mode auto runs the precise pipeline whatever the radius
   bool keep_learners = false;  ///< the learners' weights carry over
-  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
   Experience* experience = nullptr;  ///< a sequence's experience: remembered, and offered to the solve
 };
 
-/// What solve_sequence carries over: the experience and the workspace that holds
-/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
+/// What solve_sequence carries over: the experience and the workspace that holds the
+/// learners, behind a mutex (one sequence at a time).
 struct Solver::Sequence {
   explicit Sequence(const Solver& solver) : experience(solver.fresh_experience()), ws(solver) {}
   Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}

@@ -9,8 +9,8 @@ set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Default of the optional shared reference folder (MARL_IK_SHARED overrides it at run time)")
 
-foreach(_concept IN ITEMS robot tile_coder agent solver config finish controller surrogate continuum io reach_task model_ik
-                         perturbation)
+foreach(_concept IN ITEMS robot tile_coder agent solver config controller surrogate continuum io reach_task model_ik
+                         perturbation pose)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)
   target_link_libraries(${_target} PRIVATE marl_ik::core GTest::gtest_main)
@@ -29,7 +29,7 @@ target_include_directories(test_robot PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PR
 
 # The marl_ik command line: its parsing functions, then the binary end to end.
 if(TARGET marl_ik)
-  add_executable(test_cli test_cli.cpp ${PROJECT_SOURCE_DIR}/cpp/apps/cli.cpp)
+  add_executable(test_cli test_cli.cpp ${MARL_IK_CLI_SOURCES})
   target_include_directories(test_cli PRIVATE ${PROJECT_SOURCE_DIR}/cpp/apps)
   target_link_libraries(test_cli PRIVATE marl_ik::core GTest::gtest_main)
   target_compile_definitions(test_cli PRIVATE MARL_IK_TEST_DATA_DIR="${MARL_IK_TEST_DATA_DIR}")

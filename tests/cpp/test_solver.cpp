@@ -37,6 +37,7 @@ namespace {
 using marl_ik::EpisodeRecord;
 using marl_ik::Reward;
 using marl_ik::Robot;
+using marl_ik::SolveMode;
 using marl_ik::SolveResult;
 using marl_ik::Solver;
 using marl_ik::SolverConfig;
@@ -680,6 +681,63 @@ TEST(SolverPrecision, TheTargetRadiusDecidesThePipeline) {
   EXPECT_EQ(unrefined.episodes, 5);
 }
 
+TEST(SolverPrecision, ModeAutoPicksThePipelineByRefineBelow) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(1));
+  SolverConfig c = precise(arm, 1e-3);
+  SolverConfig forced = c;
+  forced.mode = SolveMode::Precise;
+  expect_identical(Solver(arm, c).solve(target, 2), Solver(arm, forced).solve(target, 2));
+  c = SolverConfig::paper_planar();  // 8 mm: the paper's single stage
+  forced = c;
+  forced.mode = SolveMode::Paper;
+  expect_identical(Solver(arm, c).solve(target, 2), Solver(arm, forced).solve(target, 2));
+}
+
+TEST(SolverPrecision, ModePaperRunsThePapersStageAtAnyRadius) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(0));
+  SolverConfig paper = precise(arm, 1e-3);
+  paper.episodes = 5;
+  paper.mode = SolveMode::Paper;
+  SolverConfig never = paper;  // the older spelling: never refine
+  never.mode = SolveMode::Auto;
+  never.refine_below = 0.0;
+  const SolveResult r = Solver(arm, paper).solve(target, 1);
+  EXPECT_EQ(r.stages, 1);
+  EXPECT_EQ(r.episodes, 5);
+  expect_identical(r, Solver(arm, never).solve(target, 1));
+}
+
+TEST(SolverPrecision, ModePreciseRunsThePrecisePipelineAtThePapersRadius) {
+  const Robot arm = Robot::planar(6, 1.0);
+  const Eigen::Vector3d target = arm.fk(planar_q(2));
+  SolverConfig c = SolverConfig::paper_planar();  // 8 mm
+  c.mode = SolveMode::Precise;
+  const SolveResult r = Solver(arm, c).solve(target, 4);
+  EXPECT_EQ(r.status, Status::Reached);  // the precise pipeline's status: no convergence
+  EXPECT_LE(r.error, c.target_radius);
+  // The same pipeline as the first target of a sequence (which starts at rest, afresh).
+  Eigen::MatrixXd one(1, 3);
+  one.row(0) = target.transpose();
+  const SolveResult first = Solver(arm, SolverConfig::paper_planar()).solve_sequence(one, 4)[0];
+  expect_identical(r, first);
+  EXPECT_EQ(r.stages, first.stages);
+  EXPECT_EQ(r.joint_travel, first.joint_travel);
+}
+
+TEST(SolverPrecision, ModePreciseStartingInsideTheRadiusIsReachedNotConverged) {
+  const Robot arm = Robot::planar(6, 1.0);
+  SolverConfig c = SolverConfig::paper_planar();
+  const Eigen::Vector3d at_rest = arm.fk(arm.rest());
+  EXPECT_EQ(Solver(arm, c).solve(at_rest, 0).status, Status::Converged);  // the paper's stage
+  c.mode = SolveMode::Precise;
+  const SolveResult r = Solver(arm, c).solve(at_rest, 0);
+  EXPECT_EQ(r.status, Status::Reached);
+  EXPECT_EQ(r.episodes, 0);
+  EXPECT_EQ(r.stages, 0);
+}
+
 TEST(SolverPrecision, JointTravelAddsUpEveryStepOfThePapersMode) {
   // The planar arm behind a function model that records every pose it is asked about:
   // the solve samples the rest pose, then one pose a step. With reward guidance off each
@@ -770,6 +828,21 @@ TEST(SolverSequence, FollowsAPathFiveMillimetresApartInAFewSamplesPerTarget) {
   EXPECT_LE(after_ten, 31);
   EXPECT_EQ(solver.experience().solved.size(), 40u);
   EXPECT_EQ(solver.experience().q, results.back().q);  // the arm stays where the last target left it
+}
+
+TEST(SolverSequence, ModePaperRunsThePapersStageForEveryTarget) {
+  const Robot arm = Robot::planar(6, 1.0);
+  Eigen::MatrixXd targets(3, 3);
+  for (int i = 0; i < 3; ++i) targets.row(i) = arm.fk(planar_q(i)).transpose();
+  SolverConfig c = SolverConfig::for_robot(arm);
+  c.mode = SolveMode::Paper;
+  c.episodes = 40;
+  Solver solver(arm, c);
+  for (const SolveResult& r : solver.solve_sequence(targets, 3)) {
+    EXPECT_EQ(r.stages, 1);
+    EXPECT_LE(r.episodes, 40);
+    EXPECT_NE(r.status, Status::Diverged);
+  }
 }
 
 TEST(SolverSequence, IsDeterministicAndForgetStartsAfresh) {
@@ -1019,6 +1092,24 @@ TEST(SolverFile, ATrainedSolverRoundTripsToIdenticalResults) {
     EXPECT_EQ(a[i].joint_travel, b[i].joint_travel) << i;
   }
   std::remove(path.c_str());
+}
+
+TEST(SolverFile, FromJsonNamesTheFieldOfAWrongValue) {
+  const Robot arm = Robot::planar(3, 1.0);
+  const std::string text = Solver(arm, SolverConfig::for_robot(arm)).to_json();
+  const auto error = [&](const std::string& from, const std::string& to) {
+    std::string bad = text;
+    const std::size_t at = bad.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    bad.replace(at, from.size(), to);
+    return error_message<std::invalid_argument>([&] { Solver::from_json(bad, "arm.json"); });
+  };
+  EXPECT_EQ(error("\"version\":2", "\"version\":\"2\""), "arm.json: version must be a number, got a string");
+  EXPECT_EQ(error("\"name\":\"planar-3\"", "\"name\":3"), "arm.json: robot.name must be a string, got a number");
+  EXPECT_EQ(error("\"locked\":[]", "\"locked\":[1]"), "arm.json: robot.locked must be a list of joint names");
+  EXPECT_EQ(error("\"rest\":[0.0,0.0,0.0]", "\"rest\":[0.0,0.0]"), "arm.json: robot.rest must have 3 numbers, got 2");
+  EXPECT_EQ(error("\"lower\":[", "\"lower\":{\"x\":1},\"was\":["), "arm.json: robot.lower must be a list, got an object");
+  EXPECT_EQ(error("\"model_kind\":", "\"kind\":"), "arm.json: missing \"model_kind\"");
 }
 
 TEST(SolverFile, LoadNamesTheFileAndWhatIsWrong) {

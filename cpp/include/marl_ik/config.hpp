@@ -26,6 +26,13 @@ enum class RangeMode {
   Estimate,  ///< sampled from the robot's forward kinematics (SphericalRanges::estimate)
 };
 
+/// Which pipeline a solve runs (docs/algorithm.md, "Precision").
+enum class SolveMode {
+  Paper,    ///< the paper's single learning stage, whatever the target radius
+  Precise,  ///< the precise pipeline (the model-free controller; precise_learners: the learners first), whatever the radius
+  Auto,     ///< the precise pipeline when target_radius < refine_below, else the paper's stage
+};
+
 /// The rule on one field's value alone; checked when the field is set and by validate().
 namespace rule {
 struct Any {};                                 ///< every value of the type
@@ -91,16 +98,12 @@ struct SolverConfig {
   int attempts = 1;  ///< fresh learners (new seeds) tried in turn until one reaches the goal; 1 = the paper
 
   // --- precision (beyond the paper; docs/algorithm.md, "Precision") ---
-  double refine_below = 0.008;        ///< [m] a target_radius below this runs the precise pipeline
-  double handover_radius = 0.2;       ///< [m] the learners' goal before the model-free finish takes over
-  int approach_steps = 10;            ///< actions per episode while approaching the handover radius
-  int approach_episodes = 100;        ///< episodes of one approach before a new one from the rest pose
-  double approach_action_scale = 4.0; ///< multiplies `actions` while approaching
-  double finish_probe = 0.1;          ///< probe motion per joint, as a fraction of the smallest non-zero action
-  double finish_max_step = 1.0;       ///< largest joint motion of a finish step, as a multiple of the largest action
-  int finish_budget = 60;             ///< FK evaluations of one finish's steps (after its probes) before it hands back
-  int finish_patience = 6;            ///< finish steps without progress before it hands back
-  int stages = 6;                     ///< most learning stages of a precise solve
+  SolveMode mode = SolveMode::Auto;   ///< which pipeline runs: paper, precise, or auto (by refine_below)
+  double refine_below = 0.008;        ///< [m] mode auto: a target_radius below this runs the precise pipeline
+  double handover_radius = 0.2;       ///< [m] precise_learners: the learners' goal before the controller takes over
+  int approach_steps = 10;            ///< precise_learners: actions per episode while approaching the handover radius
+  int approach_episodes = 100;        ///< precise_learners: episodes of the approach at most
+  double approach_action_scale = 4.0; ///< precise_learners: multiplies `actions` while approaching
   bool keep_learners = true;          ///< solve_sequence: the learners' weights carry over between targets
   bool precise_learners = false;      ///< precise solves: the learners approach the handover radius first
   int max_evaluations = 3000;         ///< FK evaluations of one precise solve at most (0 = no limit)
@@ -155,29 +158,21 @@ struct SolverConfig {
                        "Stop at the first greedy episode that reaches the goal."});
     v(Field<int, AtLeast>{"attempts", &C::attempts, {1},
                           "Fresh learners (new seeds) tried in turn until one reaches the goal (>= 1; 1 = the paper)."});
+    v(Field<SolveMode, Any>{"mode", &C::mode, {},
+                            "Which pipeline runs: paper (the paper's single learning stage), precise (learners "
+                            "to handover_radius, then the model-free finish) or auto (precise when target_radius "
+                            "< refine_below)."});
     v(Field<double, NonNegative>{"refine_below", &C::refine_below, {"never"},
-                                 "[m] a target_radius below this runs the precise pipeline: learners to "
-                                 "handover_radius, then the model-free finish (0 = never; the paper: 0.008)."});
+                                 "[m] mode auto: a target_radius below this runs the precise pipeline (0 = never; "
+                                 "the paper: 0.008)."});
     v(Field<double, Positive>{"handover_radius", &C::handover_radius, {},
-                              "[m] the learners' goal radius before the model-free finish takes over (precise "
-                              "pipeline)."});
+                              "[m] precise_learners: the learners' goal radius before the controller takes over."});
     v(Field<int, AtLeast>{"approach_steps", &C::approach_steps, {1},
-                          "Actions per episode while approaching the handover radius (precise pipeline)."});
+                          "precise_learners: actions per episode while approaching the handover radius."});
     v(Field<int, AtLeast>{"approach_episodes", &C::approach_episodes, {1},
-                          "Episodes of one approach before the next stage starts a new one (precise pipeline)."});
+                          "precise_learners: episodes of the approach at most (it ends at its first goal hit)."});
     v(Field<double, Positive>{"approach_action_scale", &C::approach_action_scale, {},
-                              "Multiplies the actions while approaching the handover radius (precise pipeline)."});
-    v(Field<double, Interval>{"finish_probe", &C::finish_probe, {0.0, 1.0, true, false},
-                              "Probe motion per joint of the finish, as a fraction of the smallest non-zero "
-                              "action, in (0, 1]."});
-    v(Field<double, Positive>{"finish_max_step", &C::finish_max_step, {},
-                              "Largest joint motion of one finish step, as a multiple of the largest action."});
-    v(Field<int, AtLeast>{"finish_budget", &C::finish_budget, {1},
-                          "FK evaluations of one finish's steps (after its n_active probes) before it hands back to the "
-                          "learners (>= 1)."});
-    v(Field<int, AtLeast>{"finish_patience", &C::finish_patience, {1},
-                          "Finish steps in a row without progress before it hands back (>= 1)."});
-    v(Field<int, AtLeast>{"stages", &C::stages, {1}, "Most learning stages of a precise solve (>= 1)."});
+                              "precise_learners: multiplies the actions while approaching the handover radius."});
     v(Field<bool, Any>{"keep_learners", &C::keep_learners, {},
                        "solve_sequence: the learners' weights carry over from one target to the next."});
     v(Field<bool, Any>{"precise_learners", &C::precise_learners, {},
@@ -254,13 +249,15 @@ template <typename T>
 void check(const char*, const T&, const Any&) {}
 }  // namespace rule
 
-/// Names of enum values ("replacing", "asymmetric", "estimate") and back; parse
+/// Names of enum values ("replacing", "asymmetric", "estimate", "precise") and back; parse
 /// throws std::invalid_argument naming `field` and listing the valid names.
 std::string to_string(TraceMode mode);
 std::string to_string(OffsetMode mode);
 std::string to_string(RangeMode mode);
+std::string to_string(SolveMode mode);
 TraceMode parse_trace_mode(const std::string& text, const std::string& field = "trace_mode");
 OffsetMode parse_offset_mode(const std::string& text, const std::string& field = "offsets");
 RangeMode parse_range_mode(const std::string& text, const std::string& field = "ranges");
+SolveMode parse_solve_mode(const std::string& text, const std::string& field = "mode");
 
 }  // namespace marl_ik

@@ -42,7 +42,7 @@ struct ControllerStart {
 class ArmSession {
  public:
   /// `fk` evaluates (and counts), `arm` is where the arm is; `best` keeps the closest
-  /// pose to `target` [m]; `budget`: most evaluations of this session (0: none);
+  /// pose to `target` [m]; `budget`: most evaluations of `fk` from now on (0: no limit);
   /// `must_stop` is asked before every evaluation (time budget, stop flag).
   ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best,
              const Eigen::Vector3d& target, double radius, long long budget,
@@ -65,8 +65,9 @@ class ArmSession {
   const Eigen::Vector3d& target() const { return target_; }
   /// Rows of the task: 2 (x, y) for planar arms, else 3.
   int dims() const { return dims_; }
-  /// Evaluations made through this session.
-  long long evaluations() const { return evaluations_; }
+  /// Evaluations of `fk` since the session began (its own, and any other user's, such as
+  /// the learners' approach): the budget counts them all.
+  long long evaluations() const { return fk_.evaluations() - fk_start_; }
   /// Called after every observation with the pose [rad or m] and its tip [m] (the memory
   /// of solve_sequence listens here).
   std::function<void(const Eigen::VectorXd&, const Eigen::Vector3d&)> on_observation;
@@ -91,7 +92,7 @@ class ArmSession {
   long long budget_;
   std::function<bool()> must_stop_;
   int dims_;
-  long long evaluations_ = 0;
+  long long fk_start_;
   bool stopped_ = false;
 };
 
