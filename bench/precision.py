@@ -9,7 +9,7 @@ samples per target:
 
 - ``ours``: ``SolverConfig.for_robot(arm)`` with ``target_radius`` set, seed = target
   index. At 8 mm that is the paper's mode; ``ours (precise)`` is the precise pipeline
-  at 8 mm too.
+  at 8 mm too (``mode = "precise"``).
 - ``broyden``: the model-less Broyden controller with random restarts
   (``marl_ik_cpp.peers.broyden_solve``), the strongest peer.
 - ``least_squares``: scipy's ``least_squares`` (TRF, 2-point Jacobian) with restarts.
@@ -76,7 +76,7 @@ def near_straight(robot, n: int, seed: int, within: float = 0.005) -> np.ndarray
 def run_ours(robot, targets, radius, precise_at_8mm=False) -> list[dict]:
     cfg = mik.SolverConfig.for_robot(robot).replace(target_radius=radius)
     if precise_at_8mm:
-        cfg.refine_below = radius * 1.0001
+        cfg.mode = "precise"
     solver = mik.Solver(robot, cfg)
     setup = (solver.setup_evaluations + robot.setup_evaluations) / len(targets)  # charged to every target
     rows = []
