@@ -49,6 +49,7 @@ add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
   cpp/src/pose.cpp
   cpp/src/models/kdl_chain.cpp
+  cpp/src/models/urdf_loading.cpp
   cpp/src/models/continuum.cpp
   cpp/src/models/function.cpp
   cpp/src/models/xml_nesting.cpp

@@ -145,6 +145,41 @@ Eigen::VectorXd solve_on_model(const Robot& robot, const SurrogateModel& model, 
   return q;
 }
 
+namespace {
+
+/// The learnt model's answer for the target, confirmed on the arm and corrected by the
+/// bias the arm shows there as long as each correction at least halves the miss (else
+/// the model is not yet right here, and the memory and the controller take over).
+/// Returns false if the model has no answer; else `start` is the best pose with the
+/// model's Jacobian there (the session may be done: the target reached).
+bool start_from_model(const ReachingInputs& in, SurrogateModel& model, ObservationMemory& memory,
+                      ArmSession& session, const Eigen::VectorXd& unit, ControllerStart& start) {
+  if (fit_due(model)) model.fit();
+  Eigen::VectorXd q;
+  if (!model.ready() || !answer_on_model(in.robot, model, memory, in.target, session.arm().q, unit,
+                                         kModelTolerance * in.config.target_radius, in.rng, q)) {
+    return false;
+  }
+  Eigen::MatrixXd jac;
+  double miss = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < kModelTries && !session.done(); ++k) {
+    const Eigen::Vector3d p = session.observe(q);
+    model.predict(q, jac);
+    session.annotate(jac);
+    const double m = (p - in.target).norm();
+    if (session.done() || !(m < 0.5 * miss)) break;
+    miss = m;
+    const Eigen::Vector3d aim = in.target - (p - model.predict(q));
+    double distance = 0.0;
+    q = solve_on_model(in.robot, model, aim, q, unit, distance);
+  }
+  model.predict(session.best().q, jac);
+  start = {session.best().q, session.best().p, jac};
+  return true;
+}
+
+}  // namespace
+
 ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   const Robot& robot = in.robot;
   const SolverConfig& c = in.config;
@@ -176,36 +211,9 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
 
   bool from_model = false, from_memory = false;
   if (ex && ex->surrogate && c.surrogate) {
-    SurrogateModel& model = *ex->surrogate;
-    if (fit_due(model)) model.fit();
-    Eigen::VectorXd q;
-    if (model.ready() && answer_on_model(robot, model, ex->memory, in.target, arm.q, controller.unit(),
-                                         kModelTolerance * c.target_radius, in.rng, q)) {
-      // Confirm on the arm; where it misses, correct by the bias the arm shows there, as
-      // long as each correction at least halves the miss (else the model is not yet
-      // right here, and the memory and the controller take over).
-      Eigen::MatrixXd jac;
-      double miss = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < kModelTries && !session.done(); ++k) {
-        const Eigen::Vector3d p = session.observe(q);
-        model.predict(q, jac);
-        session.annotate(jac);
-        const double m = (p - in.target).norm();
-        if (session.done() || !(m < 0.5 * miss)) break;
-        miss = m;
-        const Eigen::Vector3d aim = in.target - (p - model.predict(q));
-        double distance = 0.0;
-        q = solve_on_model(robot, model, aim, q, controller.unit(), distance);
-      }
-      if (session.done()) {
-        model.predict(best.q, jac);
-        ex->jacobian = jac;
-        return finish();
-      }
-      model.predict(best.q, jac);
-      start = {best.q, best.p, jac};
-      from_model = true;
-    }
+    from_model = start_from_model(in, *ex->surrogate, ex->memory, session, controller.unit(), start);
+    if (from_model) ex->jacobian = start.jacobian;
+    if (session.done()) return finish();
   }
   if (ex && c.memory) {
     // Without the model's answer: the remembered observation from which the target looks

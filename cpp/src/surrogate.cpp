@@ -149,70 +149,80 @@ long long SurrogateModel::needed() const {
 }
 
 void SurrogateModel::features_at(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const {
+  phi.resize(features());
+  switch (basis_) {
+    case SurrogateBasis::PlanarChain: return planar_features(q, phi, d);
+    case SurrogateBasis::ConstantCurvature: return section_features(q, phi, d);
+    case SurrogateBasis::Trigonometric: return joint_features(q, phi, d);
+  }
+}
+
+void SurrogateModel::planar_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const {
   const int f = features();
-  phi.resize(f);
-  if (basis_ == SurrogateBasis::PlanarChain) {
-    // [1, cos S_0, sin S_0, ..., cos S_{n-1}, sin S_{n-1}], S_k = q_0 + ... + q_k.
-    const auto n = q.size();
-    phi[0] = 1.0;
-    double sum = 0.0;
-    Eigen::VectorXd c(n), s(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      sum += q[k];
-      c[k] = std::cos(sum);
-      s[k] = std::sin(sum);
-      phi[1 + 2 * k] = c[k];
-      phi[2 + 2 * k] = s[k];
+  // [1, cos S_0, sin S_0, ..., cos S_{n-1}, sin S_{n-1}], S_k = q_0 + ... + q_k.
+  const auto n = q.size();
+  phi[0] = 1.0;
+  double sum = 0.0;
+  Eigen::VectorXd c(n), s(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    sum += q[k];
+    c[k] = std::cos(sum);
+    s[k] = std::sin(sum);
+    phi[1 + 2 * k] = c[k];
+    phi[2 + 2 * k] = s[k];
+  }
+  if (d) {
+    // d S_k / d q_j = 1 for j <= k.
+    d->setZero(f, static_cast<Eigen::Index>(active_.size()));
+    for (std::size_t a = 0; a < active_.size(); ++a) {
+      for (Eigen::Index k = active_[a]; k < n; ++k) {
+        (*d)(1 + 2 * k, static_cast<Eigen::Index>(a)) = -s[k];
+        (*d)(2 + 2 * k, static_cast<Eigen::Index>(a)) = c[k];
+      }
     }
+  }
+}
+
+void SurrogateModel::section_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const {
+  const int f = features();
+  // Block k: rot_0 (x) ... (x) rot_{k-1} (x) tr_k, for the sections' (theta, phi).
+  std::vector<SectionFunctions> sec;
+  sec.reserve(static_cast<std::size_t>(sections_));
+  for (int i = 0; i < sections_; ++i) sec.emplace_back(q[2 * i], q[2 * i + 1]);
+  if (d) d->setZero(f, static_cast<Eigen::Index>(active_.size()));
+  Eigen::Index offset = 0;
+  std::vector<const double*> factors;
+  std::vector<int> sizes;
+  for (int k = 0; k < sections_; ++k) {
+    factors.clear();
+    sizes.clear();
+    for (int i = 0; i < k; ++i) {
+      factors.push_back(sec[static_cast<std::size_t>(i)].rot);
+      sizes.push_back(8);
+    }
+    factors.push_back(sec[static_cast<std::size_t>(k)].tr);
+    sizes.push_back(3);
+    const Eigen::Index block = 3 * static_cast<Eigen::Index>(std::pow(8, k));
+    kron(factors, sizes, phi.data() + offset);
     if (d) {
-      // d S_k / d q_j = 1 for j <= k.
-      d->setZero(f, static_cast<Eigen::Index>(active_.size()));
-      for (std::size_t a = 0; a < active_.size(); ++a) {
-        for (Eigen::Index k = active_[a]; k < n; ++k) {
-          (*d)(1 + 2 * k, static_cast<Eigen::Index>(a)) = -s[k];
-          (*d)(2 + 2 * k, static_cast<Eigen::Index>(a)) = c[k];
+      for (int i = 0; i <= k; ++i) {  // sections after k do not enter block k
+        for (int which = 0; which < 2; ++which) {
+          const int col = column_[static_cast<std::size_t>(2 * i + which)];
+          if (col < 0) continue;
+          const SectionFunctions& si = sec[static_cast<std::size_t>(i)];
+          factors[static_cast<std::size_t>(i)] =
+              i < k ? (which == 0 ? si.rot_t : si.rot_p) : (which == 0 ? si.tr_t : si.tr_p);
+          kron(factors, sizes, d->col(col).data() + offset);
+          factors[static_cast<std::size_t>(i)] = i < k ? si.rot : si.tr;
         }
       }
     }
-    return;
+    offset += block;
   }
-  if (basis_ == SurrogateBasis::ConstantCurvature) {
-    // Block k: rot_0 (x) ... (x) rot_{k-1} (x) tr_k, for the sections' (theta, phi).
-    std::vector<SectionFunctions> sec;
-    sec.reserve(static_cast<std::size_t>(sections_));
-    for (int i = 0; i < sections_; ++i) sec.emplace_back(q[2 * i], q[2 * i + 1]);
-    if (d) d->setZero(f, static_cast<Eigen::Index>(active_.size()));
-    Eigen::Index offset = 0;
-    std::vector<const double*> factors;
-    std::vector<int> sizes;
-    for (int k = 0; k < sections_; ++k) {
-      factors.clear();
-      sizes.clear();
-      for (int i = 0; i < k; ++i) {
-        factors.push_back(sec[static_cast<std::size_t>(i)].rot);
-        sizes.push_back(8);
-      }
-      factors.push_back(sec[static_cast<std::size_t>(k)].tr);
-      sizes.push_back(3);
-      const Eigen::Index block = 3 * static_cast<Eigen::Index>(std::pow(8, k));
-      kron(factors, sizes, phi.data() + offset);
-      if (d) {
-        for (int i = 0; i <= k; ++i) {  // sections after k do not enter block k
-          for (int which = 0; which < 2; ++which) {
-            const int col = column_[static_cast<std::size_t>(2 * i + which)];
-            if (col < 0) continue;
-            const SectionFunctions& si = sec[static_cast<std::size_t>(i)];
-            factors[static_cast<std::size_t>(i)] =
-                i < k ? (which == 0 ? si.rot_t : si.rot_p) : (which == 0 ? si.tr_t : si.tr_p);
-            kron(factors, sizes, d->col(col).data() + offset);
-            factors[static_cast<std::size_t>(i)] = i < k ? si.rot : si.tr;
-          }
-        }
-      }
-      offset += block;
-    }
-    return;
-  }
+}
+
+void SurrogateModel::joint_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const {
+  const int f = features();
   // Kronecker product of the per-joint factors, the first active joint slowest.
   const auto n = static_cast<Eigen::Index>(active_.size());
   Eigen::Matrix<double, 3, Eigen::Dynamic> value(3, n), slope(3, n);

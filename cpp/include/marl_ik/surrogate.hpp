@@ -89,6 +89,10 @@ class SurrogateModel {
   SurrogateModel(const Robot& robot, SurrogateBasis basis, int features);
   /// phi(q), size features; with `d` (features x n_active) also d phi / d q.
   void features_at(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const;
+  /// features_at of each basis.
+  void planar_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const;
+  void section_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const;
+  void joint_features(const Eigen::VectorXd& q, Eigen::VectorXd& phi, Eigen::MatrixXd* d) const;
 
   SurrogateBasis basis_;
   std::vector<int> active_;      // active joint indices
