@@ -49,13 +49,17 @@ add_library(marl_ik_core STATIC
   cpp/src/robot.cpp
   cpp/src/pose.cpp
   cpp/src/models/kdl_chain.cpp
+  cpp/src/models/urdf_loading.cpp
   cpp/src/models/continuum.cpp
   cpp/src/models/function.cpp
   cpp/src/models/xml_nesting.cpp
   cpp/src/tile_coder.cpp
   cpp/src/agent.cpp
   cpp/src/learner.cpp
-  cpp/src/finish.cpp
+  cpp/src/controller.cpp
+  cpp/src/surrogate.cpp
+  cpp/src/memory.cpp
+  cpp/src/reaching.cpp
   cpp/src/model_ik.cpp
   cpp/src/perturbation.cpp
   cpp/src/config.cpp

@@ -1,7 +1,6 @@
 #pragma once
-// The damped least-squares step shared by the model-free finish (finish.cpp) and the
-// model-based solvers (model_ik.cpp): the same step, with a Jacobian estimated from
-// observed motions or one of the model, and what an arm that moves does after it.
+// The damped least-squares step of the model-based solvers (model_ik.cpp), with the
+// model's Jacobian, and what an arm that moves does after it.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
