@@ -1,10 +1,10 @@
 // Solver::solve_sequence and the experience it carries from one target to the next (solver.hpp).
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <mutex>
 
-#include "marl_ik/reward.hpp"
 #include "solver_internal.hpp"
 
 namespace marl_ik {
@@ -20,7 +20,6 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   Experience& ex = sequence_->experience;
   Workspace& ws = sequence_->ws;
-  const Reward goal{config_.target_radius, config_.reward_quantum};
   std::vector<SolveResult> results(n);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d& target = checked[i];
@@ -35,10 +34,11 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     }
     const long long fk_before = ws.fk.evaluations();
     ArmState arm;
-    double travel_before = 0.0;
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
       arm.p = ws.fk.position(arm.q);
+      ex.memory.add(arm.q, arm.p);
+      if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;
       ex.rest_tip_known = true;
       ex.arm_known = true;
@@ -46,39 +46,24 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
       arm.q = ex.q;
       arm.p = ex.tip;
     }
-    bool keep_estimate = ex.jacobian.cols() == robot_.n_active();
-    if (keep_estimate) ws.finish.set_jacobian(ex.jacobian);
-    // A solved target nearer than the arm's tip: go to its pose (observing the tip
-    // there, for the arm may not return exactly) and take its estimate.
-    const SolvedTarget* near = ex.nearest(target);
-    if (!goal.reached((arm.p - target).norm()) && near &&
-        (near->tip - target).norm() < (arm.p - target).norm()) {
-      travel_before = (near->q - arm.q).lpNorm<1>();
-      arm.q = near->q;
-      arm.p = ws.fk.position(arm.q);
-      keep_estimate = near->jacobian.cols() == robot_.n_active();
-      if (keep_estimate) ws.finish.set_jacobian(near->jacobian);
-    }
     Begin begin;
     begin.arm = &arm;
     begin.rest_tip = ex.rest_tip_known ? &ex.rest_tip : nullptr;
     begin.in_sequence = true;
     begin.keep_learners = config_.keep_learners;
-    begin.keep_estimate = keep_estimate;
+    begin.experience = &ex;
     SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
     r.fk_evaluations = ws.fk.evaluations() - fk_before;
-    r.joint_travel += travel_before;
     ex.q = r.q;
     ex.tip = r.position;
-    ex.jacobian = ws.finish.has_estimate() ? ws.finish.jacobian() : Eigen::Matrix3Xd();
-    if (r.reached) ex.solved.push_back({target, r.q, r.position, ex.jacobian});
+    if (r.reached) ex.solved.push_back({target, r.q, r.position});
     results[i] = std::move(r);
   }
   return results;
 }
 
 Experience Solver::experience() const {
-  if (!sequence_) return {};
+  if (!sequence_) return fresh_experience();
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   return sequence_->experience;
 }
@@ -86,10 +71,16 @@ Experience Solver::experience() const {
 void Solver::forget() {
   if (sequence_) {
     std::lock_guard<std::mutex> lock(sequence_->mutex);
-    sequence_->experience = Experience{};
+    sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();
-    sequence_->ws.finish.reset();
   }
+}
+
+Experience Solver::fresh_experience() const {
+  Experience e;
+  e.memory = ObservationMemory(std::max(robot_.reach() / 16.0, 1e-6), static_cast<std::size_t>(config_.memory_capacity));
+  if (config_.surrogate) e.surrogate = SurrogateModel::make(robot_);
+  return e;
 }
 
 }  // namespace marl_ik

@@ -14,7 +14,6 @@
 #include <thread>
 
 #include "marl_ik/agent.hpp"
-#include "marl_ik/finish.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
@@ -40,14 +39,20 @@ std::string to_string(Status status) {
 
 namespace {
 
-TileCoder make_coder(const Robot& robot, const SolverConfig& c) {
+/// The agents' tile coder. Ranges are estimated (kRangeSamples + 1 evaluations, added to
+/// `evaluations`) only if the config asks for it and its solves can run learners; a
+/// solver whose solves never do codes the reach bound's ball instead and spends none.
+TileCoder make_coder(const Robot& robot, const SolverConfig& c, long long& evaluations) {
   c.validate();
   const Eigen::Vector3d origin = robot.origin();
   SphericalRanges ranges;
   if (c.ranges == RangeMode::Given) {
     ranges = {c.r_min, c.r_max, c.theta_min, c.theta_max};
+  } else if (c.runs_learners()) {
+    ranges = SphericalRanges::estimate(robot, origin, Solver::kRangeSamples);
+    evaluations += Solver::kRangeSamples + 1;
   } else {
-    ranges = SphericalRanges::estimate(robot, origin);
+    ranges = {0.0, std::max(robot.reach(), 1e-9), 0.0, M_PI};
   }
   return TileCoder(c.tilings, c.tiles, ranges, origin, robot.is_planar(), c.offsets);
 }
@@ -97,7 +102,7 @@ class Solver::Lease {
 Solver::Solver(Robot robot, SolverConfig config)
     : robot_(std::move(robot)),
       config_(std::move(config)),
-      coder_(make_coder(robot_, config_)),
+      coder_(make_coder(robot_, config_, setup_evaluations_)),
       pool_(std::make_shared<WorkspacePool>()) {
   // Weight indices are feature * n_actions + action, in 32 bits.
   const int64_t weights = int64_t{coder_.n_features()} * static_cast<int64_t>(config_.actions.size());
@@ -107,7 +112,11 @@ Solver::Solver(Robot robot, SolverConfig config)
 }
 
 Solver::Solver(const Solver& other)
-    : robot_(other.robot_), config_(other.config_), coder_(other.coder_), pool_(other.pool_) {
+    : robot_(other.robot_),
+      config_(other.config_),
+      setup_evaluations_(other.setup_evaluations_),
+      coder_(other.coder_),
+      pool_(other.pool_) {
   if (other.sequence_) {
     std::lock_guard<std::mutex> lock(other.sequence_->mutex);
     sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
@@ -327,7 +336,6 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
                                 const std::atomic<bool>* stop, Clock::time_point start,
                                 const Begin& begin) const {
   if (!begin.keep_learners) ws.learner.reset();
-  if (!begin.keep_estimate) ws.finish.reset();
   const long long fk_before = ws.fk.evaluations();
   Rng rng(seed);
   detail::StopCheck must_stop(stop, start, config_.max_seconds);
@@ -343,6 +351,9 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};
+  // In a sequence the arm's tip is remembered, not observed: only an observation of
+  // this solve may reach the target.
+  if (begin.experience) best.distance = std::numeric_limits<double>::infinity();
 
   SolveResult res;
   res.target = target;
@@ -355,7 +366,8 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
     res.status = mode == SolveMode::Precise ? Status::Reached : Status::Converged;
   } else if (mode == SolveMode::Precise ||
              (mode == SolveMode::Auto && config_.target_radius < config_.refine_below)) {
-    detail::PreciseInputs in{robot_, config_, target, ws.fk, rng, must_stop, ws.learner, coder_, ws.finish, rest_tip};
+    detail::PreciseInputs in{robot_, config_,   target,  ws.fk,    rng, must_stop, ws.learner,
+                             coder_, rest_tip, begin.experience};
     detail::PreciseOutcome out = detail::run_precise(in, arm, best);
     res.status = out.status;
     tally = std::move(out.tally);
@@ -371,7 +383,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   arm.move(best.q, best.p);  // the arm ends at the pose it returns
   res.q = best.q;
   res.position = best.p;
-  res.error = best.distance;
+  res.error = std::isfinite(best.distance) ? best.distance : (best.p - target).norm();
   res.reached = goal.reached(best.distance);
   res.history = std::move(tally.history);
   res.episodes = static_cast<int>(res.history.size());

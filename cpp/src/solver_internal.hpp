@@ -5,7 +5,6 @@
 #include <mutex>
 
 #include "marl_ik/experience.hpp"
-#include "marl_ik/finish.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/solver.hpp"
@@ -27,14 +26,11 @@ inline SarsaTeam make_learner(const Solver& solver) {
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver)
-      : fk(solver.robot()), learner(make_learner(solver)), finish(solver.robot()) {}
-  /// A copy of other's learners and estimate with a workspace of its own for FK.
-  Workspace(const Solver& solver, const Workspace& other)
-      : fk(solver.robot()), learner(other.learner), finish(other.finish) {}
+  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  /// A copy of other's learners with a workspace of its own for FK.
+  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {}
   ForwardKinematics fk;
   SarsaTeam learner;
-  ModelFreeFinish finish;
 };
 
 /// Where an attempt starts and what it keeps. The default is a solve from scratch:
@@ -45,13 +41,13 @@ struct Solver::Begin {
   const Eigen::Vector3d* rest_tip = nullptr;  ///< the tip at rest, if known
   bool in_sequence = false;    ///< solve_sequence: mode auto runs the precise pipeline whatever the radius
   bool keep_learners = false;  ///< the learners' weights carry over
-  bool keep_estimate = false;  ///< the finish's Jacobian estimate carries over
+  Experience* experience = nullptr;  ///< a sequence's experience: remembered, and offered to the solve
 };
 
-/// What solve_sequence carries over: the experience and the workspace that holds
-/// the learners and the finish's estimate, behind a mutex (one sequence at a time).
+/// What solve_sequence carries over: the experience and the workspace that holds the
+/// learners, behind a mutex (one sequence at a time).
 struct Solver::Sequence {
-  explicit Sequence(const Solver& solver) : ws(solver) {}
+  explicit Sequence(const Solver& solver) : experience(solver.fresh_experience()), ws(solver) {}
   Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
   std::mutex mutex;
   Experience experience;

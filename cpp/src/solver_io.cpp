@@ -25,7 +25,10 @@ namespace json = detail::json;
 using detail::fail;
 
 constexpr const char* kFormat = "marl_ik_cpp.solver";
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: the memory of observations (1: the solved targets with their estimates)
+/// Config fields of version 1 files that no longer exist (the learners' pipeline's finish); ignored.
+constexpr const char* kRetiredFields[] = {"finish_probe", "finish_max_step", "finish_budget", "finish_patience",
+                                          "stages"};
 
 std::string numbers(const double* v, Eigen::Index n) {
   std::string out = "[";
@@ -37,9 +40,9 @@ std::string numbers(const Vector& v) {
   const Eigen::VectorXd copy = v;
   return numbers(copy.data(), copy.size());
 }
-std::string matrix(const Eigen::Matrix3Xd& m) {  // rows of a 3 x n matrix
+std::string matrix(const Eigen::MatrixXd& m) {  // its rows
   std::string out = "[";
-  for (int r = 0; r < 3; ++r) out += (r ? "," : "") + numbers(Eigen::VectorXd(m.row(r).transpose()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r) out += (r ? "," : "") + numbers(Eigen::VectorXd(m.row(r).transpose()));
   return out + "]";
 }
 std::string strings(const std::vector<std::string>& v) {
@@ -54,12 +57,13 @@ Eigen::VectorXd read_vector(const json::Reader& in, const json::Value& v, const 
   return Eigen::Map<const Eigen::VectorXd>(items.data(), static_cast<Eigen::Index>(items.size()));
 }
 
-/// Three rows of `cols` numbers as a 3 x cols matrix.
-Eigen::Matrix3Xd read_matrix(const json::Reader& in, const json::Value& v, const std::string& what, int cols) {
+/// `n_rows` rows of `cols` numbers as a matrix.
+Eigen::MatrixXd read_matrix(const json::Reader& in, const json::Value& v, const std::string& what, int n_rows,
+                            int cols) {
   const auto& rows = in.list(v, what);
-  if (rows.size() != 3) in.fail(what + " must have 3 rows");
-  Eigen::Matrix3Xd out(3, cols);
-  for (int r = 0; r < 3; ++r) out.row(r) = read_vector(in, rows[static_cast<std::size_t>(r)], what, cols).transpose();
+  if (static_cast<int>(rows.size()) != n_rows) in.fail(what + " must have " + std::to_string(n_rows) + " rows");
+  Eigen::MatrixXd out(n_rows, cols);
+  for (int r = 0; r < n_rows; ++r) out.row(r) = read_vector(in, rows[static_cast<std::size_t>(r)], what, cols).transpose();
   return out;
 }
 
@@ -71,10 +75,13 @@ std::string number_text(double x) {
 }
 
 /// The config's JSON object (to_json) back, field by field through set_config_field.
-SolverConfig config_of(const json::Value& v, const json::Reader& in) {
+SolverConfig config_of(const json::Value& v, const json::Reader& in, int version) {
   if (v.type != json::Value::Type::Object) in.fail("\"config\" must be an object");
   SolverConfig c;
   for (const auto& [name, value] : v.object) {
+    if (version == 1 && std::find(std::begin(kRetiredFields), std::end(kRetiredFields), name) != std::end(kRetiredFields)) {
+      continue;
+    }
     std::string text;
     switch (value.type) {
       case json::Value::Type::Number: text = number_text(value.number); break;
@@ -131,11 +138,30 @@ std::string Solver::experience_json() const {
   for (std::size_t i = 0; i < e.solved.size(); ++i) {
     const SolvedTarget& s = e.solved[i];
     out << (i ? "," : "") << "{\"target\":" << numbers(s.target) << ",\"q\":" << numbers(s.q)
-        << ",\"tip\":" << numbers(s.tip);
-    if (s.jacobian.cols() > 0) out << ",\"jacobian\":" << matrix(s.jacobian);
+        << ",\"tip\":" << numbers(s.tip) << "}";
+  }
+  // Every observation held: [q..., tip..., and the Jacobian's rows one after the other if it has one].
+  out << "],\"memory\":[";
+  for (std::size_t i = 0; i < e.memory.size(); ++i) {
+    const Remembered& r = e.memory.at(i);
+    const Eigen::MatrixXd jt = r.jacobian.transpose();  // column-major: the rows of r.jacobian in turn
+    Eigen::VectorXd row(r.q.size() + 3 + r.jacobian.size());
+    row << r.q, r.p, Eigen::Map<const Eigen::VectorXd>(jt.data(), jt.size());
+    out << (i ? "," : "") << numbers(row);
+  }
+  out << "]";
+  if (e.surrogate) {
+    // The surrogate has seen exactly the observations held (none forgotten): replaying
+    // them (fitted after the first `fitted`) rebuilds it bit for bit; else its state.
+    const SurrogateModel::State st = e.surrogate->state();
+    out << ",\"surrogate\":{\"observations\":" << st.observations << ",\"fitted\":" << st.fitted;
+    if (static_cast<long long>(e.memory.size()) != st.observations) {
+      out << ",\"gram\":" << matrix(st.gram) << ",\"moment\":" << matrix(st.moment)
+          << ",\"weights\":" << matrix(st.weights);
+    }
     out << "}";
   }
-  out << "],\"learners\":[";
+  out << ",\"learners\":[";
   const auto& agents = sequence_->ws.learner.agents();
   for (std::size_t a = 0; a < agents.size(); ++a) {
     out << (a ? "," : "") << "[";
@@ -156,29 +182,8 @@ std::string Solver::experience_json() const {
 
 namespace {
 
-/// The experience of experience_json() into a fresh one for `robot` (learners from `seq`).
-void read_experience(const json::Value& ex, const json::Reader& in, const Robot& robot, Experience& e,
-                     std::vector<JointAgent>& agents) {
-  const int n = robot.n_joints(), n_active = robot.n_active();
-  e = Experience{};
-  e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
-  if (e.arm_known) {
-    e.q = read_vector(in, in.field(ex, "q"), "experience.q", n);
-    e.tip = read_vector(in, in.field(ex, "tip"), "experience.tip", 3);
-  }
-  if (const json::Value* t = ex.find("rest_tip")) {
-    e.rest_tip = read_vector(in, *t, "experience.rest_tip", 3);
-    e.rest_tip_known = true;
-  }
-  if (const json::Value* j = ex.find("jacobian")) e.jacobian = read_matrix(in, *j, "experience.jacobian", n_active);
-  for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
-    SolvedTarget st;
-    st.target = read_vector(in, in.field(s, "target"), "experience.solved[].target", 3);
-    st.q = read_vector(in, in.field(s, "q"), "experience.solved[].q", n);
-    st.tip = read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3);
-    if (const json::Value* j = s.find("jacobian")) st.jacobian = read_matrix(in, *j, "experience.solved[].jacobian", n_active);
-    e.solved.push_back(std::move(st));
-  }
+/// The learners' weights of experience_json() into `agents` (reset first).
+void read_learners(const json::Value& ex, const json::Reader& in, std::vector<JointAgent>& agents) {
   const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
   if (learners.size() != agents.size()) in.fail("experience.learners must have one entry per agent");
   for (std::size_t a = 0; a < agents.size(); ++a) {
@@ -195,6 +200,94 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
   }
 }
 
+/// The memory of experience_json() into `e` (version 2): each row q, tip and, if the
+/// row is long enough, the Jacobian's rows.
+void read_memory(const json::Value& ex, const json::Reader& in, const Robot& robot, Experience& e) {
+  const int n = robot.n_joints(), n_active = robot.n_active(), dims = robot.is_planar() ? 2 : 3;
+  const Eigen::Index plain = n + 3, with_jacobian = n + 3 + dims * n_active;
+  for (const json::Value& row : in.list(in.field(ex, "memory"), "experience.memory")) {
+    const Eigen::VectorXd v = read_vector(in, row, "experience.memory[]");
+    if (v.size() != plain && v.size() != with_jacobian) {
+      in.fail("experience.memory[] must have " + std::to_string(plain) + " or " + std::to_string(with_jacobian) +
+              " numbers, got " + std::to_string(v.size()));
+    }
+    e.memory.add(v.head(n), v.segment<3>(n));
+    if (v.size() == with_jacobian) {
+      e.memory.annotate_newest(Eigen::Map<const Eigen::MatrixXd>(v.data() + n + 3, n_active, dims).transpose());
+    }
+  }
+}
+
+/// The surrogate of experience_json() into e.surrogate: replayed from the memory, or its state.
+void read_surrogate(const json::Value& sur, const json::Reader& in, Experience& e, int dims) {
+  if (!e.surrogate) in.fail("experience.surrogate is given, but this robot and config have none");
+  SurrogateModel::State st;
+  st.observations = static_cast<long long>(in.number(in.field(sur, "observations"), "experience.surrogate.observations"));
+  st.fitted = static_cast<long long>(in.number(in.field(sur, "fitted"), "experience.surrogate.fitted"));
+  if (!sur.find("gram")) {  // replay the memory's observations
+    if (st.observations != static_cast<long long>(e.memory.size()) || st.fitted < 0 || st.fitted > st.observations) {
+      in.fail("experience.surrogate: observations must be the memory's " + std::to_string(e.memory.size()) +
+              " and fitted at most that");
+    }
+    e.surrogate->clear();
+    for (std::size_t i = 0; i < e.memory.size(); ++i) {
+      if (static_cast<long long>(i) == st.fitted) e.surrogate->fit();
+      e.surrogate->add(e.memory.at(i).q, e.memory.at(i).p);
+    }
+    if (st.fitted == st.observations) e.surrogate->fit();
+    return;
+  }
+  const int f = e.surrogate->features();
+  st.gram = read_matrix(in, in.field(sur, "gram"), "experience.surrogate.gram", f, f);
+  st.moment = read_matrix(in, in.field(sur, "moment"), "experience.surrogate.moment", f, dims);
+  st.weights = read_matrix(in, in.field(sur, "weights"), "experience.surrogate.weights", f, dims);
+  try {
+    e.surrogate->restore(st, "experience.surrogate");
+  } catch (const std::invalid_argument& err) {
+    in.fail(err.what());
+  }
+}
+
+/// The experience of experience_json() into `e`, a fresh one for `robot` (learners into
+/// `agents`). Version 1 kept the solved targets with their Jacobian estimates (3 rows
+/// also for planar arms) and no memory: they become the memory.
+void read_experience(const json::Value& ex, const json::Reader& in, const Robot& robot, Experience& e,
+                     std::vector<JointAgent>& agents, int version) {
+  const int n = robot.n_joints(), n_active = robot.n_active(), dims = robot.is_planar() ? 2 : 3;
+  const int saved_rows = version == 1 ? 3 : dims;
+  e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
+  if (e.arm_known) {
+    e.q = read_vector(in, in.field(ex, "q"), "experience.q", n);
+    e.tip = read_vector(in, in.field(ex, "tip"), "experience.tip", 3);
+  }
+  if (const json::Value* t = ex.find("rest_tip")) {
+    e.rest_tip = read_vector(in, *t, "experience.rest_tip", 3);
+    e.rest_tip_known = true;
+  }
+  if (const json::Value* j = ex.find("jacobian")) {
+    e.jacobian = read_matrix(in, *j, "experience.jacobian", saved_rows, n_active).topRows(dims);
+  }
+  for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
+    SolvedTarget st;
+    st.target = read_vector(in, in.field(s, "target"), "experience.solved[].target", 3);
+    st.q = read_vector(in, in.field(s, "q"), "experience.solved[].q", n);
+    st.tip = read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3);
+    if (version == 1) {
+      e.memory.add(st.q, st.tip);
+      if (e.surrogate) e.surrogate->add(st.q, st.tip);
+      if (const json::Value* j = s.find("jacobian")) {
+        e.memory.annotate_newest(read_matrix(in, *j, "experience.solved[].jacobian", 3, n_active).topRows(dims));
+      }
+    }
+    e.solved.push_back(std::move(st));
+  }
+  if (version >= 2) {
+    read_memory(ex, in, robot, e);
+    if (const json::Value* sur = ex.find("surrogate")) read_surrogate(*sur, in, e, dims);
+  }
+  read_learners(ex, in, agents);
+}
+
 }  // namespace
 
 void Solver::load_experience(const std::string& text, const std::string& source) {
@@ -203,16 +296,15 @@ void Solver::load_experience(const std::string& text, const std::string& source)
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   if (doc.type == json::Value::Type::Null) {
-    sequence_->experience = Experience{};
+    sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();
   } else {
-    Experience e;
+    Experience e = fresh_experience();
     SarsaTeam learner = make_learner(*this);
-    read_experience(doc, in, robot_, e, learner.agents());
+    read_experience(doc, in, robot_, e, learner.agents(), kFormatVersion);
     sequence_->experience = std::move(e);
     sequence_->ws.learner = std::move(learner);
   }
-  sequence_->ws.finish.reset();
 }
 
 std::string Solver::to_json() const {
@@ -240,8 +332,9 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
       doc.find("format")->type != json::Value::Type::String || doc.find("format")->string != kFormat) {
     in.fail("not a solver saved by marl_ik_cpp (\"format\" is not \"" + std::string(kFormat) + "\")");
   }
-  if (in.number(in.field(doc, "version"), "version") != kFormatVersion) {
-    in.fail("version " + json::number(doc.find("version")->number) + " is not " + std::to_string(kFormatVersion));
+  const double version = in.number(in.field(doc, "version"), "version");
+  if (version != 1 && version != kFormatVersion) {
+    in.fail("version " + json::number(version) + " is not 1 or " + std::to_string(kFormatVersion));
   }
   const json::Value& r = in.field(doc, "robot");
   RobotState state;
@@ -258,11 +351,12 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
     in.fail("the robot rebuilt from the file has fingerprint " + robot.fingerprint() + ", the file says " +
            fingerprint);
   }
-  Solver solver(robot, config_of(in.field(doc, "config"), in));
+  Solver solver(robot, config_of(in.field(doc, "config"), in, static_cast<int>(version)));
   const json::Value& ex = in.field(doc, "experience");
   if (ex.type != json::Value::Type::Null) {
     solver.sequence_ = std::make_unique<Sequence>(solver);
-    read_experience(ex, in, robot, solver.sequence_->experience, solver.sequence_->ws.learner.agents());
+    read_experience(ex, in, robot, solver.sequence_->experience, solver.sequence_->ws.learner.agents(),
+                    static_cast<int>(version));
   }
   return solver;
 }

@@ -413,6 +413,11 @@ class Robot:
         Rest pose [rad or m], shape (n_joints,).
         """
     @property
+    def setup_evaluations(self) -> int:
+        """
+        FK evaluations building the robot made: 1025 for an estimated origin or reach (a function arm without them), else 0.
+        """
+    @property
     def tip_link(self) -> str:
         ...
     @property
@@ -560,7 +565,7 @@ class SolverConfig:
     @property
     def approach_action_scale(self) -> float:
         """
-        Multiplies the actions while approaching the handover radius (precise pipeline).
+        precise_learners: multiplies the actions while approaching the handover radius.
         """
     @approach_action_scale.setter
     def approach_action_scale(self, arg1: typing.Any) -> None:
@@ -568,7 +573,7 @@ class SolverConfig:
     @property
     def approach_episodes(self) -> int:
         """
-        Episodes of one approach before the next stage starts a new one (precise pipeline).
+        precise_learners: episodes of the approach at most (it ends at its first goal hit).
         """
     @approach_episodes.setter
     def approach_episodes(self, arg1: typing.Any) -> None:
@@ -576,7 +581,7 @@ class SolverConfig:
     @property
     def approach_steps(self) -> int:
         """
-        Actions per episode while approaching the handover radius (precise pipeline).
+        precise_learners: actions per episode while approaching the handover radius.
         """
     @approach_steps.setter
     def approach_steps(self, arg1: typing.Any) -> None:
@@ -588,6 +593,30 @@ class SolverConfig:
         """
     @attempts.setter
     def attempts(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def controller_patience(self) -> int:
+        """
+        Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1).
+        """
+    @controller_patience.setter
+    def controller_patience(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def controller_probe(self) -> float:
+        """
+        Probe motion of the controller per joint, as a fraction of its unit, in (0, 1].
+        """
+    @controller_probe.setter
+    def controller_probe(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def controller_restarts(self) -> bool:
+        """
+        The controller restarts from other poses (remembered ones, then uniform in-limit poses) when it stalls; off: the solve ends not_reached where it stalls.
+        """
+    @controller_restarts.setter
+    def controller_restarts(self, arg1: typing.Any) -> None:
         ...
     @property
     def divergence_limit(self) -> float:
@@ -614,38 +643,6 @@ class SolverConfig:
     def epsilon(self, arg1: typing.Any) -> None:
         ...
     @property
-    def finish_budget(self) -> int:
-        """
-        FK evaluations of one finish's steps (after its n_active probes) before it hands back to the learners (>= 1).
-        """
-    @finish_budget.setter
-    def finish_budget(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def finish_max_step(self) -> float:
-        """
-        Largest joint motion of one finish step, as a multiple of the largest action.
-        """
-    @finish_max_step.setter
-    def finish_max_step(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def finish_patience(self) -> int:
-        """
-        Finish steps in a row without progress before it hands back (>= 1).
-        """
-    @finish_patience.setter
-    def finish_patience(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def finish_probe(self) -> float:
-        """
-        Probe motion per joint of the finish, as a fraction of the smallest non-zero action, in (0, 1].
-        """
-    @finish_probe.setter
-    def finish_probe(self, arg1: typing.Any) -> None:
-        ...
-    @property
     def gamma(self) -> float:
         """
         Discount, in [0, 1].
@@ -664,7 +661,7 @@ class SolverConfig:
     @property
     def handover_radius(self) -> float:
         """
-        [m] the learners' goal radius before the model-free finish takes over (precise pipeline).
+        [m] precise_learners: the learners' goal radius before the controller takes over.
         """
     @handover_radius.setter
     def handover_radius(self, arg1: typing.Any) -> None:
@@ -686,12 +683,36 @@ class SolverConfig:
     def lambda_(self, arg1: typing.Any) -> None:
         ...
     @property
+    def max_evaluations(self) -> int:
+        """
+        FK evaluations of one precise solve at most (0 = no limit); then not_reached.
+        """
+    @max_evaluations.setter
+    def max_evaluations(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def max_seconds(self) -> float:
         """
         Wall-time budget per solve [s], 0 = none; when it runs out the status is time_limit.
         """
     @max_seconds.setter
     def max_seconds(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def memory(self) -> bool:
+        """
+        solve_sequence: start from the remembered observation nearest the target.
+        """
+    @memory.setter
+    def memory(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def memory_capacity(self) -> int:
+        """
+        Observations solve_sequence remembers at most; beyond it the oldest are forgotten.
+        """
+    @memory_capacity.setter
+    def memory_capacity(self, arg1: typing.Any) -> None:
         ...
     @property
     def mode(self) -> SolverConfig.SolveMode:
@@ -708,6 +729,14 @@ class SolverConfig:
         """
     @offsets.setter
     def offsets(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def precise_learners(self) -> bool:
+        """
+        Precise solves: the learners approach the handover radius before the controller, and restarts are new approaches from rest (off: the controller alone, with uniform restarts).
+        """
+    @precise_learners.setter
+    def precise_learners(self, arg1: typing.Any) -> None:
         ...
     @property
     def r_max(self) -> float:
@@ -758,14 +787,6 @@ class SolverConfig:
     def reward_quantum(self, arg1: typing.Any) -> None:
         ...
     @property
-    def stages(self) -> int:
-        """
-        Most learning stages of a precise solve (>= 1).
-        """
-    @stages.setter
-    def stages(self, arg1: typing.Any) -> None:
-        ...
-    @property
     def steps(self) -> int:
         """
         Actions per episode (>= 1).
@@ -780,6 +801,14 @@ class SolverConfig:
         """
     @stop_on_convergence.setter
     def stop_on_convergence(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def surrogate(self) -> bool:
+        """
+        solve_sequence: fit a forward model to every observation where the arm's class has one (revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first.
+        """
+    @surrogate.setter
+    def surrogate(self, arg1: typing.Any) -> None:
         ...
     @property
     def target_radius(self) -> float:
@@ -836,6 +865,14 @@ class SolverConfig:
         """
     @trace_mode.setter
     def trace_mode(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def trust_radius(self) -> float:
+        """
+        Largest |dq / unit|_2 of one controller step; unit = min(1, upper - lower) per joint.
+        """
+    @trust_radius.setter
+    def trust_radius(self, arg1: typing.Any) -> None:
         ...
 class SolveResult:
     """
@@ -1045,6 +1082,11 @@ class Solver:
     @property
     def robot(self) -> Robot:
         ...
+    @property
+    def setup_evaluations(self) -> int:
+        """
+        FK evaluations building the solver made: the tile coder's estimated ranges (4097 when ranges = estimate and its solves can run learners), else 0. On an arm that moves each is a motion: charge them to the targets they serve.
+        """
     @property
     def solved_targets(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """

@@ -650,7 +650,8 @@ TEST(SolverPrecision, ReachesATenthOfAMillimetreOnThePlanarArmAndTheBaxter) {
     EXPECT_TRUE(r.reached) << robot.name();
     EXPECT_LE(r.error, 1e-4) << robot.name();
     EXPECT_NEAR((robot.fk(r.q) - target).norm(), r.error, 1e-15) << robot.name();
-    EXPECT_GE(r.stages, 1) << robot.name();
+    EXPECT_EQ(r.stages, 0) << robot.name();  // the controller alone: no learning stage by default
+    EXPECT_EQ(r.episodes, 0) << robot.name();
     EXPECT_GT(r.joint_travel, 0.0) << robot.name();
     expect_within_limits(robot, r.q);
   }
@@ -1103,7 +1104,7 @@ TEST(SolverFile, FromJsonNamesTheFieldOfAWrongValue) {
     bad.replace(at, from.size(), to);
     return error_message<std::invalid_argument>([&] { Solver::from_json(bad, "arm.json"); });
   };
-  EXPECT_EQ(error("\"version\":1", "\"version\":\"1\""), "arm.json: version must be a number, got a string");
+  EXPECT_EQ(error("\"version\":2", "\"version\":\"2\""), "arm.json: version must be a number, got a string");
   EXPECT_EQ(error("\"name\":\"planar-3\"", "\"name\":3"), "arm.json: robot.name must be a string, got a number");
   EXPECT_EQ(error("\"locked\":[]", "\"locked\":[1]"), "arm.json: robot.locked must be a list of joint names");
   EXPECT_EQ(error("\"rest\":[0.0,0.0,0.0]", "\"rest\":[0.0,0.0]"), "arm.json: robot.rest must have 3 numbers, got 2");

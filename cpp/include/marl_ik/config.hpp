@@ -29,7 +29,7 @@ enum class RangeMode {
 /// Which pipeline a solve runs (docs/algorithm.md, "Precision").
 enum class SolveMode {
   Paper,    ///< the paper's single learning stage, whatever the target radius
-  Precise,  ///< the precise pipeline (the learners approach, the model-free finish ends), whatever the radius
+  Precise,  ///< the precise pipeline (the model-free controller; precise_learners: the learners first), whatever the radius
   Auto,     ///< the precise pipeline when target_radius < refine_below, else the paper's stage
 };
 
@@ -100,16 +100,20 @@ struct SolverConfig {
   // --- precision (beyond the paper; docs/algorithm.md, "Precision") ---
   SolveMode mode = SolveMode::Auto;   ///< which pipeline runs: paper, precise, or auto (by refine_below)
   double refine_below = 0.008;        ///< [m] mode auto: a target_radius below this runs the precise pipeline
-  double handover_radius = 0.2;       ///< [m] the learners' goal before the model-free finish takes over
-  int approach_steps = 10;            ///< actions per episode while approaching the handover radius
-  int approach_episodes = 100;        ///< episodes of one approach before a new one from the rest pose
-  double approach_action_scale = 4.0; ///< multiplies `actions` while approaching
-  double finish_probe = 0.1;          ///< probe motion per joint, as a fraction of the smallest non-zero action
-  double finish_max_step = 1.0;       ///< largest joint motion of a finish step, as a multiple of the largest action
-  int finish_budget = 60;             ///< FK evaluations of one finish's steps (after its probes) before it hands back
-  int finish_patience = 6;            ///< finish steps without progress before it hands back
-  int stages = 6;                     ///< most learning stages of a precise solve
+  double handover_radius = 0.2;       ///< [m] precise_learners: the learners' goal before the controller takes over
+  int approach_steps = 10;            ///< precise_learners: actions per episode while approaching the handover radius
+  int approach_episodes = 100;        ///< precise_learners: episodes of the approach at most
+  double approach_action_scale = 4.0; ///< precise_learners: multiplies `actions` while approaching
   bool keep_learners = true;          ///< solve_sequence: the learners' weights carry over between targets
+  bool precise_learners = false;      ///< precise solves: the learners approach the handover radius first
+  int max_evaluations = 3000;         ///< FK evaluations of one precise solve at most (0 = no limit)
+  double trust_radius = 0.25;         ///< largest |dq / unit|_2 of one controller step (unit: min(1, range))
+  double controller_probe = 1e-3;     ///< probe motion of the controller, as a fraction of a joint's unit
+  int controller_patience = 3;        ///< controller steps without a 0.1 % gain before it re-probes or restarts
+  bool controller_restarts = true;    ///< the controller restarts from other poses when it stalls
+  bool memory = true;                 ///< solve_sequence starts from the remembered observation nearest the target
+  bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
+  int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
@@ -162,27 +166,36 @@ struct SolverConfig {
                                  "[m] mode auto: a target_radius below this runs the precise pipeline (0 = never; "
                                  "the paper: 0.008)."});
     v(Field<double, Positive>{"handover_radius", &C::handover_radius, {},
-                              "[m] the learners' goal radius before the model-free finish takes over (precise "
-                              "pipeline)."});
+                              "[m] precise_learners: the learners' goal radius before the controller takes over."});
     v(Field<int, AtLeast>{"approach_steps", &C::approach_steps, {1},
-                          "Actions per episode while approaching the handover radius (precise pipeline)."});
+                          "precise_learners: actions per episode while approaching the handover radius."});
     v(Field<int, AtLeast>{"approach_episodes", &C::approach_episodes, {1},
-                          "Episodes of one approach before the next stage starts a new one (precise pipeline)."});
+                          "precise_learners: episodes of the approach at most (it ends at its first goal hit)."});
     v(Field<double, Positive>{"approach_action_scale", &C::approach_action_scale, {},
-                              "Multiplies the actions while approaching the handover radius (precise pipeline)."});
-    v(Field<double, Interval>{"finish_probe", &C::finish_probe, {0.0, 1.0, true, false},
-                              "Probe motion per joint of the finish, as a fraction of the smallest non-zero "
-                              "action, in (0, 1]."});
-    v(Field<double, Positive>{"finish_max_step", &C::finish_max_step, {},
-                              "Largest joint motion of one finish step, as a multiple of the largest action."});
-    v(Field<int, AtLeast>{"finish_budget", &C::finish_budget, {1},
-                          "FK evaluations of one finish's steps (after its n_active probes) before it hands back to the "
-                          "learners (>= 1)."});
-    v(Field<int, AtLeast>{"finish_patience", &C::finish_patience, {1},
-                          "Finish steps in a row without progress before it hands back (>= 1)."});
-    v(Field<int, AtLeast>{"stages", &C::stages, {1}, "Most learning stages of a precise solve (>= 1)."});
+                              "precise_learners: multiplies the actions while approaching the handover radius."});
     v(Field<bool, Any>{"keep_learners", &C::keep_learners, {},
                        "solve_sequence: the learners' weights carry over from one target to the next."});
+    v(Field<bool, Any>{"precise_learners", &C::precise_learners, {},
+                       "Precise solves: the learners approach the handover radius before the controller, and "
+                       "restarts are new approaches from rest (off: the controller alone, with uniform restarts)."});
+    v(Field<int, AtLeast>{"max_evaluations", &C::max_evaluations, {0},
+                          "FK evaluations of one precise solve at most (0 = no limit); then not_reached."});
+    v(Field<double, Positive>{"trust_radius", &C::trust_radius, {},
+                              "Largest |dq / unit|_2 of one controller step; unit = min(1, upper - lower) per joint."});
+    v(Field<double, Interval>{"controller_probe", &C::controller_probe, {0.0, 1.0, true, false},
+                              "Probe motion of the controller per joint, as a fraction of its unit, in (0, 1]."});
+    v(Field<int, AtLeast>{"controller_patience", &C::controller_patience, {1},
+                          "Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1)."});
+    v(Field<bool, Any>{"controller_restarts", &C::controller_restarts, {},
+                       "The controller restarts from other poses (remembered ones, then uniform in-limit poses) "
+                       "when it stalls; off: the solve ends not_reached where it stalls."});
+    v(Field<bool, Any>{"memory", &C::memory, {},
+                       "solve_sequence: start from the remembered observation nearest the target."});
+    v(Field<bool, Any>{"surrogate", &C::surrogate, {},
+                       "solve_sequence: fit a forward model to every observation where the arm's class has one "
+                       "(revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first."});
+    v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1},
+                          "Observations solve_sequence remembers at most; beyond it the oldest are forgotten."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},
@@ -201,6 +214,11 @@ struct SolverConfig {
   /// theta in [0, pi] so that no fk call is spent on an estimate; docs/arms.md).
   /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
+
+  /// True if a solve with this config can run the learners: the paper's mode
+  /// (target_radius >= refine_below) or precise_learners. solve_sequence runs the
+  /// precise pipeline, so it runs them only with precise_learners.
+  bool runs_learners() const { return precise_learners || target_radius >= refine_below; }
 
   /// Throws std::invalid_argument naming the first field out of range: the rule of
   /// each field, then the rules between fields (r_min < r_max, theta_min < theta_max).
