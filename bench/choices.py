@@ -9,16 +9,9 @@ experiments run over config variants on the same targets and seeds, printed as M
 - ``continuum``: ``SolverConfig.for_robot`` on continuum arms (docs/arms.md): an ablation
   of candidate action sets, tiles, offsets and attempts, n random reachable targets
   (``random_reachable(arm, n, seed=target_seed)``), solves seeded 0 + i.
-- ``precision``: the precise pipeline's handover radius and approach actions
-  (docs/algorithm.md, "Precision"): an ablation at 1 mm and 0.1 mm, n random reachable
-  targets (seed 5), solves seeded 0 + i.
-- ``keep-learners``: ``solve_sequence`` with ``keep_learners`` on and off
-  (docs/algorithm.md, "Learning carried over"): ``experiment.many_targets`` without peers.
 
     nice python bench/choices.py baxter [--n 100] [--seeds 0 1 2] [--threads 2]
     nice python bench/choices.py continuum [--n 200] [--arms stiff_flop,3x40,2x40] [--only-default] [--target-seed S]
-    nice python bench/choices.py precision [--n 200] [--arms planar,baxter,3x40,stiff_flop]
-    nice python bench/choices.py keep-learners [--n 300]
 """
 
 from __future__ import annotations
@@ -29,7 +22,6 @@ import numpy as np
 
 import marl_ik_cpp as mik
 from marl_ik_cpp import experiment as ex
-from marl_ik_cpp.specs import robot_from_spec, robot_spec
 
 
 def _median(values) -> float:
@@ -89,54 +81,6 @@ def continuum(args) -> None:
                   f"{_median([r['actions'] for r in rows]):g} |", flush=True)
 
 
-_ARMS = {"planar": "planar", "baxter": "baxter", "3x40": {"kind": "continuum", "preset": "3x40"},
-         "stiff_flop": {"kind": "continuum", "preset": "stiff_flop"}}
-#: (handover radius as a fraction of the reach, approach action scale); None = the default.
-_HANDOVERS = [None, (0.08, 2.0), (0.08, 4.0), (0.15, 4.0), (0.2, 2.0), (0.2, 4.0), (0.3, 2.0)]
-
-
-def precision(args) -> None:
-    print("| arm | radius | handover | approach actions | reached | median samples | median travel |")
-    print("|---|---|---|---|---|---|---|")
-    for name in args.arms.split(","):
-        spec = robot_spec(_ARMS[name])
-        arm = robot_from_spec(spec)
-        for radius in (1e-3, 1e-4):
-            base = mik.SolverConfig.for_robot(arm).replace(target_radius=radius)
-            variants, labels = {}, {}
-            for v in _HANDOVERS:
-                handover, scale = (base.handover_radius, base.approach_action_scale) if v is None else (
-                    v[0] * arm.reach, v[1])
-                label = "default" if v is None else f"{handover * 1000:.0f} mm"
-                variants[f"{label} x{scale:g}"] = {} if v is None else {"handover_radius": handover,
-                                                                        "approach_action_scale": scale}
-                labels[f"{label} x{scale:g}"] = (label, scale)
-            res = ex.ablation(spec, goals=args.n, goal_seed=5, seed=0, runs=1, variants=variants, config=base,
-                              threads=args.threads, progress=False)
-            for key, (label, scale) in labels.items():
-                ok = [r for r in res.rows if r["variant"] == key and r["reached"]]
-                n = sum(r["variant"] == key for r in res.rows)
-                print(f"| {name} | {radius * 1000:g} mm | {label} | x{scale:g} | {len(ok)}/{n} "
-                      f"| {_median([r['fk_evaluations'] for r in ok]):.0f} | "
-                      f"{_median([r['joint_travel'] for r in ok]):.2f} |", flush=True)
-
-
-def keep_learners(args) -> None:
-    print("| arm | radius | learners | reached | median samples, last 100 | median samples, all |")
-    print("|---|---|---|---|---|---|")
-    for robot in ("baxter", "planar"):
-        for radius in (0.008, 0.001):
-            for keep in (True, False):
-                arm = robot_from_spec(robot_spec(robot))
-                cfg = mik.SolverConfig.for_robot(arm).replace(keep_learners=keep)
-                res = ex.many_targets(robot, n=args.n, radius=radius, peers=(), config=cfg, seed=0,
-                                      threads=args.threads, progress=False)
-                samples = [r["fk_evaluations"] for r in sorted(res.rows, key=lambda r: r["index"])]
-                print(f"| {arm.name} | {1000 * radius:g} mm | {'kept' if keep else 'reset'} | "
-                      f"{sum(r['reached'] for r in res.rows)}/{len(res.rows)} | {np.median(samples[-100:]):g} | "
-                      f"{np.median(samples):g} |", flush=True)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="table", required=True)
@@ -150,13 +94,6 @@ def main() -> None:
     p.add_argument("--only-default", action="store_true", help="measure the for_robot default alone")
     p.add_argument("--target-seed", type=int, default=0, help="seed of random_reachable (default 0)")
     p.set_defaults(run=continuum)
-    p = sub.add_parser("precision", help="the handover radius and approach actions of the precise pipeline")
-    p.add_argument("--n", type=int, default=200)
-    p.add_argument("--arms", default=",".join(_ARMS))
-    p.set_defaults(run=precision)
-    p = sub.add_parser("keep-learners", help="solve_sequence with and without the learners kept")
-    p.add_argument("--n", type=int, default=300, help="targets per arm (default 300)")
-    p.set_defaults(run=keep_learners)
     for p in sub.choices.values():
         p.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
