@@ -1,6 +1,6 @@
 # Shortcuts for the scripts in scripts/; the README's two commands are
 #   bash scripts/reproduce.sh     set up, then run the paper's reproduction
-#   bash scripts/test.sh          set up, then run ctest and pytest
+#   bash scripts/test.sh          check the size limits, set up, then run ctest and pytest
 PYTHON ?= python3
 
 .PHONY: setup reproduce test bench clean
