@@ -22,18 +22,26 @@ constexpr double kRefreshGain = 1e-2;
 
 }  // namespace
 
+ArmSession::ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best, Task task,
+                       long long budget, std::function<bool()> must_stop)
+    : robot_(robot), fk_(fk), arm_(arm), best_(best), task_(std::move(task)), budget_(budget),
+      must_stop_(std::move(must_stop)), fk_start_(fk.evaluations()) {}
+
 ArmSession::ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best,
                        const Eigen::Vector3d& target, double radius, long long budget,
                        std::function<bool()> must_stop)
-    : robot_(robot), fk_(fk), arm_(arm), best_(best), target_(target), radius_(radius), budget_(budget),
-      must_stop_(std::move(must_stop)), dims_(robot.is_planar() ? 2 : 3), fk_start_(fk.evaluations()) {}
+    : ArmSession(robot, fk, arm, best, Task(robot, target, radius), budget, std::move(must_stop)) {}
 
-Eigen::Vector3d ArmSession::observe(const Eigen::VectorXd& q) {
-  const Eigen::Vector3d p = fk_.position(q);
-  arm_.move(q, p);
-  best_.offer(q, p, (p - target_).norm());
-  if (on_observation) on_observation(q, p);
-  return p;
+TipObservation ArmSession::observe(const Eigen::VectorXd& q) {
+  const TipObservation o = task_.observe(fk_, q);
+  arm_.move(q, o.p, o.R);
+  if (task_.oriented()) {
+    best_.offer(q, o.p, o.R, task_.distance(o), task_.angle(o), task_.score(o));
+  } else {
+    best_.offer(q, o.p, task_.distance(o));
+  }
+  if (on_observation) on_observation(q, o.p);
+  return o;
 }
 
 bool ArmSession::done() {
@@ -106,14 +114,14 @@ Eigen::MatrixXd Controller::probe(ArmSession& s) {
     const int j = joints[k];
     const double h = settings_.probe * unit_[static_cast<Eigen::Index>(k)];
     const Eigen::VectorXd from_q = s.arm().q;
-    const Eigen::Vector3d from_p = s.arm().p;
+    const TipObservation from = s.tip();
     Eigen::VectorXd q = from_q;
     const double mid = 0.5 * (robot.lower()[j] + robot.upper()[j]);
     q[j] = std::clamp(q[j] + (q[j] <= mid ? h : -h), robot.lower()[j], robot.upper()[j]);
     const double moved = q[j] - from_q[j];
     if (moved == 0.0) continue;  // a joint with no range cannot move the tip
-    const Eigen::Vector3d p = s.observe(q);
-    jac.col(static_cast<Eigen::Index>(k)) = (p - from_p).head(s.dims()) / moved;
+    const TipObservation to = s.observe(q);
+    jac.col(static_cast<Eigen::Index>(k)) = s.task().motion(from, to) / moved;
   }
   return jac;
 }
@@ -123,9 +131,10 @@ bool Controller::descend(ArmSession& s, Eigen::MatrixXd& jac) {
   const std::vector<int>& joints = robot.active_joints();
   const auto n = static_cast<Eigen::Index>(joints.size());
   // The descent's own best: its start may be a remembered tip, not yet observed here.
+  const Task& task = s.task();
   Eigen::VectorXd best_q = s.arm().q;
-  Eigen::Vector3d best_p = s.arm().p;
-  double best_d = (best_p - s.target()).norm();
+  TipObservation best_o = s.tip();
+  double best_d = task.score(best_o);
   double radius = settings_.trust_radius;
   double refreshed_at = std::numeric_limits<double>::infinity();
   int stall = 0;
@@ -134,23 +143,23 @@ bool Controller::descend(ArmSession& s, Eigen::MatrixXd& jac) {
     if (stall >= settings_.patience) {
       if (!settings_.refresh || !(best_d < refreshed_at * (1.0 - kRefreshGain))) return false;
       refreshed_at = best_d;
-      s.move(best_q, best_p);
+      s.move(best_q, best_o);
       jac = probe(s);
       if (s.done()) return true;
-      const double d = (s.arm().p - s.target()).norm();
+      const double d = task.score(s.tip());
       if (d < best_d) {
         best_q = s.arm().q;
-        best_p = s.arm().p;
+        best_o = s.tip();
         best_d = d;
       } else {
-        s.move(best_q, best_p);
+        s.move(best_q, best_o);
       }
       s.annotate(jac);
       stall = 0;
       radius = settings_.trust_radius;
       continue;
     }
-    const Eigen::VectorXd e = s.error(best_p);
+    const Eigen::VectorXd e = s.error(best_o);
     const Eigen::VectorXd step = detail::trust_region_step(robot, best_q, jac, e, unit_, radius);
     q_next = best_q;
     for (Eigen::Index k = 0; k < n; ++k) {
@@ -162,21 +171,21 @@ bool Controller::descend(ArmSession& s, Eigen::MatrixXd& jac) {
     if (!(moved > 0.0)) return false;  // no joint can move that way
     const double length = dq.cwiseQuotient(unit_).norm();
     const double predicted = (e - jac * dq).norm();
-    const Eigen::Vector3d p = s.observe(q_next);
-    jac += ((p - best_p).head(s.dims()) - jac * dq) * dq.transpose() / moved;  // Broyden
+    const TipObservation o = s.observe(q_next);
+    jac += (task.motion(best_o, o) - jac * dq) * dq.transpose() / moved;  // Broyden
     s.annotate(jac);
-    const double d = (p - s.target()).norm();
+    const double d = task.score(o);
     if (d < best_d) {
       stall = d < best_d * (1.0 - kProgress) ? 0 : stall + 1;
       const double rho = (best_d - d) / std::max(best_d - predicted, 1e-300);
       if (rho < 0.25) radius = std::max(0.5 * radius, kMinRadius);
       best_q = q_next;
-      best_p = p;
+      best_o = o;
       best_d = d;
     } else {
       ++stall;
       radius = std::max(kShrink * length, kMinRadius);
-      s.move(best_q, best_p);  // back to the best pose: a motion whose tip is known
+      s.move(best_q, best_o);  // back to the best pose: a motion whose tip is known
     }
   }
   return true;
@@ -190,7 +199,7 @@ ControllerEnd Controller::run(ArmSession& s, const ControllerStart& start, std::
     if (s.stopped()) return ControllerEnd::Stopped;
     return ControllerEnd::Budget;
   };
-  s.move(start.q, start.p);
+  s.move(start.q, start.p, start.R);
   Eigen::MatrixXd jac = start.jacobian;
   std::size_t next_restart = 0;
   while (!s.done()) {
@@ -208,7 +217,7 @@ ControllerEnd Controller::run(ArmSession& s, const ControllerStart& start, std::
       if (jac.cols() == 0) {
         s.observe(r.q);  // probed from here: its tip observed first
       } else {
-        s.move(r.q, r.p);  // a remembered pose with its estimate: the first step is taken from memory
+        s.move(r.q, r.p, r.R);  // a remembered pose with its estimate: the first step is taken from memory
       }
       continue;
     }

@@ -21,9 +21,11 @@ class StageRun {
         actions_(ctx.config.actions),
         start_q_(ctx.arm.q),
         start_p_(ctx.arm.p),
+        start_R_(ctx.arm.R),
         best_q_(start_q_),
         best_p_(start_p_),
-        best_reward_(reward_((best_p_ - ctx.target).norm())),  // reward of the start pose
+        best_R_(start_R_),
+        best_reward_(start_reward()),  // reward of the start pose
         best_seen_(best_reward_),
         epsilon_(ctx.config.epsilon),
         q_(ctx.robot.n_joints()) {
@@ -60,14 +62,17 @@ class StageRun {
     const SolverConfig& c = ctx_.config;
     SarsaTeam& learners = ctx_.learners;
     Eigen::Vector3d p;
+    Eigen::Matrix3d R;
     if (c.reward_guided) {
       q_ = best_q_;
       p = best_p_;
+      R = best_R_;
     } else {
       q_ = start_q_;
       p = start_p_;
+      R = start_R_;
     }
-    ctx_.arm.move(q_, p);  // back to the episode's start: a motion whose tip is known
+    ctx_.arm.move(q_, p, R);  // back to the episode's start: a motion whose tip is known
     ctx_.coder.active_features(p, s_.data());
     learners.begin_episode(s_.data(), epsilon_, ctx_.rng);
 
@@ -75,18 +80,18 @@ class StageRun {
     bool diverged = false;
     for (int step = 0; step < stage_.steps && !ctx_.must_stop(); ++step) {
       const std::vector<int>& a = learners.actions();
-      const ReachStepOutcome step_out = reach_step(ctx_.robot, ctx_.fk, reward_, ctx_.target, q_, [&](std::size_t i) {
-        return actions_[static_cast<std::size_t>(a[i])];
-      });
-      p = step_out.tip;
-      ctx_.arm.move(q_, p);
-      const double d = step_out.distance;
+      const TaskStepOutcome step_out =
+          task_step(ctx_.robot, ctx_.fk, reward_, ctx_.task, stage_.orientation, q_,
+                    [&](std::size_t i) { return actions_[static_cast<std::size_t>(a[i])]; });
+      p = step_out.tip.p;
+      R = step_out.tip.R;
+      ctx_.arm.move(q_, p, R);
       const double r = step_out.reward;
       record.accumulated_reward += r;
       ++record.steps;
       best_seen_ = std::max(best_seen_, r);
-      ctx_.best.offer(q_, p, d);
-      if (stage_best_) stage_best_->offer(q_, p, d);
+      offer(ctx_.best, step_out);
+      if (stage_best_) offer(*stage_best_, step_out);
       if (step_out.reached) {  // the goal is terminal
         learners.learn_terminal(r);
         record.reached_goal = true;
@@ -96,6 +101,7 @@ class StageRun {
         best_reward_ = r;
         best_q_ = q_;
         best_p_ = p;
+        best_R_ = R;
         if (!greedy) epsilon_ *= 0.5;
       }
       ctx_.coder.active_features(p, s_.data());
@@ -108,6 +114,24 @@ class StageRun {
     return !diverged;
   }
 
+  /// The reward of the stage's start, whose tip the arm's state holds.
+  double start_reward() const {
+    const TipObservation start{start_p_, start_R_};
+    const Task& task = ctx_.task;
+    const double d = task.distance(start);
+    if (!task.oriented() || !stage_.orientation) return reward_(d);
+    return reward_.reached(d) && task.reached(0.0, task.angle(start)) ? 0.0 : std::min(-1.0, reward_(task.score(start)));
+  }
+
+  /// Offers a step's pose to `best` (for position tasks as the distance alone).
+  void offer(BestPose& best, const TaskStepOutcome& o) const {
+    if (ctx_.task.oriented()) {
+      best.offer(q_, o.tip.p, o.tip.R, o.distance, o.angle, o.score);
+    } else {
+      best.offer(q_, o.tip.p, o.distance);
+    }
+  }
+
   const StageContext& ctx_;
   const Stage& stage_;
   BestPose* stage_best_;
@@ -116,8 +140,10 @@ class StageRun {
   std::vector<double> actions_;   // config.actions * stage.action_scale
   const Eigen::VectorXd start_q_;  // the stage's start
   const Eigen::Vector3d start_p_;
+  const Eigen::Matrix3d start_R_;
   Eigen::VectorXd best_q_;        // the start of later episodes (reward-guided mechanism)
   Eigen::Vector3d best_p_;
+  Eigen::Matrix3d best_R_;
   double best_reward_;            // reward of best_q_
   double best_seen_;              // best reward of any step of the stage
   double epsilon_;

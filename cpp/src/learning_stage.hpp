@@ -15,6 +15,7 @@
 #include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
+#include "marl_ik/task.hpp"
 #include "marl_ik/tile_coder.hpp"
 
 namespace marl_ik::detail {
@@ -62,6 +63,7 @@ struct Stage {
   int steps;            ///< actions per episode
   int episodes;         ///< episode budget
   bool first_hit;       ///< end at the first goal hit; else the paper's greedy convergence
+  bool orientation = true;  ///< an oriented task's reward and goal include its orientation (false: the position's)
 };
 
 /// What the stages of an attempt add up.
@@ -77,7 +79,7 @@ struct Tally {
 struct StageContext {
   const Robot& robot;
   const SolverConfig& config;     ///< actions, epsilon, greedy_after, reward_guided, stop_on_convergence
-  const Eigen::Vector3d& target;  ///< [m]
+  const Task& task;               ///< the target (position, pose or direction)
   ForwardKinematics& fk;          ///< every evaluation goes through it (counted there)
   SarsaTeam& learners;            ///< one agent per unlocked joint
   const TileCoder& coder;         ///< the agents' state: the tip's tile features

@@ -18,6 +18,7 @@
 #include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/solver.hpp"
+#include "marl_ik/task.hpp"
 #include "marl_ik/tile_coder.hpp"
 
 namespace marl_ik::detail {
@@ -27,8 +28,8 @@ namespace marl_ik::detail {
 /// (solve_sequence), and the caller has reset them otherwise.
 struct PreciseInputs {
   const Robot& robot;
-  const SolverConfig& config;     ///< target_radius, max_evaluations, the controller and approach fields
-  const Eigen::Vector3d& target;  ///< [m]
+  const SolverConfig& config;     ///< max_evaluations, the controller and approach fields
+  const Task& task;               ///< the target, its radius and tolerance
   ForwardKinematics& fk;          ///< every evaluation goes through it (counted there)
   Rng& rng;                       ///< every random draw of the attempt
   StopCheck& must_stop;           ///< the stop flag and the time budget

@@ -11,6 +11,7 @@
 
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 
 namespace marl_ik::detail {
 
@@ -41,6 +42,47 @@ ReachStepOutcome reach_step(const Robot& robot, ForwardKinematics& fk, const Rew
   out.distance = (out.tip - target).norm();
   out.reward = reward(out.distance);
   out.reached = reward.reached(out.distance);
+  return out;
+}
+
+/// What one reach step of a task observes.
+struct TaskStepOutcome {
+  TipObservation tip;    ///< the tip after the step (its rotation for oriented tasks)
+  double distance = 0.0; ///< |tip - target| [m]
+  double angle = 0.0;    ///< orientation error [rad] (0 for position tasks)
+  double score = 0.0;    ///< Task::score: what the best pose compares
+  double reward = 0.0;   ///< reward(distance) for position tasks; for oriented ones reward(score), 0 only in the goal
+  bool reached = false;  ///< the goal, which is terminal: reward.reached(distance), and with `orientation` the angle too
+};
+
+/// The reach step for a task: the same increments and one observation (the frame for
+/// oriented tasks). With `orientation` false an oriented task's reward and goal are its
+/// position's (an approach that leaves the orientation to the controller). For position
+/// tasks it is reach_step above, bit for bit.
+template <typename Increment>
+TaskStepOutcome task_step(const Robot& robot, ForwardKinematics& fk, const Reward& reward, const Task& task,
+                          bool orientation, Eigen::VectorXd& q, Increment&& increment) {
+  const std::vector<int>& joints = robot.active_joints();
+  const Eigen::VectorXd& lower = robot.lower();
+  const Eigen::VectorXd& upper = robot.upper();
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const int j = joints[i];
+    q[j] = std::clamp(q[j] + increment(i), lower[j], upper[j]);
+  }
+  TaskStepOutcome out;
+  out.tip = task.observe(fk, q);
+  out.distance = task.distance(out.tip);
+  if (!task.oriented() || !orientation) {
+    out.score = task.oriented() ? task.score(out.tip) : out.distance;
+    out.angle = task.angle(out.tip);
+    out.reward = reward(out.distance);
+    out.reached = reward.reached(out.distance);
+    return out;
+  }
+  out.angle = task.angle(out.tip);
+  out.score = task.score(out.tip);
+  out.reached = reward.reached(out.distance) && task.reached(0.0, out.angle);
+  out.reward = out.reached ? 0.0 : std::min(-1.0, reward(out.score));
   return out;
 }
 

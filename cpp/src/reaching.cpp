@@ -156,20 +156,21 @@ bool start_from_model(const ReachingInputs& in, SurrogateModel& model, Observati
                       ArmSession& session, const Eigen::VectorXd& unit, ControllerStart& start) {
   if (fit_due(model)) model.fit();
   Eigen::VectorXd q;
-  if (!model.ready() || !answer_on_model(in.robot, model, memory, in.target, session.arm().q, unit,
-                                         kModelTolerance * in.config.target_radius, in.rng, q)) {
+  const Eigen::Vector3d& target = in.task.target().position;
+  if (!model.ready() || !answer_on_model(in.robot, model, memory, target, session.arm().q, unit,
+                                         kModelTolerance * in.task.radius(), in.rng, q)) {
     return false;
   }
   Eigen::MatrixXd jac;
   double miss = std::numeric_limits<double>::infinity();
   for (int k = 0; k < kModelTries && !session.done(); ++k) {
-    const Eigen::Vector3d p = session.observe(q);
+    const Eigen::Vector3d p = session.observe(q).p;
     model.predict(q, jac);
     session.annotate(jac);
-    const double m = (p - in.target).norm();
+    const double m = (p - target).norm();
     if (session.done() || !(m < 0.5 * miss)) break;
     miss = m;
-    const Eigen::Vector3d aim = in.target - (p - model.predict(q));
+    const Eigen::Vector3d aim = target - (p - model.predict(q));
     double distance = 0.0;
     q = solve_on_model(in.robot, model, aim, q, unit, distance);
   }
@@ -184,7 +185,10 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   const Robot& robot = in.robot;
   const SolverConfig& c = in.config;
   Experience* ex = in.experience;
-  ArmSession session(robot, in.fk, arm, best, in.target, c.target_radius, c.max_evaluations, in.must_stop);
+  ArmSession session(robot, in.fk, arm, best, in.task, c.max_evaluations, in.must_stop);
+  const Eigen::Vector3d& target = in.task.target().position;
+  // The memory and the learnt model are of positions: oriented targets use neither.
+  if (in.task.oriented()) ex = nullptr;
   if (ex) {
     session.on_observation = [ex](const Eigen::VectorXd& q, const Eigen::Vector3d& p) {
       ex->memory.add(q, p);
@@ -194,7 +198,7 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   }
   Controller controller(robot, controller_settings(c));
   const int dims = session.dims();
-  ControllerStart start{arm.q, arm.p, Eigen::MatrixXd()};
+  ControllerStart start{arm.q, arm.p, Eigen::MatrixXd(), arm.R};
   if (ex && ex->jacobian.rows() == dims && ex->jacobian.cols() == robot.n_active()) start.jacobian = ex->jacobian;
   std::vector<ControllerStart> restarts;
   const auto finish = [&]() {
@@ -203,7 +207,8 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   };
   if (session.done()) return finish();
   // A remembered tip within the radius is confirmed by observing it (never reached from memory alone).
-  if (!std::isfinite(best.distance) && (arm.p - in.target).norm() <= c.target_radius) {
+  // An oriented target needs the tip frame where the arm stands, observed, before any step.
+  if (!std::isfinite(best.score) && (in.task.oriented() || in.task.reached(TipObservation{arm.p, arm.R}))) {
     session.observe(arm.q);
     if (start.jacobian.cols() > 0) session.annotate(start.jacobian);
     if (session.done()) return finish();
@@ -220,15 +225,15 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     // nearest (with its own Jacobian estimate), if it is nearer than where the arm is.
     // Far apart ones become the restarts.
     ControllerStart remembered;
-    if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts) &&
-        !from_model && ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0)) {
+    if (start_from_memory(robot, ex->memory, target, controller.unit(), dims, remembered, restarts) &&
+        !from_model && ((remembered.p - target).norm() < (arm.p - target).norm() || start.jacobian.cols() == 0)) {
       start = remembered;
       from_memory = true;
     }
   }
   if (!from_model && !from_memory && in.approach) {  // the learners first, then the controller from their best
     if (!in.approach(arm, best) || session.done()) return finish();
-    start = {best.q, best.p, Eigen::MatrixXd()};
+    start = {best.q, best.p, Eigen::MatrixXd(), best.R};
   }
   if (ex) restarts.push_back({robot.rest(), ex->rest_tip, Eigen::MatrixXd()});  // then the rest pose, probed
   controller.run(session, start, std::move(restarts), in.rng);

@@ -15,14 +15,15 @@
 #include "marl_ik/experience.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 
 namespace marl_ik::detail {
 
 /// What a reaching solve is given, all owned by the caller.
 struct ReachingInputs {
   const Robot& robot;
-  const SolverConfig& config;     ///< target_radius, max_evaluations and the controller fields
-  const Eigen::Vector3d& target;  ///< [m]
+  const SolverConfig& config;     ///< max_evaluations and the controller fields
+  const Task& task;               ///< the target, its radius and tolerance
   ForwardKinematics& fk;          ///< every evaluation goes through it (counted there)
   Rng& rng;                       ///< the restarts' draws
   std::function<bool()> must_stop;  ///< asked before every evaluation (stop flag, time budget)

@@ -60,6 +60,7 @@ std::string to_string(const SolveResult& r, TextLayout layout) {
       {"reached", true_false(r.reached)},
       {"error", millimetres(r.error)},
   };
+  if (r.oriented) items.push_back({"angle_error", format_double(r.angle_error * 180.0 / M_PI) + " deg"});
   if (layout == TextLayout::OneLine) {
     items.push_back({"episodes", std::to_string(r.episodes)});
     items.push_back({"actions", std::to_string(r.actions)});
@@ -102,6 +103,11 @@ std::string to_json(const SolveResult& r, bool history) {
       << ",\"attempts\":" << r.attempts << ",\"stages\":" << r.stages
       << ",\"joint_travel\":" << number(r.joint_travel) << ",\"target_distance\":" << number(r.target_distance)
       << ",\"reach\":" << number(r.reach) << ",\"seconds\":" << number(r.seconds);
+  if (r.oriented) {
+    out << ",\"angle_error\":" << number(r.angle_error) << ",\"rotation\":[";
+    for (int i = 0; i < 3; ++i) out << (i ? "," : "") << json_list(Eigen::VectorXd(r.rotation.row(i).transpose()));
+    out << "]";
+  }
   if (history) {
     const auto& h = r.history;
     out << ",\"history\":{\"accumulated_reward\":"

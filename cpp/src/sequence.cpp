@@ -11,18 +11,35 @@ namespace marl_ik {
 
 std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed,
                                                 const std::atomic<bool>* stop) {
-  const int n = static_cast<int>(targets.rows());
-  std::vector<Eigen::Vector3d> checked(n);
-  for (int i = 0; i < n; ++i) {
-    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+  std::vector<Task> tasks;
+  tasks.reserve(static_cast<std::size_t>(targets.rows()));
+  for (Eigen::Index i = 0; i < targets.rows(); ++i) {
+    tasks.emplace_back(robot_, check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]"),
+                       config_.target_radius);
   }
+  return sequence_of(tasks, seed, stop);
+}
+
+std::vector<SolveResult> Solver::solve_sequence(const std::vector<Target>& targets, uint64_t seed,
+                                                const std::atomic<bool>* stop) {
+  std::vector<Task> tasks;
+  tasks.reserve(targets.size());
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    tasks.push_back(task(check_target(targets[i], "targets[" + std::to_string(i) + "]")));
+  }
+  return sequence_of(tasks, seed, stop);
+}
+
+std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uint64_t seed,
+                                             const std::atomic<bool>* stop) {
+  const int n = static_cast<int>(tasks.size());
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   Experience& ex = sequence_->experience;
   Workspace& ws = sequence_->ws;
   std::vector<SolveResult> results(n);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d& target = checked[i];
+    const Eigen::Vector3d& target = tasks[static_cast<std::size_t>(i)].target().position;
     if (stop && stop->load(std::memory_order_relaxed)) {  // the rest of the sequence is not started
       results[i].status = Status::Interrupted;
       results[i].target = target;
@@ -52,7 +69,7 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     begin.in_sequence = true;
     begin.keep_learners = config_.keep_learners;
     begin.experience = &ex;
-    SolveResult r = run(target, seed + static_cast<uint64_t>(i), ws, stop, begin);
+    SolveResult r = run(tasks[static_cast<std::size_t>(i)], seed + static_cast<uint64_t>(i), ws, stop, begin);
     r.fk_evaluations = ws.fk.evaluations() - fk_before;
     ex.q = r.q;
     ex.tip = r.position;

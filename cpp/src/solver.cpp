@@ -15,6 +15,7 @@
 
 #include "marl_ik/agent.hpp"
 #include "marl_ik/motion.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
 #include "learning_stage.hpp"
@@ -173,21 +174,58 @@ Eigen::Vector3d Solver::check_target(const Eigen::VectorXd& target, const std::s
   return out;
 }
 
+Target Solver::check_target(const Target& target, const std::string& name) const {
+  Target out;
+  out.position = check_target(Eigen::VectorXd(target.position), name + ".position");
+  if (target.rotation) out.rotation = check_rotation(*target.rotation, name + ".rotation");
+  if (target.direction) out.direction = check_direction(*target.direction, name + ".direction");
+  if (out.rotation && out.direction) detail::fail(name, " has a rotation and a direction: give one of them");
+  return out;
+}
+
+Task Solver::task(const Target& target) const {
+  return Task(robot_, target, config_.target_radius,
+              OrientationSettings{config_.orientation_tolerance, config_.orientation_scale});
+}
+
 SolveResult Solver::solve(const Eigen::VectorXd& target, uint64_t seed,
                           const std::atomic<bool>* stop) const {
   const Eigen::Vector3d checked = check_target(target, "target");
+  Lease ws(*this);
+  return run(Task(robot_, checked, config_.target_radius), seed, *ws, stop, Begin{});
+}
+
+SolveResult Solver::solve(const Target& target, uint64_t seed, const std::atomic<bool>* stop) const {
+  const Task checked = task(check_target(target, "target"));
   Lease ws(*this);
   return run(checked, seed, *ws, stop, Begin{});
 }
 
 std::vector<SolveResult> Solver::solve_many(const Eigen::MatrixXd& targets, uint64_t seed,
                                             int threads, const std::atomic<bool>* stop) const {
-  const int n = static_cast<int>(targets.rows());
-  const int n_workers = workers(threads, n);
-  std::vector<Eigen::Vector3d> checked(n);
-  for (int i = 0; i < n; ++i) {
-    checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
+  std::vector<Task> tasks;
+  tasks.reserve(static_cast<std::size_t>(targets.rows()));
+  for (Eigen::Index i = 0; i < targets.rows(); ++i) {
+    tasks.emplace_back(robot_, check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]"),
+                       config_.target_radius);
   }
+  return solve_checked(tasks, seed, threads, stop);
+}
+
+std::vector<SolveResult> Solver::solve_many(const std::vector<Target>& targets, uint64_t seed, int threads,
+                                            const std::atomic<bool>* stop) const {
+  std::vector<Task> tasks;
+  tasks.reserve(targets.size());
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    tasks.push_back(task(check_target(targets[i], "targets[" + std::to_string(i) + "]")));
+  }
+  return solve_checked(tasks, seed, threads, stop);
+}
+
+std::vector<SolveResult> Solver::solve_checked(const std::vector<Task>& checked, uint64_t seed, int threads,
+                                               const std::atomic<bool>* stop) const {
+  const int n = static_cast<int>(checked.size());
+  const int n_workers = workers(threads, n);
   std::vector<SolveResult> results(n);
   std::atomic<int> next{0};
   std::exception_ptr error;
@@ -249,9 +287,10 @@ bool ends_the_solve(Status s) {
 
 }  // namespace
 
-SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                        const std::atomic<bool>* stop, const Begin& begin) const {
+SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                        const Begin& begin) const {
   const Clock::time_point start = Clock::now();
+  const Eigen::Vector3d& target = task.target().position;
   // A target farther than a proven reach bound plus the goal radius: no pose gets
   // within the radius, so no learning either. The rest pose is the closest one seen.
   // stableNorm keeps a 1e300 m distance finite.
@@ -262,12 +301,17 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
     if (begin.arm) {  // a sequence: the arm stays where it is, its tip known
       out.q = begin.arm->q;
       out.position = begin.arm->p;
+      out.rotation = begin.arm->R;
     } else {
       out.q = robot_.rest();
       const long long fk_before = ws.fk.evaluations();
-      out.position = ws.fk.position(out.q);
+      const TipObservation o = task.observe(ws.fk, out.q);
+      out.position = o.p;
+      out.rotation = o.R;
       out.fk_evaluations = ws.fk.evaluations() - fk_before;
     }
+    out.oriented = task.oriented();
+    out.angle_error = task.angle(TipObservation{out.position, out.rotation});
     out.target = target;
     out.error = (out.position - target).stableNorm();
     out.target_distance = distance;
@@ -279,7 +323,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
   }
   SolveResult res;
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
-    SolveResult next = run_attempt(target, attempt_seed(seed, attempt), ws, stop, start, begin);
+    SolveResult next = run_attempt(task, attempt_seed(seed, attempt), ws, stop, start, begin);
     for (EpisodeRecord& e : next.history) e.attempt = attempt;
     if (attempt == 0) {
       res = std::move(next);
@@ -296,7 +340,9 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
       if (next.error < res.error || next.reached) {
         res.q = next.q;
         res.position = next.position;
+        res.rotation = next.rotation;
         res.error = next.error;
+        res.angle_error = next.angle_error;
         res.reached = next.reached;
         res.status = next.status;
       } else if (interrupted) {
@@ -332,9 +378,9 @@ SolveMode pipeline(const SolverConfig& c, bool in_sequence) {
 
 }  // namespace
 
-SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                                const std::atomic<bool>* stop, Clock::time_point start,
-                                const Begin& begin) const {
+SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                                Clock::time_point start, const Begin& begin) const {
+  const Eigen::Vector3d& target = task.target().position;
   if (!begin.keep_learners) ws.learner.reset();
   const long long fk_before = ws.fk.evaluations();
   Rng rng(seed);
@@ -347,44 +393,54 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
     arm.travel = 0.0;
   } else {  // the arm starts at rest; observing its tip is the first sample
     arm.q = robot_.rest();
-    arm.p = ws.fk.position(arm.q);
+    const TipObservation o = task.observe(ws.fk, arm.q);
+    arm.p = o.p;
+    arm.R = o.R;
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};
+  if (task.oriented()) {
+    const TipObservation o{arm.p, arm.R};
+    best.R = arm.R;
+    best.angle = task.angle(o);
+    best.score = task.score(o);
+  }
   // In a sequence the arm's tip is remembered, not observed: only an observation of
   // this solve may reach the target.
-  if (begin.experience) best.distance = std::numeric_limits<double>::infinity();
+  if (begin.experience) best.distance = best.score = std::numeric_limits<double>::infinity();
 
   SolveResult res;
   res.target = target;
   res.reach = robot_.reach();
   res.target_distance = (target - robot_.origin()).norm();
-  const Reward goal{config_.target_radius, config_.reward_quantum};
   detail::Tally tally;
   const SolveMode mode = pipeline(config_, begin.in_sequence);
-  if (goal.reached(best.distance)) {  // the start is already inside the target radius
+  if (task.reached(best.distance, best.angle)) {  // the start already reaches the target
     res.status = mode == SolveMode::Precise ? Status::Reached : Status::Converged;
   } else if (mode == SolveMode::Precise ||
              (mode == SolveMode::Auto && config_.target_radius < config_.refine_below)) {
-    detail::PreciseInputs in{robot_, config_,   target,  ws.fk,    rng, must_stop, ws.learner,
-                             coder_, rest_tip, begin.experience};
+    detail::PreciseInputs in{robot_, config_, task, ws.fk, rng, must_stop, ws.learner, coder_, rest_tip,
+                             begin.experience};
     detail::PreciseOutcome out = detail::run_precise(in, arm, best);
     res.status = out.status;
     tally = std::move(out.tally);
   } else {  // the paper's single stage
     tally.history.reserve(static_cast<std::size_t>(config_.episodes));
-    const detail::StageContext ctx{robot_, config_, target, ws.fk, ws.learner, coder_, rng, must_stop, arm, best, tally};
+    const detail::StageContext ctx{robot_, config_, task, ws.fk, ws.learner, coder_, rng, must_stop, arm, best, tally};
     const detail::Stage paper{config_.target_radius, config_.reward_quantum, 1.0, config_.steps, config_.episodes, false};
     const detail::StageEnd end = detail::run_stage(ctx, paper);
     tally.stages = 1;
-    res.status = paper_status(end, must_stop, goal.reached(best.distance), tally.goal_hits, res.target_distance,
-                              res.reach);
+    res.status = paper_status(end, must_stop, task.reached(best.distance, best.angle), tally.goal_hits,
+                              res.target_distance, res.reach);
   }
-  arm.move(best.q, best.p);  // the arm ends at the pose it returns
+  arm.move(best.q, best.p, best.R);  // the arm ends at the pose it returns
   res.q = best.q;
   res.position = best.p;
   res.error = std::isfinite(best.distance) ? best.distance : (best.p - target).norm();
-  res.reached = goal.reached(best.distance);
+  res.angle_error = std::isfinite(best.score) ? best.angle : task.angle(TipObservation{best.p, best.R});
+  res.rotation = best.R;
+  res.oriented = task.oriented();
+  res.reached = task.reached(best.distance, best.angle);
   res.history = std::move(tally.history);
   res.episodes = static_cast<int>(res.history.size());
   res.actions = tally.actions;

@@ -10,7 +10,9 @@
 #include "convert.hpp"
 #include "marl_ik/result_format.hpp"
 #include "marl_ik/reward.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/solver.hpp"
+#include "marl_ik/task.hpp"
 #include "marl_ik/tile_coder.hpp"
 
 namespace marl_ik::bindings {
@@ -21,6 +23,77 @@ py::array history_array(const std::vector<EpisodeRecord>& h) {
   py::array_t<EpisodeRecord> out(static_cast<py::ssize_t>(h.size()));
   std::copy(h.begin(), h.end(), out.mutable_data());
   return std::move(out);
+}
+
+/// True if `targets` holds oriented targets: an (N, 4, 4) or (4, 4) array, or directions are given.
+bool oriented(const Array& a, const py::object& directions, int pose_ndim) {
+  return a.ndim() == pose_ndim || !directions.is_none();
+}
+
+/// The shape of an array, "(3, 4)", for messages.
+std::string shape_of(const Array& a) {
+  std::string out = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) out += (i ? ", " : "") + std::to_string(a.shape(i));
+  return out + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// A pose target from a 4 x 4 block (checked by the core as check_pose, naming `name`).
+Target pose_target(const double* data, const std::string& name) {
+  using RowMajor4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+  const Eigen::Isometry3d pose = check_pose(Eigen::Map<const RowMajor4>(data), name);
+  Target t;
+  t.position = pose.translation();
+  t.rotation = pose.linear();
+  return t;
+}
+
+/// One target: a position (shape (3,) or (2,)), a pose (shape (4, 4)), or a position with
+/// a direction (shape (3,)).
+Target one_target(const py::object& target, const py::object& direction) {
+  const Array a = to_array(target, "target");
+  if (a.ndim() == 2) {
+    if (a.shape(0) != 4 || a.shape(1) != 4) {
+      throw py::value_error("target must have shape (3,), (2,) or (4, 4), got " + shape_of(a));
+    }
+    if (!direction.is_none()) throw py::value_error("target is a pose (4, 4): it takes no direction");
+    return pose_target(a.data(), "target");
+  }
+  const Eigen::VectorXd p = to_vector(target, "target");
+  if (p.size() != 3) throw py::value_error("target with a direction must have shape (3,), got " + shape_of(a));
+  Target t;
+  t.position = p;
+  t.direction = to_vector(direction, "direction");  // size and length checked by the core
+  return t;
+}
+
+/// Targets: positions (N, 3) / (N, 2), poses (N, 4, 4), or positions with directions (N, 3).
+std::vector<Target> many_targets(const py::object& targets, const py::object& directions) {
+  const Array a = to_array(targets, "targets");
+  std::vector<Target> out;
+  if (a.ndim() == 3) {
+    if (a.shape(1) != 4 || a.shape(2) != 4) {
+      throw py::value_error("targets must have shape (N, 3), (N, 2) or (N, 4, 4), got " + shape_of(a));
+    }
+    if (!directions.is_none()) throw py::value_error("targets are poses (N, 4, 4): they take no directions");
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+      out.push_back(pose_target(a.data() + 16 * i, "targets[" + std::to_string(i) + "]"));
+    }
+    return out;
+  }
+  const Eigen::MatrixXd p = to_matrix(targets, "targets");
+  const Eigen::MatrixXd d = to_matrix(directions, "directions", "one direction per row");
+  if (d.rows() != p.rows() || d.cols() != 3) {
+    throw py::value_error("directions must have shape (" + std::to_string(p.rows()) + ", 3), one per target, got (" +
+                          std::to_string(d.rows()) + ", " + std::to_string(d.cols()) + ")");
+  }
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    if (p.cols() != 3) throw py::value_error("targets with directions must have shape (N, 3)");
+    Target t;
+    t.position = p.row(i).transpose();
+    t.direction = d.row(i).transpose();
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 }  // namespace
@@ -35,7 +108,13 @@ void bind_solver(py::module_& m) {
       .def_readonly("position", &SolveResult::position, "Tip position at q [m], shape (3,).")
       .def_readonly("target", &SolveResult::target, "Target [m], shape (3,).")
       .def_readonly("error", &SolveResult::error, "|position - target| [m].")
-      .def_readonly("reached", &SolveResult::reached, "error <= target_radius.")
+      .def_readonly("reached", &SolveResult::reached,
+                    "error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance).")
+      .def_readonly("oriented", &SolveResult::oriented, "True if the target was a pose or a direction.")
+      .def_readonly("angle_error", &SolveResult::angle_error,
+                    "Pose and direction targets: the orientation error at q [rad]; 0 for positions.")
+      .def_readonly("rotation", &SolveResult::rotation,
+                    "Pose and direction targets: the tip's rotation at q, shape (3, 3); the identity for positions.")
       .def_readonly("episodes", &SolveResult::episodes, "Episodes run (to convergence when converged).")
       .def_readonly("actions", &SolveResult::actions, "Actions taken over all episodes.")
       .def_readonly("fk_evaluations", &SolveResult::fk_evaluations)
@@ -82,22 +161,37 @@ void bind_solver(py::module_& m) {
   py::class_<Solver>(m, "Solver", "Multi-agent Sarsa(lambda) IK solver for one robot and config.")
       .def(py::init<Robot, SolverConfig>(), py::arg("robot"), py::arg("config") = SolverConfig::paper_planar())
       .def("solve",
-           [](const Solver& s, const py::object& target, uint64_t seed) {
-             const Eigen::VectorXd t = to_vector(target, "target");
-             return run_interruptible<SolveResult>(
-                 [&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
+           [](const Solver& s, const py::object& target, uint64_t seed, const py::object& direction) {
+             const Array a = to_array(target, "target");
+             if (!oriented(a, direction, 2)) {
+               const Eigen::VectorXd t = to_vector(target, "target");
+               return run_interruptible<SolveResult>(
+                   [&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
+             }
+             const Target t = one_target(target, direction);
+             return run_interruptible<SolveResult>([&](const std::atomic<bool>* stop) { return s.solve(t, seed, stop); });
            },
-           py::arg("target"), py::kw_only(), py::arg("seed") = 0,
-           "Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.\n"
-           "The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.")
+           py::arg("target"), py::kw_only(), py::arg("seed") = 0, py::arg("direction") = py::none(),
+           "Solve for target: a position [m], shape (3,) or (2,) for planar arms; a pose, shape (4, 4) (a\n"
+           "homogeneous transform: reached within target_radius and orientation_tolerance); or a position\n"
+           "with direction, shape (3,), a vector the robot's tool axis must point along (it may spin about\n"
+           "it). Oriented targets need an arm with frames (Robot.has_orientation). The same seed gives the\n"
+           "same result. The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.")
       .def("solve_many",
-           [](const Solver& s, const py::object& targets, uint64_t seed, int threads) {
-             const Eigen::MatrixXd t = to_matrix(targets, "targets");
+           [](const Solver& s, const py::object& targets, uint64_t seed, int threads, const py::object& directions) {
+             if (!oriented(to_array(targets, "targets"), directions, 3)) {
+               const Eigen::MatrixXd t = to_matrix(targets, "targets");
+               return run_interruptible<std::vector<SolveResult>>(
+                   [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
+             }
+             const std::vector<Target> t = many_targets(targets, directions);
              return run_interruptible<std::vector<SolveResult>>(
                  [&](const std::atomic<bool>* stop) { return s.solve_many(t, seed, threads, stop); });
            },
            py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("threads") = 0,
-           "Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads "
+           py::arg("directions") = py::none(),
+           "Solve each target, shape (N, 3) or (N, 2), poses (N, 4, 4), or positions (N, 3) with directions "
+           "(N, 3), with seed + i, on workers(threads, N) threads "
            "(threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. "
            "RuntimeError if a thread cannot be started.")
       .def("workers", &Solver::workers, py::arg("threads"), py::arg("n_targets"),
@@ -108,12 +202,17 @@ void bind_solver(py::module_& m) {
       .def_property_readonly("idle_learners", &Solver::idle_learners,
                              "Learners kept for the next solves (at most cores).")
       .def("solve_sequence",
-           [](Solver& s, const py::object& targets, uint64_t seed) {
-             const Eigen::MatrixXd t = to_matrix(targets, "targets");
+           [](Solver& s, const py::object& targets, uint64_t seed, const py::object& directions) {
+             if (!oriented(to_array(targets, "targets"), directions, 3)) {
+               const Eigen::MatrixXd t = to_matrix(targets, "targets");
+               return run_interruptible<std::vector<SolveResult>>(
+                   [&](const std::atomic<bool>* stop) { return s.solve_sequence(t, seed, stop); });
+             }
+             const std::vector<Target> t = many_targets(targets, directions);
              return run_interruptible<std::vector<SolveResult>>(
                  [&](const std::atomic<bool>* stop) { return s.solve_sequence(t, seed, stop); });
            },
-           py::arg("targets"), py::kw_only(), py::arg("seed") = 0,
+           py::arg("targets"), py::kw_only(), py::arg("seed") = 0, py::arg("directions") = py::none(),
            "Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt "
            "from one target to the next (the pose, a memory of solved targets with their poses and Jacobian "
            "estimates, the learners). Target i uses seed + i. The experience persists across calls.")

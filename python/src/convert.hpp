@@ -51,6 +51,17 @@ inline Eigen::MatrixXd to_matrix(const py::handle& obj, const char* name, const 
   return Eigen::Map<const RowMajor>(a.data(), a.shape(0), a.shape(1));
 }
 
+/// Any-dimensional float64 array from any array-like, or ValueError naming `name`.
+inline Array to_array(const py::handle& obj, const char* name) {
+  Array a;
+  try {
+    a = Array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a) throw py::value_error(std::string(name) + " must be an array of numbers");
+  return a;
+}
+
 /// Runs `solve` on a worker thread while this thread, which holds the GIL,
 /// checks for signals every 50 ms. On Ctrl-C the stop flag ends the solve
 /// within a few hundred steps, the worker is joined, and KeyboardInterrupt

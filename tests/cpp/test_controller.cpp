@@ -30,7 +30,7 @@ struct Scene {
       : robot(r), fk(r), target(t), session(robot, fk, arm, best, target, radius, budget, [] { return false; }) {
     arm.q = robot.rest();
     best = {arm.q, Eigen::Vector3d::Zero(), std::numeric_limits<double>::infinity()};
-    arm.p = session.observe(arm.q);
+    arm.p = session.observe(arm.q).p;
   }
   ControllerEnd go(uint64_t seed = 0) {
     Controller c(robot, ControllerSettings{});

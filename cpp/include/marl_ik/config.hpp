@@ -115,6 +115,10 @@ struct SolverConfig {
   bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
   int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
 
+  // --- oriented targets (poses and tool directions; task.hpp) ---
+  double orientation_tolerance = 0.5 * M_PI / 180.0;  ///< [rad] largest orientation error a reached pose may have
+  double orientation_scale = 0.1;     ///< [m/rad] how much a radian of orientation error weighs against a metre
+
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
@@ -196,6 +200,12 @@ struct SolverConfig {
                        "(revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first."});
     v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1},
                           "Observations solve_sequence remembers at most; beyond it the oldest are forgotten."});
+    v(Field<double, Interval>{"orientation_tolerance", &C::orientation_tolerance, {0.0, M_PI, true, false},
+                              "[rad] pose and direction targets: the largest orientation error reached, in (0, pi] "
+                              "(default 0.5 degree)."});
+    v(Field<double, Positive>{"orientation_scale", &C::orientation_scale, {},
+                              "[m/rad] pose and direction targets: the length a radian of orientation error "
+                              "weighs as in the controller's error and the learners' reward."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},

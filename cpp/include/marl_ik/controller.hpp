@@ -17,6 +17,7 @@
 #include "marl_ik/agent.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 
 namespace marl_ik {
 
@@ -32,39 +33,46 @@ struct ControllerSettings {
 /// A start the controller may use: a pose, its tip as last observed, and a Jacobian
 /// estimate there (0 columns: none; it probes first).
 struct ControllerStart {
-  Eigen::VectorXd q;                            ///< [rad or m], size n_joints
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< [m] the tip at q, as observed
-  Eigen::MatrixXd jacobian;                     ///< dims x n_active, or 0 columns
+  Eigen::VectorXd q;                                ///< [rad or m], size n_joints
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();      ///< [m] the tip at q, as observed
+  Eigen::MatrixXd jacobian;                         ///< Task::rows() x n_active, or 0 columns
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< the tip's rotation at q (oriented targets)
 };
 
 /// The arm as a solve drives it: every observation is counted and offered to the best
 /// pose, every motion adds to the travel, the budget and the stop check are shared.
 class ArmSession {
  public:
-  /// `fk` evaluates (and counts), `arm` is where the arm is; `best` keeps the closest
-  /// pose to `target` [m]; `budget`: most evaluations of `fk` from now on (0: no limit);
+  /// `fk` evaluates (and counts), `arm` is where the arm is; `best` keeps the best pose
+  /// for `task`; `budget`: most evaluations of `fk` from now on (0: no limit);
   /// `must_stop` is asked before every evaluation (time budget, stop flag).
-  ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best,
-             const Eigen::Vector3d& target, double radius, long long budget,
+  ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best, Task task, long long budget,
              std::function<bool()> must_stop);
+  /// The same for a position target [m] within `radius` [m].
+  ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best,
+             const Eigen::Vector3d& target, double radius, long long budget, std::function<bool()> must_stop);
 
-  /// Moves the arm to q [rad or m], size n_joints, and observes its tip [m].
-  Eigen::Vector3d observe(const Eigen::VectorXd& q);
-  /// Moves the arm to q whose tip p is known (no evaluation).
-  void move(const Eigen::VectorXd& q, const Eigen::Vector3d& p) { arm_.move(q, p); }
-  /// True once the best pose is within the radius, the budget is spent or must_stop().
+  /// Moves the arm to q [rad or m], size n_joints, and observes its tip.
+  TipObservation observe(const Eigen::VectorXd& q);
+  /// Moves the arm to q whose tip is known (no evaluation).
+  void move(const Eigen::VectorXd& q, const TipObservation& o) { arm_.move(q, o.p, o.R); }
+  void move(const Eigen::VectorXd& q, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) { arm_.move(q, p, R); }
+  /// True once the best pose reaches the target, the budget is spent or must_stop().
   bool done();
-  /// True if the best pose is within the radius.
-  bool reached() const { return best_.distance <= radius_; }
+  /// True if the best pose is within the radius (and the orientation tolerance).
+  bool reached() const { return task_.reached(best_.distance, best_.angle); }
   /// True if the caller's check ended the session.
   bool stopped() const { return stopped_; }
 
   const Robot& robot() const { return robot_; }
   const ArmState& arm() const { return arm_; }
   const BestPose& best() const { return best_; }
-  const Eigen::Vector3d& target() const { return target_; }
-  /// Rows of the task: 2 (x, y) for planar arms, else 3.
-  int dims() const { return dims_; }
+  /// The arm's tip as last observed or moved to.
+  TipObservation tip() const { return {arm_.p, arm_.R}; }
+  const Task& task() const { return task_; }
+  const Eigen::Vector3d& target() const { return task_.target().position; }
+  /// Rows of the task: 2 (x, y) for planar arms, 3 for positions, 6 for oriented targets.
+  int dims() const { return task_.rows(); }
   /// Evaluations of `fk` since the session began (its own, and any other user's, such as
   /// the learners' approach): the budget counts them all.
   long long evaluations() const { return fk_.evaluations() - fk_start_; }
@@ -79,19 +87,17 @@ class ArmSession {
     if (on_jacobian) on_jacobian(jac);
   }
 
-  /// The task-space error target - p, size dims().
-  Eigen::VectorXd error(const Eigen::Vector3d& p) const { return (target_ - p).head(dims_); }
+  /// The task's error target - observation, size dims().
+  Eigen::VectorXd error(const TipObservation& o) const { return task_.error(o); }
 
  private:
   const Robot& robot_;
   ForwardKinematics& fk_;
   ArmState& arm_;
   BestPose& best_;
-  Eigen::Vector3d target_;
-  double radius_;
+  Task task_;
   long long budget_;
   std::function<bool()> must_stop_;
-  int dims_;
   long long fk_start_;
   bool stopped_ = false;
 };

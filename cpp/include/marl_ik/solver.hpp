@@ -16,6 +16,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/experience.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 #include "marl_ik/tile_coder.hpp"
 
 namespace marl_ik {
@@ -53,7 +54,10 @@ struct SolveResult {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< tip at q [m]
   Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
   double error = 0.0;          ///< |position - target| [m]
-  bool reached = false;        ///< error <= target_radius
+  bool reached = false;        ///< error <= target_radius (and angle_error <= orientation_tolerance)
+  bool oriented = false;       ///< the target was a pose or a direction (angle_error and rotation hold)
+  double angle_error = 0.0;    ///< oriented targets: the orientation error at q [rad]; 0 for positions
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< oriented targets: the tip's rotation at q
   int episodes = 0;            ///< episodes run over all attempts: with one attempt and
                                ///< stop_on_convergence, the episodes to convergence when Converged
   long long actions = 0;       ///< actions taken over all episodes
@@ -92,6 +96,11 @@ class Solver {
   /// few hundred steps with status Interrupted.
   SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
                     const std::atomic<bool>* stop = nullptr) const;
+  /// Solves for a target of any kind: a position, a pose (target.rotation) or a position
+  /// with a tool direction (target.direction), checked as check_target does. Oriented
+  /// targets need an arm with frames (Robot::has_orientation) and are reached within
+  /// target_radius and orientation_tolerance.
+  SolveResult solve(const Target& target, uint64_t seed = 0, const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
   /// on workers(threads, N) threads. Equal to solving them one by one.
   /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
@@ -99,6 +108,9 @@ class Solver {
   /// started (the started ones finish their current target and are joined first).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
+                                      const std::atomic<bool>* stop = nullptr) const;
+  /// The same for targets of any kind; errors name "targets[i]".
+  std::vector<SolveResult> solve_many(const std::vector<Target>& targets, uint64_t seed = 0, int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
   /// The worker threads solve_many uses for n_targets targets when asked for `threads`:
   /// `threads` (0: cores()) capped at cores(), since solves are CPU-bound and each worker
@@ -122,6 +134,10 @@ class Solver {
   /// persists across calls (forget() clears it; save() keeps it). Not for two
   /// threads at once: calls on one solver run one after the other.
   std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
+                                          const std::atomic<bool>* stop = nullptr);
+  /// The same for targets of any kind. The memory and the learnt model hold positions:
+  /// oriented targets start where the arm is and use neither.
+  std::vector<SolveResult> solve_sequence(const std::vector<Target>& targets, uint64_t seed = 0,
                                           const std::atomic<bool>* stop = nullptr);
   /// A copy of what solve_sequence has learnt so far.
   Experience experience() const;
@@ -148,6 +164,11 @@ class Solver {
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
   Eigen::Vector3d check_target(const Eigen::VectorXd& target, const std::string& name) const;
+  /// A target of any kind, checked: its position as above, a rotation as check_rotation,
+  /// a direction as check_direction (normalised), not both; errors name `name`.
+  Target check_target(const Target& target, const std::string& name) const;
+  /// The task of one solve of `target` (checked) with this config's radius and tolerances.
+  Task task(const Target& target) const;
 
   const Robot& robot() const { return robot_; }
   const SolverConfig& config() const { return config_; }
@@ -170,12 +191,17 @@ class Solver {
   struct Sequence;       // the experience of solve_sequence and its workspace
   /// An empty experience for this robot and config (memory, surrogate).
   Experience fresh_experience() const;
-  SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                  const std::atomic<bool>* stop, const Begin& begin) const;
+  SolveResult run(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                  const Begin& begin) const;
+  /// Solves the checked rows of a matrix or list of targets (solve_many's work).
+  std::vector<SolveResult> solve_checked(const std::vector<Task>& tasks, uint64_t seed, int threads,
+                                         const std::atomic<bool>* stop) const;
+  /// solve_sequence's work on checked targets.
+  std::vector<SolveResult> sequence_of(const std::vector<Task>& tasks, uint64_t seed, const std::atomic<bool>* stop);
   /// One attempt seeded `seed`: the paper's single stage or the precise pipeline (as
   /// config.mode chooses; cpp/src/precise.hpp); `start` is when the solve began.
-  SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
+  SolveResult run_attempt(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                          Clock::time_point start, const Begin& begin) const;
 
   Robot robot_;
   SolverConfig config_;
