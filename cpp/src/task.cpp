@@ -57,7 +57,10 @@ Eigen::VectorXd Task::motion(const TipObservation& from, const TipObservation& t
   Eigen::VectorXd m(rows_);
   m.head(dims_) = (to.p - from.p).head(dims_);
   if (target_.rotation) {
-    m.tail<3>() = scale_ * rotation_error(from.R, to.R);
+    // The change of the error itself (not the tip's angular motion): far from the target
+    // the rotation vector's change differs from the angular motion, and the step and its
+    // predicted gain are taken in the error's coordinates.
+    m.tail<3>() = scale_ * (rotation_error(from.R, *target_.rotation) - rotation_error(to.R, *target_.rotation));
   } else if (target_.direction) {
     m.tail<3>() = scale_ * (to.R * tool_axis_ - from.R * tool_axis_);
   }

@@ -12,6 +12,13 @@ poses, from the start), wall time.
 - :func:`nelder_mead_solve`: ``scipy.optimize.minimize(method="Nelder-Mead")`` with
   bounds (xatol = fatol = 1e-7).
 
+Every peer also takes pose and direction targets, like ``Solver.solve``: a (4, 4) target
+(position and orientation) or a position with ``direction=`` (the tool axis must point
+along it). Their residual is then the solver's: the position difference, then
+``orientation_scale`` [m/rad] times the rotation vector to the target's orientation (or
+times ``direction - tool axis``); they observe ``robot.fk_pose`` and stop when the
+position is within the radius and the angle within ``orientation_tolerance`` [rad].
+
 They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
 """
 
@@ -21,6 +28,8 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
+from ._core import angle_between, rotation_error
 
 __all__ = ["PeerResult", "cmaes_solve", "nelder_mead_solve", "PEERS"]
 
@@ -35,6 +44,67 @@ class PeerResult:
     fk_evaluations: int
     joint_travel: float  #: [rad or m]
     seconds: float
+    angle_error: float = 0.0  #: [rad] pose and direction targets: the orientation error at q
+
+
+#: The solver's defaults (SolverConfig.orientation_tolerance and orientation_scale).
+ORIENTATION_TOLERANCE = np.radians(0.5)  #: [rad]
+ORIENTATION_SCALE = 0.1  #: [m/rad]
+
+
+class _Goal:
+    """A target as the peers see it (the solver's Task): observe q, the residual point y
+    whose goal is `self.y` (so goal - y is the solver's error), the score |goal - y| the
+    peers minimise, and the goal test."""
+
+    def __init__(self, robot, target, radius, direction=None, orientation_tolerance=ORIENTATION_TOLERANCE,
+                 orientation_scale=ORIENTATION_SCALE):
+        t = np.asarray(target, dtype=float)
+        self.robot, self.radius = robot, float(radius)
+        self.dims = 2 if robot.dims == 2 else 3
+        self.rotation = self.direction = None
+        if t.shape == (4, 4):
+            if direction is not None:
+                raise ValueError("target is a pose (4, 4): it takes no direction")
+            self.rotation, t = t[:3, :3], t[:3, 3]
+        elif direction is not None:
+            d = np.asarray(direction, dtype=float)
+            if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0.0:
+                raise ValueError(f"direction must be a finite vector of shape (3,), not of length 0, got {d!r}")
+            self.direction = d / np.linalg.norm(d)
+        self.oriented = self.rotation is not None or self.direction is not None
+        if self.oriented and not robot.has_orientation:
+            raise ValueError(f"'{robot.name}' gives no tip frame: it takes position targets only")
+        self.position = t[: self.dims]
+        self.tolerance, self.scale = float(orientation_tolerance), float(orientation_scale)
+        self.axis = np.asarray(robot.tool_axis, dtype=float) if self.oriented else None
+        self.y = np.concatenate([self.position, self.direction * self.scale]) if self.direction is not None else (
+            np.concatenate([self.position, np.zeros(3)]) if self.rotation is not None else self.position)
+
+    def observe(self, q):
+        """(y, distance [m], angle [rad]) at q: one FK evaluation."""
+        if not self.oriented:
+            p = np.asarray(self.robot.fk(q), dtype=float)[: self.dims]
+            return p, float(np.linalg.norm(p - self.position)), 0.0
+        frame = np.asarray(self.robot.fk_pose(q), dtype=float)
+        p, rot = frame[:3, 3], frame[:3, :3]
+        if self.rotation is not None:
+            w = rotation_error(rot, self.rotation)
+            y, angle = np.concatenate([p, -self.scale * w]), float(np.linalg.norm(w))
+        else:
+            a = rot @ self.axis
+            y, angle = np.concatenate([p, self.scale * a]), float(angle_between(a, self.direction))
+        return y, float(np.linalg.norm(p - self.position)), angle
+
+    def score(self, y, distance) -> float:
+        return float(np.linalg.norm(self.y - y)) if self.oriented else distance
+
+    def reached(self, distance, angle) -> bool:
+        return distance <= self.radius and angle <= self.tolerance
+
+    def key(self, y, distance, angle) -> tuple:
+        """Orders observations: reached ones first, then by score."""
+        return (not self.reached(distance, angle), self.score(y, distance))
 
 
 class _Reached(Exception):
@@ -44,13 +114,13 @@ class _Reached(Exception):
 class _Objective:
     """Counts evaluations and travel; raises _Reached at the first one within the radius."""
 
-    def __init__(self, robot, target, radius, start, max_evaluations):
-        self.robot, self.target, self.radius = robot, np.asarray(target, dtype=float), float(radius)
+    def __init__(self, robot, goal: _Goal, start, max_evaluations):
+        self.robot, self.goal = robot, goal
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.q = np.array(start, dtype=float)
         self.prev = self.q[self.active].copy()
         self.evaluations, self.travel = 0, 0.0
-        self.best_d, self.best_q = np.inf, self.q.copy()
+        self.best_key, self.best_d, self.best_angle, self.best_q = (True, np.inf), np.inf, np.inf, self.q.copy()
         self.max_evaluations = max_evaluations
 
     def __call__(self, x) -> float:
@@ -58,19 +128,20 @@ class _Objective:
             raise _Reached  # out of budget: stop the optimiser the same way
         x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
         self.q[self.active] = x
-        d = float(np.linalg.norm(self.robot.fk(self.q) - self.target))
+        y, d, angle = self.goal.observe(self.q)
+        score, key = self.goal.score(y, d), self.goal.key(y, d, angle)
         self.evaluations += 1
         self.travel += float(np.abs(x - self.prev).sum())
         self.prev = x
-        if d < self.best_d:
-            self.best_d, self.best_q = d, self.q.copy()
-        if d <= self.radius:
+        if key < self.best_key:
+            self.best_key, self.best_d, self.best_angle, self.best_q = key, d, angle, self.q.copy()
+        if self.goal.reached(d, angle):
             raise _Reached
-        return d
+        return score
 
     def result(self, t0: float) -> PeerResult:
-        return PeerResult(bool(self.best_d <= self.radius), self.best_d, self.best_q, self.evaluations, self.travel,
-                          time.perf_counter() - t0)
+        return PeerResult(self.goal.reached(self.best_d, self.best_angle), self.best_d, self.best_q,
+                          self.evaluations, self.travel, time.perf_counter() - t0, self.best_angle)
 
 
 def _start(robot, start):
@@ -78,7 +149,7 @@ def _start(robot, start):
 
 
 def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0.3, start=None,
-                max_evaluations: int = 20000) -> PeerResult:
+                max_evaluations: int = 20000, **orientation) -> PeerResult:
     """CMA-ES (PyPI ``cmaes``) from the rest pose (or `start`) with step size `sigma`
     [rad or m], bounded by the joint limits; stops within `radius` [m] or after
     `max_evaluations`."""
@@ -86,7 +157,7 @@ def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0
 
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, target, radius, q0, max_evaluations)
+    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations)
     lo, hi = robot.lower[f.active], robot.upper[f.active]
     span = hi - lo
     mean = np.clip(q0[f.active], lo + 1e-9 * span, hi - 1e-9 * span)
@@ -104,7 +175,7 @@ def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0
 
 
 def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluations: int = 20000,
-                      seed: int = 0) -> PeerResult:
+                      seed: int = 0, **orientation) -> PeerResult:
     """scipy's Nelder-Mead on the tip distance from the rest pose (or `start`), bounded
     by the joint limits; stops within `radius` [m], at convergence (xatol = fatol =
     1e-7) or after `max_evaluations`. `seed` is unused (it is deterministic)."""
@@ -113,7 +184,7 @@ def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluatio
     del seed
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, target, radius, q0, max_evaluations)
+    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations)
     lo, hi = robot.lower[f.active], robot.upper[f.active]
     try:
         minimize(f, q0[f.active], method="Nelder-Mead", bounds=list(zip(lo, hi)),
@@ -132,22 +203,29 @@ PEERS = {"cmaes": cmaes_solve, "nelder_mead": nelder_mead_solve}
 class _Arm:
     """An arm driven by a peer: every evaluation is counted, every motion adds |dq|_1 to
     the travel (returns to a pose whose tip is known too), the best pose is kept, and the
-    run ends at the first evaluation within the radius or when the budget is spent."""
+    run ends at the first evaluation that reaches the goal or when the budget is spent.
+    Observations are residual points y (the tip position, for positions): the goal is
+    `target`, the error target - y."""
 
-    def __init__(self, robot, target, radius, start, max_evaluations):
-        self.robot = robot
+    def __init__(self, robot, goal: _Goal, start, max_evaluations):
+        self.robot, self.goal = robot, goal
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.lo, self.hi = robot.lower[self.active], robot.upper[self.active]
-        self.dims = 2 if robot.dims == 2 else 3
-        self.target = np.asarray(target, dtype=float)[: self.dims]
-        self.radius = float(radius)
+        self.dims = len(goal.y)
+        self.target = goal.y
+        self.radius = goal.radius
         self.q = np.array(start, dtype=float)
         self.x = self.q[self.active].copy()
         self.evaluations, self.travel, self.max_evaluations = 0, 0.0, int(max_evaluations)
-        self.best_d, self.best_q, self.best_p = np.inf, self.q.copy(), None
+        self.best_key, self.best_d, self.best_angle = (True, np.inf), np.inf, np.inf
+        self.best_q, self.best_p = self.q.copy(), None
 
     def done(self) -> bool:
-        return self.best_d <= self.radius or self.evaluations >= self.max_evaluations
+        return not self.best_key[0] or self.evaluations >= self.max_evaluations
+
+    def score(self, y) -> float:
+        """|target - y|: what the descent lowers."""
+        return float(np.linalg.norm(self.target - y))
 
     def move(self, x) -> None:
         x = np.clip(np.asarray(x, dtype=float), self.lo, self.hi)
@@ -157,19 +235,19 @@ class _Arm:
     def observe(self, x) -> np.ndarray:
         self.move(x)
         self.q[self.active] = self.x
-        p = np.asarray(self.robot.fk(self.q), dtype=float)[: self.dims]
+        y, d, angle = self.goal.observe(self.q)
         self.evaluations += 1
-        d = float(np.linalg.norm(p - self.target))
-        if d < self.best_d:
-            self.best_d, self.best_q, self.best_p = d, self.q.copy(), p
-        return p
+        key = self.goal.key(y, d, angle)
+        if key < self.best_key:
+            self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
+        return y
 
     def random_pose(self, rng) -> np.ndarray:
         return rng.uniform(self.lo, self.hi)
 
     def result(self, t0: float) -> PeerResult:
-        return PeerResult(bool(self.best_d <= self.radius), self.best_d, self.best_q, self.evaluations, self.travel,
-                          time.perf_counter() - t0)
+        return PeerResult(not self.best_key[0], self.best_d, self.best_q, self.evaluations, self.travel,
+                          time.perf_counter() - t0, self.best_angle)
 
 
 def _units(arm: _Arm) -> np.ndarray:
@@ -214,7 +292,7 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
     the error. Returns the best pose, its tip and the final Jacobian."""
     mu = mu0
     best_x, best_p = x, p
-    best_d = float(np.linalg.norm(arm.target - p))
+    best_d = arm.score(p)
     stall = 0
     while not arm.done() and stall < patience:
         dq = _damped_step(jac, arm.target - best_p, mu, best_x, arm.lo, arm.hi)
@@ -228,7 +306,7 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
             break
         pn = arm.observe(xn)
         jac = jac + np.outer(pn - best_p - jac @ dq, dq) / moved
-        dn = float(np.linalg.norm(arm.target - pn))
+        dn = arm.score(pn)
         if dn < best_d:
             stall = 0 if dn < best_d * (1.0 - min_gain) else stall + 1
             best_x, best_p, best_d = xn, pn, dn
@@ -241,8 +319,8 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
 
 
 def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, max_evaluations: int = 3000,
-                  probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3
-                  ) -> PeerResult:
+                  probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3,
+                  **orientation) -> PeerResult:
     """The model-less Broyden controller with restarts, as a roboticist writes it in 60 lines.
 
     From the rest pose (or `start`): a forward-difference Jacobian (one probe of `probe`
@@ -257,7 +335,7 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations)
     unit = _units(arm)
     x = arm.x.copy()
     while not arm.done():
@@ -271,7 +349,7 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
 
 
 def least_squares_solve(robot, target, radius: float, *, seed: int = 0, start=None,
-                        max_evaluations: int = 3000) -> PeerResult:
+                        max_evaluations: int = 3000, **orientation) -> PeerResult:
     """scipy's ``least_squares`` (trust-region reflective, bounded by the limits, a
     2-point finite-difference Jacobian) on the tip residual, from the rest pose (or
     `start`), restarted from a uniform random in-limit pose (seeded by `seed`) whenever it
@@ -282,7 +360,7 @@ def least_squares_solve(robot, target, radius: float, *, seed: int = 0, start=No
 
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations)
     span = arm.hi - arm.lo
     x0 = np.clip(arm.x, arm.lo + 1e-9 * span, arm.hi - 1e-9 * span)
     fixed = span <= 0.0
@@ -328,7 +406,7 @@ def broyden_sequence(robot, targets, radius: float, *, seed: int = 0, max_evalua
         t0 = time.perf_counter()
         rng = np.random.default_rng(seed + i)
         q0 = robot.rest.copy() if x is None else out[-1].q
-        arm = _Arm(robot, t, radius, q0, max_evaluations)
+        arm = _Arm(robot, _Goal(robot, t, radius), q0, max_evaluations)
         unit = _units(arm)
         if x is None:
             x = arm.x.copy()
