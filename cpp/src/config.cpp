@@ -68,6 +68,9 @@ SolverConfig fitted_to(const Robot& robot) {
   // hand over at 15 % of the reach, after an approach with four times the actions.
   c.handover_radius = 0.15 * robot.reach();
   c.approach_action_scale = 4.0;
+  // Oriented targets: a radian weighs a quarter of the reach (measured on the continuum
+  // presets and the URDF arms, docs/pose.md).
+  if (robot.reach() > 0.0) c.orientation_scale = 0.25 * robot.reach();
   if (robot.model().kind() == "function") {
     // A function may move real hardware: building the solver must not call it the
     // 4097 times of an estimate. R spans [0, reach] about origin, theta all of [0, pi].

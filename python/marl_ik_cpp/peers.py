@@ -49,7 +49,7 @@ class PeerResult:
 
 #: The solver's defaults (SolverConfig.orientation_tolerance and orientation_scale).
 ORIENTATION_TOLERANCE = np.radians(0.5)  #: [rad]
-ORIENTATION_SCALE = 0.1  #: [m/rad]
+ORIENTATION_SCALE = 0.3  #: [m/rad]
 
 
 class _Goal:

@@ -60,9 +60,11 @@ Target one_target(const py::object& target, const py::object& direction) {
   }
   const Eigen::VectorXd p = to_vector(target, "target");
   if (p.size() != 3) throw py::value_error("target with a direction must have shape (3,), got " + shape_of(a));
+  const Eigen::VectorXd d = to_vector(direction, "direction");
+  if (d.size() != 3) throw py::value_error("direction must have shape (3,), got (" + std::to_string(d.size()) + ",)");
   Target t;
   t.position = p;
-  t.direction = to_vector(direction, "direction");  // size and length checked by the core
+  t.direction = d;  // finite and of non-zero length: checked by the core
   return t;
 }
 

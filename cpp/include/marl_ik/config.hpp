@@ -117,7 +117,9 @@ struct SolverConfig {
 
   // --- oriented targets (poses and tool directions; task.hpp) ---
   double orientation_tolerance = 0.5 * M_PI / 180.0;  ///< [rad] largest orientation error a reached pose may have
-  double orientation_scale = 0.1;     ///< [m/rad] how much a radian of orientation error weighs against a metre
+  /// [m/rad] how much a radian of orientation error weighs against a metre: about a quarter
+  /// of the reach (for_robot: 0.25 x reach for continuum and function arms; docs/pose.md).
+  double orientation_scale = 0.3;
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged

@@ -36,7 +36,7 @@ struct TipObservation {
 /// The tolerances and scale of oriented targets (SolverConfig's fields).
 struct OrientationSettings {
   double tolerance = 0.5 * 3.14159265358979323846 / 180.0;  ///< [rad] largest angle error reached
-  double scale = 0.1;                                       ///< [m/rad] weight of a radian against a metre
+  double scale = 0.3;                                       ///< [m/rad] weight of a radian against a metre
 };
 
 /// A target as one solve sees it: its error, the motion between two observations in the
