@@ -731,6 +731,22 @@ class SolverConfig:
     def offsets(self, arg1: typing.Any) -> None:
         ...
     @property
+    def orientation_scale(self) -> float:
+        """
+        [m/rad] pose and direction targets: the length a radian of orientation error weighs as in the controller's error and the learners' reward.
+        """
+    @orientation_scale.setter
+    def orientation_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def orientation_tolerance(self) -> float:
+        """
+        [rad] pose and direction targets: the largest orientation error reached, in (0, pi] (default 0.5 degree).
+        """
+    @orientation_tolerance.setter
+    def orientation_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def precise_learners(self) -> bool:
         """
         Precise solves: the learners approach the handover radius before the controller, and restarts are new approaches from rest (off: the controller alone, with uniform restarts).
@@ -902,6 +918,11 @@ class SolveResult:
         Actions taken over all episodes.
         """
     @property
+    def angle_error(self) -> float:
+        """
+        Pose and direction targets: the orientation error at q [rad]; 0 for positions.
+        """
+    @property
     def attempts(self) -> int:
         """
         Attempts made (config.attempts is the most).
@@ -935,6 +956,11 @@ class SolveResult:
         Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, probes and finish steps.
         """
     @property
+    def oriented(self) -> bool:
+        """
+        True if the target was a pose or a direction.
+        """
+    @property
     def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Tip position at q [m], shape (3,).
@@ -952,7 +978,12 @@ class SolveResult:
     @property
     def reached(self) -> bool:
         """
-        error <= target_radius.
+        error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance).
+        """
+    @property
+    def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose and direction targets: the tip's rotation at q, shape (3, 3); the identity for positions.
         """
     @property
     def seconds(self) -> float:
@@ -1047,16 +1078,19 @@ class Solver:
         """
         Write the solver to a JSON file: its robot by content, its config and what solve_sequence has learnt (a robot from a Python function cannot be saved).
         """
-    def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> SolveResult:
+    def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, direction: typing.Any = None) -> SolveResult:
         """
-        Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.
-        The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.
+        Solve for target: a position [m], shape (3,) or (2,) for planar arms; a pose, shape (4, 4) (a
+        homogeneous transform: reached within target_radius and orientation_tolerance); or a position
+        with direction, shape (3,), a vector the robot's tool axis must point along (it may spin about
+        it). Oriented targets need an arm with frames (Robot.has_orientation). The same seed gives the
+        same result. The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.
         """
-    def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
+    def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, directions: typing.Any = None) -> list[SolveResult]:
         """
-        Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads (threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. RuntimeError if a thread cannot be started.
+        Solve each target, shape (N, 3) or (N, 2), poses (N, 4, 4), or positions (N, 3) with directions (N, 3), with seed + i, on workers(threads, N) threads (threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. RuntimeError if a thread cannot be started.
         """
-    def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
+    def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, directions: typing.Any = None) -> list[SolveResult]:
         """
         Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt from one target to the next (the pose, a memory of solved targets with their poses and Jacobian estimates, the learners). Target i uses seed + i. The experience persists across calls.
         """

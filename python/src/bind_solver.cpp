@@ -53,7 +53,8 @@ Target one_target(const py::object& target, const py::object& direction) {
   const Array a = to_array(target, "target");
   if (a.ndim() == 2) {
     if (a.shape(0) != 4 || a.shape(1) != 4) {
-      throw py::value_error("target must have shape (3,), (2,) or (4, 4), got " + shape_of(a));
+      throw py::value_error("target must be 1-D (a position, shape (3,) or (2,)) or a pose of shape (4, 4), got " +
+                            shape_of(a));
     }
     if (!direction.is_none()) throw py::value_error("target is a pose (4, 4): it takes no direction");
     return pose_target(a.data(), "target");
