@@ -132,6 +132,7 @@ def fmt(x, spec):
     return "-" if x is None else format(x, spec)
 
 
+SLOW = ("cmaes", "nelder_mead")
 PEERS = {"broyden": broyden_solve, "least_squares": least_squares_solve, "cmaes": cmaes_solve,
          "nelder_mead": nelder_mead_solve}
 
@@ -163,9 +164,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=7, help="target seed")
     ap.add_argument("--build", type=Path, default=ROOT / "build" / "bench", help="CMake build dir with bench/")
     ap.add_argument("--skip-slow-peers", action="store_true", help="leave out CMA-ES and Nelder-Mead")
+    ap.add_argument("--slow-peers-n", type=int, default=None,
+                    help="CMA-ES and Nelder-Mead solve only the first K targets (their rows say so)")
     ap.add_argument("--out", type=Path, default=DOCS / "benchmarks.md")
     args = ap.parse_args()
-    peers = {k: v for k, v in PEERS.items() if not (args.skip_slow_peers and k in ("cmaes", "nelder_mead"))}
+    peers = {k: v for k, v in PEERS.items() if not (args.skip_slow_peers and k in SLOW)}
 
     results: dict = {}
     t_start = time.perf_counter()
@@ -178,7 +181,10 @@ def main() -> None:
                 ours = run_ours(robot, targets, radius, precise_at_8mm=True)
                 res["ours (precise)"] = cell(ours)
             for peer, fn in peers.items():
-                res[peer] = cell(run_peer(fn, robot, targets, radius), ours)
+                k = len(targets) if peer not in SLOW or args.slow_peers_n is None else min(args.slow_peers_n,
+                                                                                             len(targets))
+                label = peer if k == len(targets) else f"{peer} (first {k} targets)"
+                res[label] = cell(run_peer(fn, robot, targets[:k], radius), ours[:k])
             kdl = run_kdl(args.build, name, targets)
             if kdl is not None:
                 for r in kdl:
@@ -195,8 +201,11 @@ def main() -> None:
     total = time.perf_counter() - t_start
     checks = acceptance(results, near)
 
+    command = f"python bench/precision.py --n {args.n} --seed {args.seed}" + (
+        " --skip-slow-peers" if args.skip_slow_peers else "") + (
+        f" --slow-peers-n {args.slow_peers_n}" if args.slow_peers_n is not None else "")
     lines = [BEGIN, "## Precision: 8 mm, 1 mm and 0.1 mm", "",
-             f"`python bench/precision.py --n {args.n} --seed {args.seed}` ({total:.0f} s). {args.n} random reachable "
+             f"`{command}` ({total:.0f} s). {args.n} random reachable "
              "targets per arm, the same for every solver, from the rest pose, one core, each solver stopping at its "
              f"first observation within the radius, at most {BUDGET} samples a target. Samples are FK evaluations "
              "(on a real arm, a motion and a measurement each), with the solver's and robot's set-up evaluations "

@@ -22,6 +22,7 @@ __all__ = [
     "load_targets",
     "planar_workspace",
     "random_reachable",
+    "random_reachable_poses",
     "save_targets",
 ]
 
@@ -35,17 +36,29 @@ def random_reachable(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
     Locked joints stay at their rest value. Returns shape (n, 3); for planar
     arms the z column is 0. The same (robot, n, seed) always gives the same set.
     """
+    return np.array([robot.fk(q) for q in _uniform_poses(robot, n, seed)]).reshape(n, 3)
+
+
+def random_reachable_poses(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
+    """Tip frames (4 x 4, ``Robot.fk_pose``) of the joint vectors ``random_reachable``
+    draws for the same (robot, n, seed): shape (n, 4, 4), their translations equal to its
+    positions. Pose targets that the arm reaches; for direction targets take the
+    translation and ``frame[:3, :3] @ robot.tool_axis``. ValueError naming the robot if
+    it gives no tip frame (``has_orientation`` is False)."""
+    return np.array([robot.fk_pose(q) for q in _uniform_poses(robot, n, seed)]).reshape(n, 4, 4)
+
+
+def _uniform_poses(robot: Robot, n: int, seed: int):
+    """n joint vectors uniform within the limits, locked joints at rest (seeded)."""
     if n < 0:
         raise ValueError(f"n must be >= 0, got {n}")
     rng = np.random.default_rng(seed)
     lower, upper, rest = robot.lower, robot.upper, robot.rest
-    targets = np.empty((n, 3))
-    for i in range(n):
+    locked = np.asarray(robot.locked, dtype=bool)
+    for _ in range(n):
         q = rng.uniform(lower, upper)
-        locked = np.asarray(robot.locked, dtype=bool)
         q[locked] = rest[locked]
-        targets[i] = robot.fk(q)
-    return targets
+        yield q
 
 
 def planar_workspace(

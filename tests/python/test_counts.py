@@ -58,6 +58,9 @@ def test_a_solver_counts_the_calls_of_its_estimated_ranges(arm: mik.Robot) -> No
     counter.calls = 0
     precise = mik.Solver(wrapped, paper.replace(target_radius=0.001))
     assert precise.setup_evaluations == counter.calls == 0
+    # Nor with mode = "precise" at the paper's 8 mm: that mode runs no learner either.
+    named = mik.Solver(wrapped, paper.replace(mode="precise"))
+    assert named.setup_evaluations == counter.calls == 0
 
 
 @pytest.mark.parametrize("fields", [dict(target_radius=0.008, episodes=30), dict(target_radius=0.001),

@@ -160,3 +160,12 @@ def test_peers_reach_a_pose_and_report_its_angle(baxter7: mik.Robot, name: str) 
 def test_peers_refuse_a_pose_with_a_direction(baxter7: mik.Robot) -> None:
     with pytest.raises(ValueError, match="direction"):
         peers.broyden_solve(baxter7, np.eye(4), 1e-3, direction=[0, 0, 1])
+
+
+def test_random_reachable_poses_are_the_frames_of_random_reachables_draws(baxter7: mik.Robot) -> None:
+    frames = mik.targets.random_reachable_poses(baxter7, 5, seed=3)
+    assert frames.shape == (5, 4, 4)
+    np.testing.assert_array_equal(frames[:, :3, 3], mik.targets.random_reachable(baxter7, 5, seed=3))
+    for f in frames:
+        mik.check_pose(f, "frame")  # a proper rigid transform
+    assert mik.targets.random_reachable_poses(baxter7, 0).shape == (0, 4, 4)

@@ -227,10 +227,13 @@ struct SolverConfig {
   /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
 
-  /// True if a solve with this config can run the learners: the paper's mode
-  /// (target_radius >= refine_below) or precise_learners. solve_sequence runs the
-  /// precise pipeline, so it runs them only with precise_learners.
-  bool runs_learners() const { return precise_learners || target_radius >= refine_below; }
+  /// True if a solve with this config can run the learners: the paper's mode (mode paper,
+  /// or auto with target_radius >= refine_below) or precise_learners. solve_sequence runs
+  /// the precise pipeline, so it runs them only with precise_learners; mode precise
+  /// without precise_learners never runs them (and its solver spends no range estimate).
+  bool runs_learners() const {
+    return precise_learners || mode == SolveMode::Paper || (mode == SolveMode::Auto && target_radius >= refine_below);
+  }
 
   /// Throws std::invalid_argument naming the first field out of range: the rule of
   /// each field, then the rules between fields (r_min < r_max, theta_min < theta_max).
