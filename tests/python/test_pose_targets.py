@@ -167,5 +167,5 @@ def test_random_reachable_poses_are_the_frames_of_random_reachables_draws(baxter
     assert frames.shape == (5, 4, 4)
     np.testing.assert_array_equal(frames[:, :3, 3], mik.targets.random_reachable(baxter7, 5, seed=3))
     for f in frames:
-        mik.check_pose(f, "frame")  # a proper rigid transform
+        mik.check_pose(f)  # a proper rigid transform
     assert mik.targets.random_reachable_poses(baxter7, 0).shape == (0, 4, 4)
