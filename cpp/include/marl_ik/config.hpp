@@ -115,6 +115,12 @@ struct SolverConfig {
   bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
   int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
 
+  // --- oriented targets (poses and tool directions; task.hpp) ---
+  double orientation_tolerance = 0.5 * M_PI / 180.0;  ///< [rad] largest orientation error a reached pose may have
+  /// [m/rad] how much a radian of orientation error weighs against a metre: about a quarter
+  /// of the reach (for_robot: 0.25 x reach for continuum and function arms; docs/pose.md).
+  double orientation_scale = 0.3;
+
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
@@ -196,6 +202,12 @@ struct SolverConfig {
                        "(revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first."});
     v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1},
                           "Observations solve_sequence remembers at most; beyond it the oldest are forgotten."});
+    v(Field<double, Interval>{"orientation_tolerance", &C::orientation_tolerance, {0.0, M_PI, true, false},
+                              "[rad] pose and direction targets: the largest orientation error reached, in (0, pi] "
+                              "(default 0.5 degree)."});
+    v(Field<double, Positive>{"orientation_scale", &C::orientation_scale, {},
+                              "[m/rad] pose and direction targets: the length a radian of orientation error "
+                              "weighs as in the controller's error and the learners' reward."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},
@@ -215,10 +227,13 @@ struct SolverConfig {
   /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
 
-  /// True if a solve with this config can run the learners: the paper's mode
-  /// (target_radius >= refine_below) or precise_learners. solve_sequence runs the
-  /// precise pipeline, so it runs them only with precise_learners.
-  bool runs_learners() const { return precise_learners || target_radius >= refine_below; }
+  /// True if a solve with this config can run the learners: the paper's mode (mode paper,
+  /// or auto with target_radius >= refine_below) or precise_learners. solve_sequence runs
+  /// the precise pipeline, so it runs them only with precise_learners; mode precise
+  /// without precise_learners never runs them (and its solver spends no range estimate).
+  bool runs_learners() const {
+    return precise_learners || mode == SolveMode::Paper || (mode == SolveMode::Auto && target_radius >= refine_below);
+  }
 
   /// Throws std::invalid_argument naming the first field out of range: the rule of
   /// each field, then the rules between fields (r_min < r_max, theta_min < theta_max).
