@@ -37,10 +37,11 @@ from pathlib import Path
 import numpy as np
 
 import marl_ik_cpp as mik
+from marl_ik_cpp.display import fmt
 from marl_ik_cpp.peers import broyden_solve, cmaes_solve, least_squares_solve
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from precision import cell, fmt  # noqa: E402  (the same cells as the precision table)
+from precision import cell  # noqa: E402  (the same cells as the precision table)
 
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- pose:begin -->", "<!-- pose:end -->"
