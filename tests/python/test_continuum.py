@@ -142,7 +142,7 @@ def test_for_robot_scales_the_increments_to_the_actuators() -> None:
 
 @pytest.mark.parametrize("preset", ["stiff_flop", "3x40", "2x40"])
 def test_for_robot_reaches_random_reachable_targets(preset: str) -> None:
-    # A small version of the acceptance run (scripts/measure_continuum.py: 200 targets). Its
+    # A small version of the acceptance run (python bench/choices.py continuum: 200 targets). Its
     # level, >= 95 % (issue 10), is 12 of these 12; measured: 12 of 12 on every preset.
     arm = mik.Robot.continuum_preset(preset)
     targets = mik.targets.random_reachable(arm, 12, seed=5)
@@ -159,7 +159,8 @@ def test_with_rest_and_with_locked_work_on_a_continuum_arm() -> None:
 
 
 def test_continuum_sweep_writes_rows_figures_and_a_report_section(tmp_path) -> None:
-    from marl_ik_cpp import continuum, experiment, plots, report
+    from marl_ik_cpp import experiment, plots, report
+    from marl_ik_cpp.experiment import continuum
 
     results = continuum.continuum_sweep(("3x40",), n=4, seed=0, out_dir=tmp_path, threads=2, progress=False)
     res = results["3x40"]
