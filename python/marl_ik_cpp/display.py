@@ -41,6 +41,10 @@ CARRYOVER_SOLVERS = {
     "marl_ik_sequence": SolverLabel("ours, in sequence", "ours, in sequence", "#225ea8"),
     "marl_ik": SolverLabel("ours, per target (paper's mode)", "ours, per target (paper)", "#7fcdbb"),
     "marl_ik_precise": SolverLabel("ours, per target (precise pipeline)", "ours, per target (precise)", "#41b6c4"),
+    "broyden_sequence": SolverLabel("Broyden controller with a memory of solved poses, in sequence",
+                                    "Broyden, in sequence (memory)", "#e7298a"),
+    "broyden": SolverLabel("Broyden controller with restarts (each target alone)", "Broyden", "#a6761d"),
+    "least_squares": SolverLabel("scipy least_squares with restarts (each target alone)", "least squares", "#666666"),
     "cmaes": SolverLabel("CMA-ES (each target alone)", "CMA-ES", "#d95f0e"),
     "nelder_mead": SolverLabel("Nelder-Mead (each target alone)", "Nelder-Mead", "#756bb1"),
 }
@@ -51,6 +55,8 @@ MISCALIBRATION_SOLVERS = {
     "model_based": SolverLabel("model-based", "model-based (nominal model, applied blind)", "#d73027", "s"),
     "model_based_corrected": SolverLabel("model-based, corrected", "model-based, corrected on the observed tip",
                                          "#fc8d59", "^"),
+    "broyden": SolverLabel("Broyden", "Broyden controller (model-free)", "#7b3294", "v"),
+    "least_squares": SolverLabel("least squares", "scipy least_squares (model-free)", "#666666", "P"),
     "cmaes": SolverLabel("CMA-ES", "CMA-ES (model-free)", "#4575b4", "D"),
 }
 

@@ -1,8 +1,10 @@
 """What the carry-over experiments share (issue 12): :mod:`.trajectory`, :mod:`.many_targets`
 and :mod:`.many_joints` run :meth:`marl_ik_cpp.Solver.solve_sequence` (one arm, targets in
 order, what was learnt kept) beside per-target solves and the model-free peers of
-:mod:`marl_ik_cpp.peers` (CMA-ES, Nelder-Mead; the ``peers`` extra), on the same targets
-with the same FK.
+:mod:`marl_ik_cpp.peers` on the same targets with the same FK: the model-less Broyden
+controller with restarts (each target alone, and ``broyden_sequence``: its memory variant,
+the targets in order), scipy's ``least_squares``, CMA-ES and Nelder-Mead (the last three
+need the ``peers`` extra).
 
 Their rows (:data:`ROWS`, one per (case, solver, target)) hold the labels, the target's
 ``index`` in its sequence, its seed, the target, ``reached``, ``error`` [m],
@@ -25,6 +27,7 @@ import numpy as np
 
 from .._core import Solver
 from ..backends import cached_solver
+from ..peers import broyden_sequence
 from ..peers import PEERS
 from ..rows import RowSchema
 from ..specs import config_from_dict, robot_from_spec
@@ -145,6 +148,25 @@ def peer(name: str, robot: dict, config: dict, targets: list, seed: int, threads
                           max_evaluations=_PEER_BUDGET)) for i, t in enumerate(targets)]
 
 
+def peer_in_sequence(robot: dict, config: dict, targets: list, seed: int, threads: int = 1,
+                     history: bool = False) -> list[dict]:
+    """The targets in order by the memory variant of the Broyden controller
+    (:func:`marl_ik_cpp.peers.broyden_sequence`, target i with seed + i)."""
+    del threads, history
+    results = broyden_sequence(robot_from_spec(robot), np.asarray(targets, dtype=float), config["target_radius"],
+                               seed=int(seed), max_evaluations=_PEER_BUDGET)
+    return [_fields(r) for r in results]
+
+
+#: The peers that solve the targets in order, as one arm: their units are sequences.
+SEQUENCE_PEERS = {"broyden_sequence": peer_in_sequence}
+#: Every peer of the carry-over experiments, strongest first; the default of --peers.
+ALL_PEERS = ("broyden", "broyden_sequence", "least_squares", "cmaes", "nelder_mead")
+#: The module each peer needs (the peers extra), None for none.
+_NEEDS = {"broyden": None, "broyden_sequence": None, "least_squares": "scipy", "cmaes": "cmaes",
+          "nelder_mead": "scipy"}
+
+
 def sequence_block(name: str, labels: Mapping, spec: dict, config: dict, targets, seed: int) -> TaskBlock:
     """The targets in sequence (solver label ``marl_ik_sequence``)."""
     return TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": "marl_ik_sequence"}, ROWS,
@@ -161,10 +183,17 @@ def peer_blocks(name: str, labels: Mapping, spec: dict, config: dict, targets, s
                 peers: Sequence[str]) -> list[TaskBlock]:
     """One block per peer (ValueError naming an unknown one)."""
     for p in peers:
-        if p not in PEERS:
-            raise ValueError(f"peers: unknown peer {p!r}; known: {', '.join(PEERS)}")
-    return [TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": p}, ROWS, functools.partial(peer, p))
+        if p not in PEERS and p not in SEQUENCE_PEERS:
+            raise ValueError(f"peers: unknown peer {p!r}; known: {', '.join(ALL_PEERS)}")
+    return [TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": p}, ROWS, SEQUENCE_PEERS[p],
+                      sequence=True) if p in SEQUENCE_PEERS else
+            TaskBlock(name, spec, config, targets, 1, seed, {**labels, "solver": p}, ROWS, functools.partial(peer, p))
             for p in peers]
+
+
+def available_peers(peers: Sequence[str] = ALL_PEERS) -> tuple[str, ...]:
+    """The peers whose module is installed (Broyden's need none)."""
+    return tuple(p for p in peers if _NEEDS.get(p) is None or importlib.util.find_spec(_NEEDS[p]) is not None)
 
 
 # --------------------------------------------------------------------------- statistics
@@ -217,16 +246,18 @@ def run_carryover(name: str, kind: str, blocks: list[TaskBlock], add: Callable[[
 
 
 def reproduction_peers(plan: Plan) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """The peers of the reproduction's carry-over steps (full mode, quick mode): CMA-ES and
-    Nelder-Mead where the peers extra is installed (else none, with a warning, once)."""
+    """The peers of the reproduction's carry-over steps (full mode, quick mode): every peer
+    whose module is installed (the Broyden controller and its memory variant always; least
+    squares, CMA-ES and Nelder-Mead with the peers extra, else a warning, once); the quick
+    mode runs the two Broyden peers, the strongest."""
     if "carryover_peers" not in plan.memo:
-        peers = ("cmaes", "nelder_mead") if importlib.util.find_spec("cmaes") else ()
-        if not peers:
-            log.warning("the carry-over experiments run without CMA-ES and Nelder-Mead: they need the peers extra "
-                        "(pip install 'marl_ik_cpp[peers]')")
+        peers = available_peers()
+        if len(peers) < len(ALL_PEERS):
+            log.warning("the carry-over experiments run without least squares, CMA-ES and Nelder-Mead: they need "
+                        "the peers extra (pip install 'marl_ik_cpp[peers]')")
         plan.memo["carryover_peers"] = peers
     peers = plan.memo["carryover_peers"]
-    return peers, peers[:1]
+    return peers, ("broyden", "broyden_sequence")
 
 
 def say_solves(plan: Plan, r: CarryOverResult) -> CarryOverResult:
@@ -246,13 +277,16 @@ def add_arguments(p, *, robot: bool, peers: bool, n: int | None = None) -> None:
     p.add_argument("--radius", type=float, default=0.008, help="goal radius [m] (default 0.008)")
     if peers:
         p.add_argument("--n", type=positive_int, default=n, help="targets (per arm)")
-        p.add_argument("--peers", default="cmaes,nelder_mead",
-                       help="comma-separated peers (cmaes, nelder_mead; '' for none; the peers extra)")
+        p.add_argument("--peers", default=",".join(ALL_PEERS),
+                       help=f"comma-separated peers ({', '.join(ALL_PEERS)}; '' for none; least_squares, cmaes "
+                            "and nelder_mead need the peers extra)")
 
 
 def peers_arg(args, cli) -> tuple[str, ...]:
     """The peers of --peers (a usage error if they need the peers extra and it is missing)."""
     peers = tuple(p for p in args.peers.split(",") if p)
-    if peers and importlib.util.find_spec("cmaes") is None:
-        cli.error("--peers needs the peers extra: pip install 'marl_ik_cpp[peers]' (or --peers '')")
+    missing = [p for p in peers if p in _NEEDS and p not in available_peers((p,))]
+    if missing:
+        cli.error(f"--peers {','.join(missing)} needs the peers extra: pip install 'marl_ik_cpp[peers]' "
+                  "(or leave them out)")
     return peers

@@ -10,8 +10,8 @@ from typing import Callable, Sequence
 from ..specs import config_dict, robot_from_spec, robot_spec, solver_config
 from ..targets import random_reachable
 from .arguments import int_list
-from .carryover import (ROWS, Cases, CarryOverResult, add_arguments, peer_blocks, peers_arg, per_target_block,
-                        reproduction_peers, run_carryover, say_solves, sequence_block)
+from .carryover import (ALL_PEERS, ROWS, Cases, CarryOverResult, add_arguments, peer_blocks, peers_arg,
+                        per_target_block, reproduction_peers, run_carryover, say_solves, sequence_block)
 from .registry import Command, Experiment, Figure, Plan, Step, register
 from .run import RunOptions, wrote_line
 
@@ -23,7 +23,7 @@ def many_joints(
     *,
     n: int = 40,
     radius: float = 0.008,
-    peers: Sequence[str] = ("cmaes", "nelder_mead"),
+    peers: Sequence[str] = ALL_PEERS,
     seed: int = 0,
     name: str = "many_joints",
     say: Callable[[str], None] | None = None,

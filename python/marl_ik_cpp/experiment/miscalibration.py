@@ -18,8 +18,10 @@ On N random reachable targets of each true arm (uniform actuator values within t
 - ``model_based_corrected``: the strongest fair peer (:func:`marl_ik_cpp.model_ik_corrected`):
   the same answer, then observes the true tip and steps with the nominal Jacobian until
   within 1 mm; its samples are its observations;
-- ``cmaes``: CMA-ES (PyPI ``cmaes``, :func:`marl_ik_cpp.peers.cmaes_solve`) on the true arm,
-  the model-free peer: sigma 0.3 rad on the Baxter, 0.1 x the actuator range on the
+- ``broyden``, ``least_squares``: the model-less Broyden controller with restarts and
+  scipy's ``least_squares`` with restarts (:mod:`marl_ik_cpp.peers`) on the true arm, the
+  strongest model-free peers;
+- ``cmaes``: CMA-ES (PyPI ``cmaes``, :func:`marl_ik_cpp.peers.cmaes_solve`) on the true arm: sigma 0.3 rad on the Baxter, 0.1 x the actuator range on the
   continuum arm (tendon lengths in metres).
 
 One row per (arm, perturbation, draw, solver, target, run): ``error`` is the tip error on
@@ -58,7 +60,7 @@ __all__ = ["ARMS", "EXPERIMENT", "FIELDS", "FULL", "MiscalibrationResult", "PERT
 ARMS = {"baxter": {"kind": "baxter_left_arm"}, "continuum": {"kind": "continuum", "preset": "stiff_flop"}}
 #: The relative errors e: the issue's 1 %, 5 %, 10 %, 20 %, and 0.1 % below them.
 PERTURBATIONS = (0.001, 0.01, 0.05, 0.1, 0.2)
-SOLVERS = ("marl_ik", "model_based", "model_based_corrected", "cmaes")
+SOLVERS = ("marl_ik", "model_based", "model_based_corrected", "broyden", "least_squares", "cmaes")
 #: The result fields of a row.
 FIELDS = ("status", "reached", "error", "within_8mm", "within_1mm", "fk_evaluations", "model_evaluations",
           "joint_travel", "q")
@@ -112,6 +114,8 @@ def solver_configs(nominal_spec: Mapping, radius: float = RADIUS, solvers: Seque
         "model_based": {"solver": "model_based", "settings": model, "radius": float(radius)},
         "model_based_corrected": {"solver": "model_based_corrected", "settings": model,
                                   "correction": CorrectionSettings(radius=radius).to_dict(), "radius": float(radius)},
+        "broyden": {"solver": "broyden", "radius": float(radius), "max_evaluations": _CMAES_BUDGET},
+        "least_squares": {"solver": "least_squares", "radius": float(radius), "max_evaluations": _CMAES_BUDGET},
         "cmaes": {"solver": "cmaes", "sigma": sigma, "radius": float(radius), "max_evaluations": _CMAES_BUDGET},
     }
     return {s: every[s] for s in solvers}
@@ -141,12 +145,13 @@ def solve_rows(robot: dict, config: dict, targets: list, seed: int, threads: int
     out = []
     for i, target in enumerate(targets):
         t = np.asarray(target, dtype=float)
-        if name == "cmaes":
-            from ..peers import cmaes_solve
+        if name in ("broyden", "least_squares", "cmaes"):  # model-free peers on the true arm
+            from ..peers import PEERS
 
+            extra = {"sigma": config["sigma"]} if name == "cmaes" else {}
             with np.errstate(over="ignore"):  # cmaes' step-size update may overflow where the search stalls
-                r = cmaes_solve(arm, t, config["radius"], seed=int(seed) + i, sigma=config["sigma"],
-                                max_evaluations=config["max_evaluations"])
+                r = PEERS[name](arm, t, config["radius"], seed=int(seed) + i, max_evaluations=config["max_evaluations"],
+                                **extra)
             out.append(_fields("reached" if r.reached else "not_reached", r.error, config["radius"],
                                r.fk_evaluations, 0, r.joint_travel, r.q))
             continue

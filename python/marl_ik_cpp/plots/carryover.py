@@ -45,16 +45,17 @@ def plot_trajectory(doc: Mapping, path: Path) -> str:
 
 def plot_many_targets(doc: Mapping, path: Path) -> str:
     """A learning curve: samples per target against its index (a running median over 15
-    targets) for ours in sequence; the peers, which solve each target alone, as flat lines."""
+    targets) for ours and the memory Broyden peer in sequence; the peers that solve each
+    target alone as flat lines."""
     rows = doc["rows"]
     fig, ax = plt.subplots(figsize=(7, 4.2))
-    for solver in ("marl_ik_sequence", "cmaes", "nelder_mead"):
+    for solver in ("marl_ik_sequence", "broyden_sequence", "broyden", "cmaes", "nelder_mead"):
         rs = sorted((r for r in rows if r["solver"] == solver), key=lambda r: r["index"])
         if not rs:
             continue
         label, color = CARRYOVER_SOLVERS[solver].legend, CARRYOVER_SOLVERS[solver].color
         fk = np.array([max(r["fk_evaluations"], 0.5) for r in rs], dtype=float)
-        if solver == "marl_ik_sequence":
+        if solver.endswith("_sequence"):  # the arms that learn as they go: a learning curve
             ax.plot(range(len(fk)), fk, ".", color=color, ms=3, alpha=0.4)
             k = 15
             run = [np.median(fk[max(0, i - k + 1): i + 1]) for i in range(len(fk))]

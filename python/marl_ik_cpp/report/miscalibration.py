@@ -72,8 +72,8 @@ def _sentence(cases, arm: str, es: Sequence[float], key: str, radius_text: str) 
             f"({_share(mb, key)} within it, median {fmt(mb['error_mm_median'], '.2f')} mm"
             + (f"; at e = {es[k - 1]:g} {_share(before, key)}" if before else "")
             + f"); there ours reaches {_cost(_case(cases, arm, e, 'marl_ik'))}")
-    extra = [f"{_NAMES[s]} {_cost(_case(cases, arm, e, s))}" for s in ("model_based_corrected", "cmaes")
-             if _case(cases, arm, e, s) is not None]
+    extra = [f"{_NAMES[s]} {_cost(_case(cases, arm, e, s))}" for s in ("model_based_corrected", "broyden", "least_squares",
+                                                                          "cmaes") if _case(cases, arm, e, s) is not None]
     return text + ("; " + "; ".join(extra) if extra else "") + "."
 
 
@@ -101,7 +101,7 @@ def _closing(cases, arms, es: Sequence[float], solvers: Sequence[str]) -> str:
             text += (f" ours reaches {n_ours}/{n_all} targets within 1 mm over all e, in a median of "
                      f"{_range(cases, arm, es, 'marl_ik', 'samples_median', '.0f')} samples per e")
         others = [f"{_NAMES[x]} {_range(cases, arm, es, x, 'samples_median', '.0f')}"
-                  for x in ("cmaes", "model_based_corrected") if x in solvers]
+                  for x in ("broyden", "least_squares", "cmaes", "model_based_corrected") if x in solvers]
         parts.append(text + ("; " + ", ".join(others) + " samples" if others else "") + ".")
     return (" ".join(parts) + " Ours never uses the model: e changes only the arm it learns on. A model-based solver "
             "that may observe the tip and correct needs far fewer samples while its model is roughly right: where "
@@ -135,8 +135,9 @@ def miscalibration_section(src, timings: Mapping | None = None) -> list[str]:
          "model (KDL LMA, position only, for the Baxter; damped least squares on the constant-curvature model for "
          "the continuum arm; 20 random restarts on the model) and its answer is sent to the true arm without "
          "looking, 0 samples; **model-based, corrected** is the strongest fair peer: the same answer, then it "
-         f"observes the true tip and steps with the nominal Jacobian until within {radius_mm:g} mm; **CMA-ES** "
-         "(PyPI `cmaes`) searches the true arm, model-free. Samples are tip observations of the true arm; joint "
+         f"observes the true tip and steps with the nominal Jacobian until within {radius_mm:g} mm; the model-free "
+         "peers search the true arm: **Broyden**, the model-less Broyden controller with restarts (the strongest), "
+         "scipy's **least squares** with restarts and **CMA-ES** (PyPI `cmaes`). Samples are tip observations of the true arm; joint "
          "travel is the sum of |dq|_1 of its motions (rad on the Baxter, m of tendon length on the continuum arm). "
          f"We aim at {radius_mm:g} mm because a precise answer is also an 8 mm one, so one run gives both shares "
          "(at the paper's 8 mm the 1 mm share would need a second run)." + (f" [{wall:.1f} s]" if wall else ""),
