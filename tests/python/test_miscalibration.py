@@ -118,7 +118,7 @@ def test_model_based_errors_are_value_errors_naming_the_argument():
 def test_rows_have_the_issues_columns_and_the_error_is_on_the_true_arm(small_run):
     res, out = small_run
     rows = res.rows
-    assert len(rows) == 2 * 2 * 4 * 2  # arms x e x solvers x targets
+    assert len(rows) == 2 * 2 * len(mc.SOLVERS) * 2  # arms x e x solvers (six) x targets
     for col in ("arm", "perturbation", "solver", "error", "fk_evaluations", "joint_travel", "run", "target_index"):
         assert all(col in r for r in rows), col
     assert {r["arm"] for r in rows} == {"baxter", "continuum"}
@@ -194,7 +194,7 @@ def test_the_command_line_runs_it_and_names_bad_arguments(tmp_path):
             "--quiet", "--out", tmp_path)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "miscalibration.json").read_text())
-    assert doc["kind"] == "miscalibration" and len(doc["rows"]) == 4 * mc.QUICK["n"]
+    assert doc["kind"] == "miscalibration" and len(doc["rows"]) == len(mc.SOLVERS) * mc.QUICK["n"]
     r = cli("experiment", "miscalibration", "--arms", "puma", "--out", tmp_path / "x")
     assert r.returncode == 2 and "error: arms must be some of baxter, continuum" in r.stderr, r.stderr
     r = cli("experiment", "miscalibration", "--perturbations", "a,b", "--out", tmp_path / "x")
@@ -206,7 +206,7 @@ def test_the_report_section_and_the_figure(small_run, tmp_path):
     lines = miscalibration_section(out, {})
     text = "\n".join(lines)
     assert "## Beyond the paper: why model-free" in text
-    assert "| e | ours | model-based | model-based, corrected | CMA-ES |" in text
+    assert "| e | ours | model-based | model-based, corrected | Broyden | least squares | CMA-ES |" in text
     assert "leaves the 1 mm radius already at the smallest e, e = 0.01" in text
     assert "### A soft rod without a model: PyElastica" in text and "examples/04_soft_rod_pyelastica.py" in text
     assert miscalibration_section(tmp_path, {}) == []  # no experiment, no section
