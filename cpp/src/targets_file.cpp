@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "marl_ik/errors.hpp"
+#include "marl_ik/pose.hpp"
 #include "json.hpp"
 #include "validation.hpp"
 
@@ -50,6 +51,19 @@ std::string join(const std::vector<std::string>& parts) {
   std::string out;
   for (const auto& p : parts) out += (out.empty() ? "" : ",") + p;
   return out;
+}
+
+/// A target has 2 (x, y), 3 (x, y, z) or 7 (x, y, z, qw, qx, qy, qz) values.
+bool is_target_size(long long n) { return n == 2 || n == 3 || n == kPoseColumns; }
+
+/// The quaternion of a 7-value row, values[3..7), must be a unit quaternion (pose.hpp,
+/// within kQuaternionNormTolerance); else the message of rotation_from_quaternion after `where`.
+void check_row_quaternion(const double* values, const std::string& where) {
+  try {
+    rotation_from_quaternion(Eigen::Map<const Eigen::Vector4d>(values + 3), "quaternion");
+  } catch (const std::invalid_argument& e) {
+    fail(where, e.what());
+  }
 }
 
 void resize_rows(TargetRows& out, std::size_t rows, int dims) {
@@ -110,6 +124,7 @@ class TextReader : public TargetFileReader::Impl {
         continue;
       }
       read_row(cells, where, values);
+      if (dims == kPoseColumns) check_row_quaternion(values.data(), where + ": ");
       if (n == static_cast<std::size_t>(out.targets.rows()) || n == 0) {  // grow: max_rows may be huge
         const std::size_t capacity = n == 0 ? std::min<std::size_t>(max_rows, 1024) : std::min(max_rows, 2 * n);
         out.targets.conservativeResize(static_cast<Eigen::Index>(capacity), dims);
@@ -173,8 +188,11 @@ class TextReader : public TargetFileReader::Impl {
       dims = 2;
     } else if (names == std::vector<std::string>{"x", "y", "z"}) {
       dims = 3;
+    } else if (names == std::vector<std::string>{"x", "y", "z", "qw", "qx", "qy", "qz"}) {
+      dims = kPoseColumns;
     } else {
-      fail(where, ": the header must be x,y or x,y,z (optionally after an id column), got '", text, "'");
+      fail(where, ": the header must be x,y or x,y,z or x,y,z,qw,qx,qy,qz (optionally after an id column), got '",
+           text, "'");
     }
     columns_ = cells;
     header_seen_ = true;
@@ -191,8 +209,8 @@ class TextReader : public TargetFileReader::Impl {
         fail(where, ": expected ", columns_.size(), " values (", join(columns_), "), got ", cells.size());
       }
     } else if (rows_ == 0) {
-      if (cells.size() != 2 && cells.size() != 3) {
-        fail(where, ": a target has 2 (x,y) or 3 (x,y,z) values, got ", cells.size());
+      if (!is_target_size(static_cast<long long>(cells.size()))) {
+        fail(where, ": a target has 2 (x,y), 3 (x,y,z) or 7 (x,y,z,qw,qx,qy,qz) values, got ", cells.size());
       }
       dims = static_cast<int>(cells.size());
       first_line_ = line_;
@@ -236,16 +254,24 @@ class JsonReader : public TargetFileReader::Impl {
     for (std::size_t i = 0; i < targets.size(); ++i) {
       const Value& t = targets[i];
       const std::string name = "targets[" + std::to_string(i) + "]";
-      const std::vector<Value>& xyz = in.list(t, name, "a list [x, y] or [x, y, z]");
+      const std::vector<Value>& xyz = in.list(t, name, "a list [x, y], [x, y, z] or [x, y, z, qw, qx, qy, qz]");
       if (i == 0) {
-        if (xyz.size() != 2 && xyz.size() != 3) {
-          in.fail(t, name + " has " + std::to_string(xyz.size()) + " values; a target has 2 (x, y) or 3 (x, y, z)");
+        if (!is_target_size(static_cast<long long>(xyz.size()))) {
+          in.fail(t, name + " has " + std::to_string(xyz.size()) +
+                         " values; a target has 2 (x, y), 3 (x, y, z) or 7 (x, y, z, qw, qx, qy, qz)");
         }
         dims = static_cast<int>(xyz.size());
       } else if (xyz.size() != static_cast<std::size_t>(dims)) {
         in.fail(t, name + " has " + std::to_string(xyz.size()) + " values, targets[0] has " + std::to_string(dims));
       }
       for (std::size_t j = 0; j < xyz.size(); ++j) values_.push_back(in.number(xyz[j], name + "[" + std::to_string(j) + "]"));
+      if (dims == kPoseColumns) {
+        try {
+          check_row_quaternion(values_.data() + values_.size() - kPoseColumns, name + ": ");
+        } catch (const std::invalid_argument& e) {
+          in.fail(t, e.what());
+        }
+      }
       lines_.push_back(t.line);
     }
   }
@@ -318,6 +344,10 @@ class NpyReader : public TargetFileReader::Impl {
         if (!std::isfinite(v)) fail(source, ": row ", next_ + static_cast<long long>(i), ": value ", j, " is not finite");
         out.targets(static_cast<Eigen::Index>(i), j) = v;
       }
+      if (dims == kPoseColumns) {
+        const Eigen::Matrix<double, kPoseColumns, 1> row = out.targets.row(static_cast<Eigen::Index>(i)).transpose();
+        check_row_quaternion(row.data(), source + ": row " + std::to_string(next_ + static_cast<long long>(i)) + ": ");
+      }
       out.lines[i] = next_ + static_cast<long long>(i);
     }
     next_ += static_cast<long long>(n);
@@ -368,10 +398,10 @@ class NpyReader : public TargetFileReader::Impl {
       if (end != item.c_str() + item.size() || errno == ERANGE || v < 0) fail(source, ": malformed NPY shape");
       shape.push_back(v);
     }
-    if (shape.size() != 2 || (shape[1] != 2 && shape[1] != 3)) {
+    if (shape.size() != 2 || !is_target_size(shape[1])) {
       std::string text;
       for (const long long s : shape) text += (text.empty() ? "" : ", ") + std::to_string(s);
-      fail(source, ": the array must have shape (N, 2) or (N, 3), got (", text, shape.size() == 1 ? ",)" : ")");
+      fail(source, ": the array must have shape (N, 2), (N, 3) or (N, 7), got (", text, shape.size() == 1 ? ",)" : ")");
     }
     if (shape[0] == 0) fail(source, ": no targets");
     rows_ = shape[0];
@@ -448,6 +478,25 @@ TargetRows read_all(TargetFileReader& reader) {
 }
 
 }  // namespace
+
+std::vector<Target> targets_of_rows(const TargetRows& rows) {
+  const Eigen::Index dims = rows.targets.cols();
+  if (!is_target_size(dims)) fail(rows.source, ": targets have 2, 3 or 7 values, got ", dims);
+  std::vector<Target> out(static_cast<std::size_t>(rows.targets.rows()));
+  for (Eigen::Index i = 0; i < rows.targets.rows(); ++i) {
+    Target& t = out[static_cast<std::size_t>(i)];
+    t.position.head(2) = rows.targets.row(i).head(2).transpose();
+    t.position.z() = dims == 2 ? 0.0 : rows.targets(i, 2);
+    if (dims == kPoseColumns) {
+      try {
+        t.rotation = rotation_from_quaternion(rows.targets.row(i).segment(3, 4).transpose(), "quaternion");
+      } catch (const std::invalid_argument& e) {
+        fail(rows.where(i), ": ", e.what());
+      }
+    }
+  }
+  return out;
+}
 
 TargetRows read_targets(const std::string& path) {
   TargetFileReader reader(path);

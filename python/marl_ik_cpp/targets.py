@@ -6,7 +6,10 @@
 - :func:`planar_workspace`: a deterministic sunflower (Vogel / Fibonacci) spiral
   of points spread evenly over the reachable disk of a planar arm (the paper's
   142 workspace points).
-- :func:`load_targets` / :func:`save_targets`: any target file (CSV, NPY, JSON).
+- :func:`random_reachable_poses`: the tip frames of the same joint draws, shape (n, 4, 4).
+- :func:`load_targets` / :func:`save_targets`: any target file (CSV, NPY, JSON), positions
+  or poses (7 columns x, y, z, qw, qx, qy, qz); :func:`poses_from_rows` and
+  :func:`rows_from_poses` convert between those rows and 4 x 4 frames.
 """
 
 from __future__ import annotations
@@ -15,13 +18,16 @@ import os
 
 import numpy as np
 
-from ._core import Robot, read_targets
+from ._core import Robot, check_pose, pose_from_quaternion, quaternion_from_rotation, read_targets
 
 __all__ = [
     "GOLDEN_ANGLE",
     "load_targets",
     "planar_workspace",
+    "poses_from_rows",
     "random_reachable",
+    "random_reachable_poses",
+    "rows_from_poses",
     "save_targets",
 ]
 
@@ -46,6 +52,56 @@ def random_reachable(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
         q[locked] = rest[locked]
         targets[i] = robot.fk(q)
     return targets
+
+
+def random_reachable_poses(robot: Robot, n: int, *, seed: int = 0) -> np.ndarray:
+    """Tip frames of ``n`` joint vectors drawn uniformly within the limits, shape (n, 4, 4).
+
+    The same joint draws as :func:`random_reachable` (same robot, n and seed), so
+    ``random_reachable_poses(...)[:, :3, 3]`` equals ``random_reachable(...)``. Needs an arm
+    with tip frames (``robot.has_orientation``); ValueError naming the robot otherwise.
+    """
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    rng = np.random.default_rng(seed)
+    lower, upper, rest = robot.lower, robot.upper, robot.rest
+    locked = np.asarray(robot.locked, dtype=bool)
+    poses = np.empty((n, 4, 4))
+    for i in range(n):
+        q = rng.uniform(lower, upper)
+        q[locked] = rest[locked]
+        poses[i] = robot.fk_pose(q)
+    return poses
+
+
+def poses_from_rows(rows) -> np.ndarray:
+    """The 4 x 4 frames, shape (N, 4, 4), of pose rows x, y, z [m], qw, qx, qy, qz, shape (N, 7)
+    (as :func:`load_targets` reads them): each quaternion of norm within 1e-3 of 1, normalised
+    (``marl_ik_cpp.pose_from_quaternion``). ValueError naming the row otherwise."""
+    r = np.asarray(rows, dtype=float)
+    if r.ndim != 2 or r.shape[1] != 7:
+        raise ValueError(f"rows must have shape (N, 7) (x, y, z, qw, qx, qy, qz), got {r.shape}")
+    out = np.empty((len(r), 4, 4))
+    for i, row in enumerate(r):
+        try:
+            out[i] = pose_from_quaternion(row[:3], row[3:])
+        except ValueError as e:
+            raise ValueError(f"rows[{i}]: {e}") from None
+    return out
+
+
+def rows_from_poses(poses) -> np.ndarray:
+    """Pose rows x, y, z [m], qw, qx, qy, qz, shape (N, 7), of frames of shape (N, 4, 4) (each a
+    homogeneous transform, checked as ``marl_ik_cpp.check_pose``); the quaternions have w >= 0."""
+    p = np.asarray(poses, dtype=float)
+    if p.ndim != 3 or p.shape[1:] != (4, 4):
+        raise ValueError(f"poses must have shape (N, 4, 4), got {p.shape}")
+    out = np.empty((len(p), 7))
+    for i, frame in enumerate(p):
+        checked = check_pose(frame, name=f"poses[{i}]")
+        out[i, :3] = checked[:3, 3]
+        out[i, 3:] = quaternion_from_rotation(checked[:3, :3])
+    return out
 
 
 def planar_workspace(
@@ -85,20 +141,24 @@ def planar_workspace(
 
 
 def load_targets(path) -> np.ndarray:
-    """Targets [m] from a file, shape (N, 3) (a 2-column file gets z = 0).
+    """Targets from a file: positions [m], shape (N, 3) (a 2-column file gets z = 0), or
+    poses, shape (N, 7): x, y, z [m], qw, qx, qy, qz (:func:`poses_from_rows` makes frames).
 
     The core's reader (``targets_file.hpp``), the same as ``marl_ik sweep --targets``:
 
-    - ``.npy``: float64 or float32, C order, shape (N, 2) or (N, 3);
-    - ``.json``: a list of [x, y(, z)] or an object with a ``"targets"`` list;
+    - ``.npy``: float64 or float32, C order, shape (N, 2), (N, 3) or (N, 7);
+    - ``.json``: a list of [x, y(, z)] or [x, y, z, qw, qx, qy, qz], or an object with
+      a ``"targets"`` list;
     - anything else (``.csv``, ``.txt``): one target per line, values separated by
-      commas or whitespace, an optional header ``x,y`` or ``x,y,z`` (an ``id``
-      column may come first), ``#`` comments, an optional UTF-8 byte-order mark.
+      commas or whitespace, an optional header ``x,y``, ``x,y,z`` or
+      ``x,y,z,qw,qx,qy,qz`` (an ``id`` column may come first), ``#`` comments, an
+      optional UTF-8 byte-order mark.
 
-    Every row has as many values as the header or the first row. Raises
+    Every row has as many values as the header or the first row; a pose's quaternion
+    (w first) must have a norm within 1e-3 of 1 (kept as written). Raises
     FileNotFoundError for a missing file and ValueError naming the file and line
     for an empty cell, a short or long row, a ';'-separated line, a value that is
-    not a finite number, or a file without targets.
+    not a finite number, a quaternion that is not of unit norm, or a file without targets.
     """
     data = read_targets(os.fspath(path))
     if data.shape[1] == 2:
@@ -107,13 +167,18 @@ def load_targets(path) -> np.ndarray:
 
 
 def save_targets(path, targets) -> None:
-    """Writes targets [m], shape (N, 2) or (N, 3), as CSV with an ``x,y,z`` header."""
+    """Writes targets as CSV: positions [m], shape (N, 2) or (N, 3), with an ``x,y,z``
+    header; poses, shape (N, 7) rows or (N, 4, 4) frames, with ``x,y,z,qw,qx,qy,qz``."""
     t = np.asarray(targets, dtype=float)
-    if t.ndim != 2 or t.shape[1] not in (2, 3):
-        raise ValueError(f"targets must have shape (N, 2) or (N, 3), got {t.shape}")
+    if t.ndim == 3:
+        t = rows_from_poses(t)
+    elif t.ndim == 2 and t.shape[1] == 7:
+        poses_from_rows(t)  # the quaternions must be unit, as load_targets requires
+    elif t.ndim != 2 or t.shape[1] not in (2, 3):
+        raise ValueError(f"targets must have shape (N, 2), (N, 3), (N, 7) or (N, 4, 4), got {t.shape}")
     if t.shape[1] == 2:
         t = np.column_stack([t, np.zeros(len(t))])
     with open(path, "w") as f:
-        f.write("x,y,z\n")
+        f.write("x,y,z,qw,qx,qy,qz\n" if t.shape[1] == 7 else "x,y,z\n")
         for row in t:
             f.write(",".join(repr(float(v)) for v in row) + "\n")

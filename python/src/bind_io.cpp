@@ -204,14 +204,15 @@ void bind_io(py::module_& m) {
   m.def(
       "read_targets", [](const std::filesystem::path& path) { return targets_array(read_targets(path.string())); },
       py::arg("path"),
-      "Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).");
+      "Targets of a .csv/.txt, .json or .npy file (targets_file.hpp): positions [m], shape (N, 2) or (N, 3),\n"
+      "or poses x, y, z [m], qw, qx, qy, qz, shape (N, 7), each quaternion of norm within 1e-3 of 1.");
   m.def(
       "parse_targets",
       [](const std::string& text, const std::string& format, const std::string& source) {
         return targets_array(parse_targets(text, format_named(format), source));
       },
       py::arg("text"), py::kw_only(), py::arg("format") = "text", py::arg("source") = "<text>",
-      "Targets [m] of file content; format 'text', 'json' or 'npy'.");
+      "Targets of file content (as read_targets: shape (N, 2), (N, 3) or (N, 7)); format 'text', 'json' or 'npy'.");
 
   // --- results: the core's formats, pickle and copies
   auto result = py::reinterpret_borrow<py::class_<SolveResult>>(m.attr("SolveResult"));

@@ -333,7 +333,8 @@ TEST(TargetsText, ValuesMustBeFiniteNumbers) {
 
 TEST(TargetsText, BadHeaderAndNoTargetsAreRefused) {
   EXPECT_EQ(text_error("x,y,z,w\n1,2,3,4\n"),
-            "t.csv:1: the header must be x,y or x,y,z (optionally after an id column), got 'x,y,z,w'");
+            "t.csv:1: the header must be x,y or x,y,z or x,y,z,qw,qx,qy,qz (optionally after an id column), "
+            "got 'x,y,z,w'");
   EXPECT_TRUE(contains(text_error("y,x\n1,2\n"), "got 'y,x'"));
   EXPECT_EQ(text_error(""), "t.csv: no targets");
   EXPECT_EQ(text_error("# only comments\n\n"), "t.csv: no targets");
@@ -353,9 +354,11 @@ TEST(TargetsJson, ListOrObjectWithTargets) {
 
 TEST(TargetsJson, BadTargetsNameTheLineAndIndex) {
   EXPECT_EQ(json_error("[[1, 2, 3],\n [1, 2]]"), "t.json:2: targets[1] has 2 values, targets[0] has 3");
-  EXPECT_EQ(json_error("[[1, 2], 3]"), "t.json:1: targets[1] must be a list [x, y] or [x, y, z], got a number");
+  EXPECT_EQ(json_error("[[1, 2], 3]"),
+            "t.json:1: targets[1] must be a list [x, y], [x, y, z] or [x, y, z, qw, qx, qy, qz], got a number");
   EXPECT_EQ(json_error("[[1, \"2\"]]"), "t.json:1: targets[0][1] must be a number, got a string");
-  EXPECT_EQ(json_error("[[1, 2, 3, 4]]"), "t.json:1: targets[0] has 4 values; a target has 2 (x, y) or 3 (x, y, z)");
+  EXPECT_EQ(json_error("[[1, 2, 3, 4]]"),
+            "t.json:1: targets[0] has 4 values; a target has 2 (x, y), 3 (x, y, z) or 7 (x, y, z, qw, qx, qy, qz)");
   EXPECT_EQ(json_error("[]"), "t.json: no targets");
   EXPECT_EQ(json_error("{\"points\": []}"), "t.json: a JSON object must hold a \"targets\" list");
   EXPECT_EQ(json_error("[[0.1, 0.2],\n"), "t.json:2: invalid JSON: unexpected end of the text");
@@ -383,12 +386,87 @@ TEST(TargetsNpy, OtherArraysAreRefusedByName) {
             "t.npy: dtype '<i8' is not float64 or float32 (little-endian '<f8' or '<f4')");
   EXPECT_EQ(error(npy("<f8", "(3, 2)", six, "True")),
             "t.npy: the array is in Fortran order; save a C-order array (numpy.ascontiguousarray)");
-  EXPECT_EQ(error(npy("<f8", "(6,)", six)), "t.npy: the array must have shape (N, 2) or (N, 3), got (6,)");
-  EXPECT_EQ(error(npy("<f8", "(1, 6)", six)), "t.npy: the array must have shape (N, 2) or (N, 3), got (1, 6)");
+  EXPECT_EQ(error(npy("<f8", "(6,)", six)), "t.npy: the array must have shape (N, 2), (N, 3) or (N, 7), got (6,)");
+  EXPECT_EQ(error(npy("<f8", "(1, 6)", six)),
+            "t.npy: the array must have shape (N, 2), (N, 3) or (N, 7), got (1, 6)");
   EXPECT_EQ(error(npy("<f8", "(0, 3)", "")), "t.npy: no targets");
   EXPECT_EQ(error(npy("<f8", "(3, 3)", six)), "t.npy: truncated: the header says 3 rows, the data ends within row 2");
   EXPECT_EQ(error(npy("<f8", "(1, 2)", bytes_of<double>({1, NAN}))), "t.npy: row 0: value 1 is not finite");
   EXPECT_EQ(error("PK\x03\x04 not numpy"), "t.npy: not an NPY file (no \\x93NUMPY magic)");
+}
+
+// --------------------------------------------------------------------------- target files: poses
+
+namespace {
+
+/// The message rotation_from_quaternion gives for a quaternion of norm `norm`.
+std::string norm_message(const std::string& norm) {
+  return "quaternion (w, x, y, z) must be a unit quaternion: its norm is " + norm +
+         ", more than kQuaternionNormTolerance = 0.001 from 1";
+}
+
+}  // namespace
+
+TEST(TargetsPoses, TextWithHeaderIdColumnOrNoHeaderHasSevenColumns) {
+  const TargetRows headed = text("x,y,z,qw,qx,qy,qz\n0.1,0.2,0.3,1,0,0,0\n0.4,0.5,0.6,0.7071,0.7071,0,0\n");
+  ASSERT_EQ(headed.targets.rows(), 2);
+  ASSERT_EQ(headed.targets.cols(), 7);
+  EXPECT_TRUE(headed.poses());
+  EXPECT_EQ(headed.targets(1, 4), 0.7071);  // kept as written
+  const TargetRows with_id = text("id,x,y,z,qw,qx,qy,qz\na,1,2,3,0,0,0,1\n");
+  EXPECT_EQ(with_id.targets.cols(), 7);
+  EXPECT_EQ(with_id.targets(0, 6), 1.0);
+  const TargetRows bare = text("1 2 3 0 1 0 0\n4 5 6 0 0 1 0\n");
+  EXPECT_EQ(bare.targets.cols(), 7);
+  EXPECT_EQ(bare.targets(1, 5), 1.0);
+  EXPECT_FALSE(text("1 2 3\n").poses());
+}
+
+TEST(TargetsPoses, QuaternionThatIsNotUnitIsRefusedNamingTheLine) {
+  EXPECT_EQ(text_error("x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0,0,0,1,1,0,0\n"), "t.csv:3: " + norm_message("1.41421"));
+  EXPECT_EQ(text_error("1 2 3 0 0 0 0\n"), "t.csv:1: " + norm_message("0"));
+  EXPECT_EQ(text_error("1 2 3 0.5 0.5 0.5 0.5\n1 2 3 1 0 0\n"), "t.csv:2: expected 7 values like line 1, got 6");
+  EXPECT_EQ(text_error("x,y,z,qw,qx,qy,qz\n1,2,3,1,0,0,nan\n"), "t.csv:2: column 'qz': 'nan' is not a finite number");
+  EXPECT_EQ(text_error("1 2 3 4 5 6\n"), "t.csv:1: a target has 2 (x,y), 3 (x,y,z) or 7 (x,y,z,qw,qx,qy,qz) values, got 6");
+  EXPECT_EQ(text_error("x,y,z,qx,qy,qz,qw\n1,2,3,0,0,0,1\n"),
+            "t.csv:1: the header must be x,y or x,y,z or x,y,z,qw,qx,qy,qz (optionally after an id column), "
+            "got 'x,y,z,qx,qy,qz,qw'");
+}
+
+TEST(TargetsPoses, JsonListsOfSevenAndTheirQuaternionChecks) {
+  const TargetRows rows = json("{\"targets\": [\n[0.1, 0.2, 0.3, 1, 0, 0, 0],\n[0, 0, 1, 0, 0, 0, -1]]}");
+  ASSERT_EQ(rows.targets.cols(), 7);
+  EXPECT_EQ(rows.targets(1, 6), -1.0);
+  EXPECT_EQ(rows.lines, (std::vector<long long>{2, 3}));
+  EXPECT_EQ(json_error("[[0, 0, 0, 1, 0, 0, 0],\n [0, 0, 0, 2, 0, 0, 0]]"),
+            "t.json:2: targets[1]: " + norm_message("2"));
+  EXPECT_EQ(json_error("[[0, 0, 0, 1, 0, 0, 0],\n [0, 0, 0]]"), "t.json:2: targets[1] has 3 values, targets[0] has 7");
+}
+
+TEST(TargetsPoses, NpyOfSevenColumnsAndTheRowOfABadQuaternion) {
+  const TargetRows f8 = marl_ik::parse_targets(
+      npy("<f8", "(2, 7)", bytes_of<double>({1, 2, 3, 1, 0, 0, 0, 4, 5, 6, 0, 0, 0.6, 0.8})), TargetFormat::Npy,
+      "t.npy");
+  ASSERT_EQ(f8.targets.cols(), 7);
+  EXPECT_EQ(f8.targets(1, 6), 0.8);
+  const std::string bad = npy("<f4", "(2, 7)", bytes_of<float>({1, 2, 3, 1, 0, 0, 0, 4, 5, 6, 0.5f, 0, 0, 0}));
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { marl_ik::parse_targets(bad, TargetFormat::Npy, "t.npy"); }),
+            "t.npy: row 1: " + norm_message("0.5"));
+}
+
+TEST(TargetsPoses, RowsBecomeTargetsWithTheNormalisedQuaternionsRotation) {
+  const TargetRows rows = text("0.1 0.2 0.3 0.7071 0 0 0.7071\n0.4 0.5 0.6 1 0 0 0\n");
+  const std::vector<marl_ik::Target> targets = marl_ik::targets_of_rows(rows);
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_EQ(targets[0].position, Eigen::Vector3d(0.1, 0.2, 0.3));
+  ASSERT_TRUE(targets[0].rotation.has_value());
+  Eigen::Matrix3d quarter_turn_about_z;
+  quarter_turn_about_z << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  EXPECT_LT((*targets[0].rotation - quarter_turn_about_z).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(*targets[1].rotation, Eigen::Matrix3d::Identity());
+  const std::vector<marl_ik::Target> planar = marl_ik::targets_of_rows(text("0.5 0.25\n"));
+  EXPECT_EQ(planar[0].position, Eigen::Vector3d(0.5, 0.25, 0.0));
+  EXPECT_FALSE(planar[0].oriented());
 }
 
 // --------------------------------------------------------------------------- the reader

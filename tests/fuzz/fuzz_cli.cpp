@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/robot_spec.hpp"
 #include "marl_ik/solver.hpp"
 #include "marl_ik/targets_file.hpp"
@@ -122,7 +123,8 @@ void fuzz_targets(const std::string& text, marl_ik::TargetFormat format) {
     const marl_ik::TargetRows table = marl_ik::parse_targets(text, format, "<fuzz input>");
     const Eigen::Index rows = table.targets.rows();
     if (rows < 1) contract_broken("parse_targets: no rows returned without an error");
-    if (table.targets.cols() != 2 && table.targets.cols() != 3) contract_broken("parse_targets: not 2 or 3 columns");
+    const Eigen::Index cols = table.targets.cols();
+    if (cols != 2 && cols != 3 && cols != marl_ik::kPoseColumns) contract_broken("parse_targets: not 2, 3 or 7 columns");
     if (static_cast<std::size_t>(rows) != table.lines.size()) contract_broken("parse_targets: lines.size() != rows");
     for (std::size_t i = 0; i < table.lines.size(); ++i) {
       if (table.lines[i] < (table.numbered_rows ? 0 : 1) ||
@@ -131,6 +133,19 @@ void fuzz_targets(const std::string& text, marl_ik::TargetFormat format) {
       }
     }
     if (!table.targets.allFinite()) contract_broken("parse_targets: non-finite coordinate accepted");
+    if (table.poses()) {
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const double norm = table.targets.row(i).tail<4>().norm();
+        if (!(std::abs(norm - 1.0) <= marl_ik::kQuaternionNormTolerance)) {
+          contract_broken("parse_targets: a quaternion that is not of unit norm accepted");
+        }
+      }
+      try {
+        (void)marl_ik::targets_of_rows(table);
+      } catch (const std::invalid_argument&) {
+        contract_broken("targets_of_rows: refused rows parse_targets accepted");
+      }
+    }
   } catch (const std::invalid_argument&) {
   }
 }

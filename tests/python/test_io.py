@@ -16,7 +16,14 @@ import pytest
 
 import marl_ik_cpp as mik
 from marl_ik_cpp.backends import result_fields, robot_from_spec, robot_spec
-from marl_ik_cpp.targets import load_targets
+from marl_ik_cpp.targets import (
+    load_targets,
+    poses_from_rows,
+    random_reachable,
+    random_reachable_poses,
+    rows_from_poses,
+    save_targets,
+)
 
 from conftest import DATA_DIR
 
@@ -85,7 +92,7 @@ def test_json_and_npy_files(tmp_path):
     with pytest.raises(ValueError, match="dtype '<i8' is not float64 or float32"):
         load_targets(tmp_path / "i.npy")
     np.save(tmp_path / "w.npy", np.ones((3, 4)))
-    with pytest.raises(ValueError, match=r"shape \(N, 2\) or \(N, 3\), got \(3, 4\)"):
+    with pytest.raises(ValueError, match=r"shape \(N, 2\), \(N, 3\) or \(N, 7\), got \(3, 4\)"):
         load_targets(tmp_path / "w.npy")
 
 
@@ -93,6 +100,75 @@ def test_load_targets_is_the_cores_reader(tmp_path):
     path = _write(tmp_path, "t.csv", "x,y,z\n0.1,0.2,0.3\n")
     assert np.array_equal(load_targets(path), mik._core.read_targets(str(path)))
     assert mik._core.parse_targets("1 2\n", format="text").tolist() == [[1.0, 2.0]]
+
+
+# --------------------------------------------------------------------------- pose files
+
+
+_NORM = r"quaternion \(w, x, y, z\) must be a unit quaternion: its norm is "
+
+
+def test_pose_files_in_every_format_give_seven_columns(tmp_path):
+    rows = [[0.1, 0.2, 0.3, 1.0, 0.0, 0.0, 0.0], [0.4, 0.5, 0.6, 0.7071, 0.0, 0.7071, 0.0]]
+    text = "x,y,z,qw,qx,qy,qz\n" + "".join(",".join(map(str, r)) + "\n" for r in rows)
+    assert load_targets(_write(tmp_path, "a.csv", text)).tolist() == rows
+    assert load_targets(_write(tmp_path, "b.txt", "id x y z qw qx qy qz\nA 0.1 0.2 0.3 1 0 0 0\n")).tolist() == [rows[0]]
+    assert load_targets(_write(tmp_path, "c.txt", "0.1 0.2 0.3 1 0 0 0\n")).tolist() == [rows[0]]
+    assert load_targets(_write(tmp_path, "d.json", json.dumps({"targets": rows}))).tolist() == rows
+    np.save(tmp_path / "e.npy", np.array(rows))
+    assert load_targets(tmp_path / "e.npy").tolist() == rows
+    assert mik._core.parse_targets(text, format="csv").shape == (2, 7)
+
+
+def test_a_pose_file_with_a_quaternion_that_is_not_unit_is_refused_naming_file_and_row(tmp_path):
+    with pytest.raises(ValueError, match=r"a\.csv:3: " + _NORM + "2,"):
+        load_targets(_write(tmp_path, "a.csv", "x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0,0,0,0,2,0,0\n"))
+    with pytest.raises(ValueError, match=r"b\.json:2: targets\[1\]: " + _NORM + "0,"):
+        load_targets(_write(tmp_path, "b.json", "[[0, 0, 0, 1, 0, 0, 0],\n [0, 0, 0, 0, 0, 0, 0]]"))
+    np.save(tmp_path / "c.npy", np.array([[0, 0, 0, 1, 0, 0, 0], [0, 0, 0, 0.5, 0.5, 0.5, 0.4]], dtype=np.float32))
+    with pytest.raises(ValueError, match=r"c\.npy: row 1: " + _NORM):
+        load_targets(tmp_path / "c.npy")
+    with pytest.raises(ValueError, match=r"d\.csv:2: expected 7 values like line 1, got 6"):
+        load_targets(_write(tmp_path, "d.csv", "1,2,3,1,0,0,0\n1,2,3,1,0,0\n"))
+    with pytest.raises(ValueError, match=r"e\.csv:2: column 'qw': 'inf' is not a finite number"):
+        load_targets(_write(tmp_path, "e.csv", "x,y,z,qw,qx,qy,qz\n1,2,3,inf,0,0,0\n"))
+
+
+def test_pose_rows_and_frames_convert_both_ways():
+    arm = mik.Robot.baxter_left_arm().with_locked([])
+    frames = random_reachable_poses(arm, 5, seed=3)
+    assert frames.shape == (5, 4, 4)
+    assert np.array_equal(frames[:, :3, 3], random_reachable(arm, 5, seed=3))
+    rows = rows_from_poses(frames)
+    assert rows.shape == (5, 7) and np.all(rows[:, 3] >= 0.0)
+    assert np.allclose(poses_from_rows(rows), frames, atol=1e-14)
+    # a quaternion rounded to 4 decimals passes and is normalised
+    half_turn = poses_from_rows([[0.0, 0.0, 1.0, 0.7071, 0.0, 0.0, 0.7071]])[0]
+    assert np.allclose(half_turn[:3, :3], [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    with pytest.raises(ValueError, match=r"rows\[1\]: " + _NORM):
+        poses_from_rows([[0, 0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 1, 0, 0]])
+    with pytest.raises(ValueError, match=r"rows must have shape \(N, 7\)"):
+        poses_from_rows(np.zeros((2, 3)))
+    bad = frames.copy()
+    bad[2, :3, :3] *= 2.0
+    with pytest.raises(ValueError, match=r"poses\[2\]\[:3, :3\] is not a rotation"):
+        rows_from_poses(bad)
+    with pytest.raises(ValueError, match=r"poses must have shape \(N, 4, 4\), got \(3, 4\)"):
+        rows_from_poses(np.zeros((3, 4)))
+
+
+def test_saved_poses_load_back_as_their_rows(tmp_path):
+    arm = mik.Robot.baxter_left_arm().with_locked([])
+    frames = random_reachable_poses(arm, 4, seed=1)
+    save_targets(tmp_path / "p.csv", frames)
+    assert (tmp_path / "p.csv").read_text().startswith("x,y,z,qw,qx,qy,qz\n")
+    rows = load_targets(tmp_path / "p.csv")
+    assert np.array_equal(rows, rows_from_poses(frames))
+    assert np.allclose(poses_from_rows(rows), frames, atol=1e-14)
+    save_targets(tmp_path / "q.csv", rows)
+    assert np.array_equal(load_targets(tmp_path / "q.csv"), rows)
+    with pytest.raises(ValueError, match=r"rows\[0\]: " + _NORM):
+        save_targets(tmp_path / "r.csv", [[0, 0, 0, 2, 0, 0, 0]])
 
 
 # --------------------------------------------------------------------------- robot specs
