@@ -51,6 +51,8 @@ struct Options {
   RobotArgs robot;                     ///< --robot, --base-link, --tip-link, --joints, --length, --lock
   std::vector<Setting> settings;       ///< --set and its aliases, in command-line order
   std::vector<double> target;          ///< solve: x y [z] [m], size 2 or 3
+  std::vector<double> orientation;     ///< solve --orientation: a unit quaternion w x y z, size 4, or empty
+  std::vector<double> direction;       ///< solve --direction: the tool axis's direction x y z, size 3, or empty
   uint64_t seed = 0;                   ///< seed of the solve (sweep: target i gets seed + i)
   int threads = 0;                     ///< sweep: worker threads, 0 = all cores (solve ignores it)
   bool json = false;                   ///< solve: print one JSON object
@@ -84,18 +86,26 @@ std::string format_solve_text(const std::string& robot_name, uint64_t seed, cons
 std::string format_solve_json(const std::string& robot_name, uint64_t seed, const SolveResult& result,
                               const SolverConfig& config);
 
-/// The sweep CSV's header: index,x,y,z,seed,status,reached,error,episodes,actions,q0..q{n_joints-1}.
-std::string sweep_csv_header(int n_joints);
+/// The sweep CSV's header: index,x,y,z,seed,status,reached,error,episodes,actions,q0..q{n_joints-1};
+/// for pose targets (`poses`) index,x,y,z,qw,qx,qy,qz,seed,status,reached,error,angle_error,episodes,...
+std::string sweep_csv_header(int n_joints, bool poses = false);
 /// The sweep CSV's row of target `index` (0-based), solved with `seed` (error [m], q [rad]).
 std::string sweep_csv_row(long long index, uint64_t seed, const SolveResult& result);
+/// The row of a pose target: its quaternion (w, x, y, z) as the file gave it after z, and
+/// the result's angle_error [rad] after error (the header of sweep_csv_header(n, true)).
+std::string sweep_csv_row(long long index, uint64_t seed, const SolveResult& result,
+                          const Eigen::Vector4d& quaternion);
 
 /// The counts behind the sweep's summary line, added to result by result.
 struct SweepSummary {
   long long targets = 0;
   long long reached = 0;
   double error_sum = 0.0;  ///< [m]
+  long long oriented = 0;  ///< results of pose or direction targets
+  double angle_sum = 0.0;  ///< [rad], over the oriented results
   void add(const SolveResult& result);
-  /// "reached R of N targets, mean error E mm, wrote PATH\n".
+  /// "reached R of N targets, mean error E mm, wrote PATH\n"; with oriented results
+  /// "mean error E mm and A deg".
   std::string text(const std::string& out_path) const;
 };
 

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "marl_ik/pose.hpp"
+
 namespace marl_ik::cli {
 
 // ---------------------------------------------------------------------------
@@ -122,6 +124,32 @@ std::vector<double> read_target(ArgReader& in) {
   return xyz;
 }
 
+/// --orientation QW QX QY QZ (a unit quaternion) or --direction X Y Z (not of length 0):
+/// `count` numbers, checked by the core (pose.hpp) so that a bad one fails before any solve.
+std::vector<double> read_orientation(ArgReader& in, const std::string& flag, std::size_t count) {
+  const char* metavar = count == 4 ? "QW QX QY QZ" : "X Y Z";
+  std::vector<double> values;
+  while (values.size() < count && !in.done() && !looks_like_flag(in.peek())) {
+    values.push_back(parse_double(in.take(), flag));
+  }
+  double extra = 0.0;
+  if (values.size() < count || (!in.done() && parses_as_double(in.peek(), extra))) {
+    throw UsageError(flag + " needs " + std::to_string(count) + " numbers (" + metavar + "), got " +
+                     (values.size() < count ? std::to_string(values.size()) : "more"));
+  }
+  const Eigen::Map<const Eigen::VectorXd> v(values.data(), static_cast<Eigen::Index>(values.size()));
+  try {
+    if (count == 4) {
+      rotation_from_quaternion(v, flag);
+    } else {
+      check_direction(v, flag);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return values;
+}
+
 /// Robot flags; returns false if `flag` is not one of them. --base and --tip are
 /// the older names of --base-link and --tip-link.
 bool read_robot_flag(const std::string& flag, ArgReader& in, RobotArgs& robot) {
@@ -210,6 +238,10 @@ bool read_common_flag(const std::string& flag, ArgReader& in, Options& o) {
 bool read_solve_flag(const std::string& flag, ArgReader& in, Options& o) {
   if (flag == "--target") {
     o.target = read_target(in);
+  } else if (flag == "--orientation") {
+    o.orientation = read_orientation(in, flag, 4);
+  } else if (flag == "--direction") {
+    o.direction = read_orientation(in, flag, 3);
   } else if (flag == "--json") {
     o.json = true;
   } else {
@@ -230,7 +262,9 @@ bool read_sweep_flag(const std::string& flag, ArgReader& in, Options& o) {
   return true;
 }
 
-bool is_solve_only_flag(const std::string& flag) { return flag == "--target" || flag == "--json"; }
+bool is_solve_only_flag(const std::string& flag) {
+  return flag == "--target" || flag == "--json" || flag == "--orientation" || flag == "--direction";
+}
 bool is_sweep_only_flag(const std::string& flag) { return flag == "--targets" || flag == "--out"; }
 
 const char* command_name(Command command) { return command == Command::Solve ? "solve" : "sweep"; }
@@ -256,6 +290,14 @@ const char* command_name(Command command) { return command == Command::Solve ? "
 void check_required(const Options& o) {
   if (o.robot.robot.empty()) throw UsageError("missing --robot ROBOT (planar[:N[:LENGTH]], baxter or a URDF file)");
   if (o.command == Command::Solve && o.target.empty()) throw UsageError("missing --target X Y [Z]");
+  if (!o.orientation.empty() && !o.direction.empty()) {
+    throw UsageError("--orientation and --direction exclude each other: a target has a full orientation or a "
+                     "tool direction");
+  }
+  if ((!o.orientation.empty() || !o.direction.empty()) && o.target.size() != 3) {
+    throw UsageError(std::string(o.orientation.empty() ? "--direction" : "--orientation") +
+                     " needs a 3-D --target X Y Z");
+  }
   if (o.command == Command::Sweep) {
     if (o.targets_path.empty()) throw UsageError("missing --targets FILE");
     if (o.out_path.empty()) throw UsageError("missing --out FILE.csv");

@@ -68,7 +68,8 @@ std::string general_help() {
              "(Ansari et al. 2016): one learning agent per joint, one global reward.\n"
              "\n"
              "Usage:\n"
-             "  marl_ik solve --robot ROBOT --target X Y [Z] [options]\n"
+             "  marl_ik solve --robot ROBOT --target X Y [Z] [--orientation QW QX QY QZ | --direction X Y Z]\n"
+             "                [options]\n"
              "  marl_ik sweep --robot ROBOT --targets FILE --out FILE.csv [options]\n"
              "  marl_ik solve --help | marl_ik sweep --help\n"
              "  marl_ik --help | -h\n"
@@ -80,16 +81,28 @@ std::string general_help() {
 std::string solve_help() {
   return std::string(
              "Usage: marl_ik solve --robot ROBOT [--base-link LINK --tip-link LINK] --target X Y [Z]\n"
+             "                     [--orientation QW QX QY QZ | --direction X Y Z]\n"
              "                     [--seed N] [--json] [solver settings]\n"
              "\n"
-             "Solves one position target and prints status, error [mm], q [rad], tip\n"
-             "position [m], episodes, actions and the other fields of the result.\n"
+             "Solves one target and prints status, error [mm], q [rad], tip position [m],\n"
+             "episodes, actions and the other fields of the result; for an oriented target\n"
+             "also angle_error [deg] and the tip's rotation.\n"
              "\n"
              "  --target X Y [Z] target position [m] in the base frame; X Y only for planar arms\n"
+             "  --orientation QW QX QY QZ\n"
+             "                   a pose target: the tip's orientation as a unit quaternion\n"
+             "                   (w first; norm within 1e-3 of 1, then normalised). Reached within\n"
+             "                   target_radius and orientation_tolerance (--set orientation_tolerance=\n"
+             "                   RAD, default 0.5 deg); needs an arm with tip frames (URDF, baxter,\n"
+             "                   continuum), not a planar one (docs/pose.md)\n"
+             "  --direction X Y Z\n"
+             "                   a direction target: the tool axis (the tip's z) points along this\n"
+             "                   vector (not of length 0) and may spin about it\n"
              "  --json           print one JSON object instead: robot, seed, status, reached,\n"
              "                   error [m], q [rad], position [m], target [m], episodes, actions,\n"
              "                   fk_evaluations, goal_hits, attempts, target_distance [m],\n"
-             "                   reach [m], seconds [s], config\n"
+             "                   reach [m], seconds [s], config; oriented targets add\n"
+             "                   angle_error [rad] and rotation (3 x 3, rows)\n"
              "\n") +
          robot_help() + "\n" + kConfigHelp + "\n" + kExitHelp;
 }
@@ -107,16 +120,20 @@ std::string sweep_help() {
              "                   .csv/.txt: one target [m] per line, values separated by commas\n"
              "                   or whitespace, an optional header x,y or x,y,z (an id column\n"
              "                   may come first), '#' comments; .json: a list of [x, y(, z)]\n"
-             "                   or {\"targets\": [...]}; .npy: float64/float32, shape (N, 2|3)\n"
+             "                   or {\"targets\": [...]}; .npy: float64/float32, shape (N, 2|3|7).\n"
+             "                   Poses: 7 values x,y,z,qw,qx,qy,qz (header x,y,z,qw,qx,qy,qz), the\n"
+             "                   orientation a unit quaternion (w first, norm within 1e-3 of 1)\n"
              "  --out FILE.csv   output, one row per target: index,x,y,z,seed,status,\n"
              "                   reached,error,episodes,actions,q0..q{n-1} (error [m],\n"
-             "                   q [rad]). A regular file is written to a temporary file and\n"
+             "                   q [rad]); for poses index,x,y,z,qw,qx,qy,qz,seed,status,\n"
+             "                   reached,error,angle_error,episodes,... (angle_error [rad]).\n"
+             "                   A regular file is written to a temporary file and\n"
              "                   renamed once every target has run, so a failed run leaves\n"
              "                   what was there; a symlink is followed; devices and FIFOs\n"
              "                   (/dev/stdout, a pipe) are written as the rows come. --out\n"
              "                   may not be the --targets file.\n"
              "\n"
-             "Prints one summary line: targets reached and mean error [mm].\n"
+             "Prints one summary line: targets reached and mean error [mm] (poses: and [deg]).\n"
              "\n") +
          robot_help() + "\n" + kConfigHelp + "\n" + kExitHelp;
 }
@@ -132,7 +149,8 @@ std::string help_text(Command topic) {
 std::string usage_hint(const std::vector<std::string>& args) {
   const std::string command = args.empty() ? "" : args[0];
   if (command == "solve") {
-    return "usage: marl_ik solve --robot ROBOT --target X Y [Z] [options]; see 'marl_ik solve --help'";
+    return "usage: marl_ik solve --robot ROBOT --target X Y [Z] [--orientation QW QX QY QZ] [options]; "
+           "see 'marl_ik solve --help'";
   }
   if (command == "sweep") {
     return "usage: marl_ik sweep --robot ROBOT --targets FILE --out FILE.csv [options]; "

@@ -191,9 +191,14 @@ def _targets_arg(parser, args, spec):
             parser.error(f"--targets random:N needs N >= 1, got {n}")
         return random_reachable(robot_from_spec(spec), n, seed=args.seed)
     try:
-        return load_targets(text)  # the core's reader, the same as marl_ik sweep --targets
+        targets = load_targets(text)  # the core's reader, the same as marl_ik sweep --targets
     except (ValueError, FileNotFoundError, OSError) as e:
         raise ValueError(f"--targets: {e}") from None
+    if targets.shape[1] == 7:
+        raise ValueError(f"--targets: {text} holds poses (x,y,z,qw,qx,qy,qz); the experiments take positions. "
+                         f"Solve poses with 'marl_ik sweep --targets {text}' or Solver.solve_many("
+                         f"marl_ik_cpp.targets.poses_from_rows(load_targets(path)))")
+    return targets
 
 
 def _experiment(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

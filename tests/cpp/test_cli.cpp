@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/result_format.hpp"
 #include "marl_ik/robot_spec.hpp"
 #include "test_helpers.hpp"
@@ -149,6 +150,36 @@ TEST(CliParse, SolveWithoutTargetOrRobotIsAnError) {
   EXPECT_EQ(parse_error({"solve", "--robot", "planar"}), "missing --target X Y [Z]");
   EXPECT_EQ(parse_error({"solve", "--target", "1", "0"}),
             "missing --robot ROBOT (planar[:N[:LENGTH]], baxter or a URDF file)");
+}
+
+TEST(CliParse, OrientationIsAUnitQuaternionAndDirectionANonZeroVector) {
+  const std::vector<std::string> solve = {"solve", "--robot", "baxter", "--target", "0.6", "0.2", "0.1"};
+  auto with = [&](std::vector<std::string> more) {
+    std::vector<std::string> args = solve;
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  const Options pose = cli::parse_args(with({"--orientation", "0.7071", "0", "-0.7071", "0"}));
+  EXPECT_EQ(pose.orientation, (std::vector<double>{0.7071, 0, -0.7071, 0}));
+  EXPECT_TRUE(pose.direction.empty());
+  EXPECT_EQ(cli::parse_args(with({"--direction", "0", "0", "-2", "--json"})).direction,
+            (std::vector<double>{0, 0, -2}));
+  EXPECT_EQ(parse_error(with({"--orientation", "1", "0", "0"})), "--orientation needs 4 numbers (QW QX QY QZ), got 3");
+  EXPECT_EQ(parse_error(with({"--orientation", "1", "0", "0", "0", "0"})),
+            "--orientation needs 4 numbers (QW QX QY QZ), got more");
+  EXPECT_EQ(parse_error(with({"--orientation", "1", "1", "0", "0"})),
+            "--orientation (w, x, y, z) must be a unit quaternion: its norm is 1.41421, more than "
+            "kQuaternionNormTolerance = 0.001 from 1");
+  EXPECT_EQ(parse_error(with({"--orientation", "1", "0", "0", "x"})), "--orientation expects a number, got 'x'");
+  EXPECT_EQ(parse_error(with({"--direction", "0", "0", "0"})),
+            "--direction must be a direction, got a vector of length 0");
+  EXPECT_EQ(parse_error(with({"--direction", "0", "0", "1", "--orientation", "1", "0", "0", "0"})),
+            "--orientation and --direction exclude each other: a target has a full orientation or a tool direction");
+  EXPECT_EQ(parse_error({"solve", "--robot", "planar", "--target", "0.5", "0.3", "--orientation", "1", "0", "0", "0"}),
+            "--orientation needs a 3-D --target X Y Z");
+  EXPECT_EQ(parse_error({"sweep", "--robot", "baxter", "--targets", "t.csv", "--out", "o.csv", "--direction", "0",
+                         "0", "1"}),
+            "--direction is a flag of 'solve', not of 'sweep'");
 }
 
 // --- robots: the flags are collected here, the core's robot spec reads them ---
@@ -322,6 +353,37 @@ TEST(CliOutput, SweepCsvHasOneColumnPerJointAndRoundTrippingNumbers) {
   EXPECT_EQ(std::stod(items[12]), r.q[2]);
 }
 
+TEST(CliOutput, SweepCsvOfPosesHasTheQuaternionAndTheAngleError) {
+  marl_ik::SolveResult r = quick_planar_result();
+  r.oriented = true;
+  r.angle_error = 0.0025;
+  EXPECT_EQ(cli::sweep_csv_header(2, true),
+            "index,x,y,z,qw,qx,qy,qz,seed,status,reached,error,angle_error,episodes,actions,q0,q1\n");
+  const std::string row = cli::sweep_csv_row(4, 11, r, Eigen::Vector4d(0.5, -0.5, 0.5, 0.5));
+  EXPECT_EQ(row.rfind("4,0.5,0.3,0,0.5,-0.5,0.5,0.5,11," + marl_ik::to_string(r.status) + ",", 0), 0u) << row;
+  std::istringstream cells(row);
+  std::vector<std::string> items;
+  for (std::string c; std::getline(cells, c, ',');) items.push_back(c);
+  ASSERT_EQ(items.size(), 18u);
+  EXPECT_EQ(std::stod(items[11]), r.error);
+  EXPECT_EQ(std::stod(items[12]), 0.0025);
+  EXPECT_EQ(std::stod(items[17]), r.q[2]);
+}
+
+TEST(CliOutput, SweepSummaryOfPosesAddsTheMeanAngleError) {
+  marl_ik::SolveResult a, b;
+  a.oriented = b.oriented = true;
+  a.error = 0.001;
+  b.error = 0.003;
+  a.angle_error = 0.01;
+  b.angle_error = 0.03;
+  b.reached = true;
+  cli::SweepSummary s;
+  s.add(a);
+  s.add(b);
+  EXPECT_EQ(s.text("out.csv"), "reached 1 of 2 targets, mean error 2.000 mm and 1.146 deg, wrote out.csv\n");
+}
+
 TEST(CliOutput, SweepSummaryCountsReachedTargets) {
   marl_ik::SolveResult hit, miss;
   hit.reached = true;
@@ -468,6 +530,105 @@ TEST(CliRun, SweepInBlocksEqualsSolvingEachTargetWithItsSeed) {
   const marl_ik::SolveResult r = solver.solve(Eigen::Vector2d(std::stod(std::to_string(0.2 + 0.5 * last / n)), 0.3),
                                               5 + static_cast<uint64_t>(last));
   EXPECT_NE(rows.find("\n" + cli::sweep_csv_row(last, 5 + static_cast<uint64_t>(last), r)), std::string::npos);
+  std::filesystem::remove_all(folder);
+}
+
+namespace {
+
+/// A reachable frame of the CLI's "baxter" (left_w2 locked): the middle of every other joint's range.
+Eigen::Matrix4d baxter_mid_frame(double shift) {
+  const marl_ik::Robot arm = marl_ik::Robot::baxter_left_arm();
+  Eigen::VectorXd q = arm.rest();
+  for (const int j : arm.active_joints()) q[j] = 0.5 * (arm.lower()[j] + arm.upper()[j]) + shift;
+  return arm.fk_pose(q);
+}
+
+std::string numbers(const Eigen::VectorXd& v, const char* separator) {
+  std::string out;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? separator : "") + marl_ik::format_double(v[i]);
+  return out;
+}
+
+}  // namespace
+
+TEST(CliRun, SolveWithOrientationReachesThePoseAndPrintsTheAngleError) {
+  const Eigen::Matrix4d frame = baxter_mid_frame(0.0);
+  const Eigen::Vector4d q = marl_ik::quaternion_from_rotation(frame.topLeftCorner<3, 3>());
+  std::vector<std::string> args = {"solve", "--robot", "baxter", "--radius", "0.001", "--json", "--target"};
+  for (int k = 0; k < 3; ++k) args.push_back(marl_ik::format_double(frame(k, 3)));
+  args.push_back("--orientation");
+  for (int k = 0; k < 4; ++k) args.push_back(marl_ik::format_double(q[k]));
+  std::ostringstream out, err;
+  cli::run(cli::parse_args(args), out, err);
+  EXPECT_NE(out.str().find("\"reached\":true"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("\"angle_error\":"), std::string::npos) << out.str();
+
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::for_robot(marl_ik::Robot::baxter_left_arm());
+  c.target_radius = 0.001;
+  const marl_ik::Solver solver(marl_ik::Robot::baxter_left_arm(), c);
+  marl_ik::Target t;
+  t.position = frame.topRightCorner<3, 1>();
+  t.rotation = marl_ik::rotation_from_quaternion(q);
+  const marl_ik::SolveResult r = solver.solve(t, 0);
+  EXPECT_TRUE(r.reached);
+  EXPECT_LE(r.angle_error, c.orientation_tolerance);
+  args.erase(std::find(args.begin(), args.end(), "--json"));  // the text report of the same solve
+  std::ostringstream text;
+  cli::run(cli::parse_args(args), text, err);
+  const std::string expected = cli::format_solve_text(solver.robot().name(), 0, r);  // seconds differ
+  const std::string::size_type at = expected.find("angle_error");
+  ASSERT_NE(at, std::string::npos) << expected;
+  EXPECT_NE(text.str().find(expected.substr(at, expected.find('\n', at) - at)), std::string::npos) << text.str();
+}
+
+TEST(CliRun, OrientationOnAnArmWithoutFramesIsRefusedByTheCore) {
+  const Options o = cli::parse_args({"solve", "--robot", "planar:3", "--target", "0.5", "0.3", "0",
+                                     "--orientation", "1", "0", "0", "0"});
+  std::ostringstream out, err;
+  EXPECT_EQ(error_of([&] { cli::run(o, out, err); }), "'planar-3' is a planar arm: it takes position targets only");
+}
+
+TEST(CliRun, SweepOfPosesSolvesEachPoseWithItsSeed) {
+  const auto folder = fresh_folder("poses");
+  std::string csv = "x,y,z,qw,qx,qy,qz\n";
+  std::vector<marl_ik::Target> targets;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Matrix4d frame = baxter_mid_frame(0.1 * i);
+    const Eigen::Vector4d q = marl_ik::quaternion_from_rotation(frame.topLeftCorner<3, 3>());
+    csv += numbers(frame.topRightCorner<3, 1>(), ",") + "," + numbers(q, ",") + "\n";
+    marl_ik::Target t;
+    t.position = frame.topRightCorner<3, 1>();
+    t.rotation = marl_ik::rotation_from_quaternion(q);
+    targets.push_back(t);
+  }
+  write_file(folder / "t.csv", csv);
+  const std::string out_path = (folder / "o.csv").string();
+  const Options o = cli::parse_args({"sweep", "--robot", "baxter", "--targets", (folder / "t.csv").string(),
+                                     "--out", out_path, "--radius", "0.001", "--seed", "3", "--threads", "2"});
+  std::ostringstream out, err;
+  cli::run(o, out, err);
+  EXPECT_NE(out.str().find("reached 3 of 3 targets, mean error "), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find(" deg, wrote "), std::string::npos) << out.str();
+  const std::string rows = read_file(out_path);
+  EXPECT_EQ(rows.rfind(cli::sweep_csv_header(6, true), 0), 0u) << rows;
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::for_robot(marl_ik::Robot::baxter_left_arm());
+  c.target_radius = 0.001;
+  const marl_ik::Solver solver(marl_ik::Robot::baxter_left_arm(), c);
+  const marl_ik::SolveResult r = solver.solve(targets[2], 5);
+  const Eigen::Vector4d q = marl_ik::quaternion_from_rotation(*targets[2].rotation);
+  EXPECT_NE(rows.find("\n" + cli::sweep_csv_row(2, 5, r, q)), std::string::npos) << rows;
+  std::filesystem::remove_all(folder);
+}
+
+TEST(CliRun, PoseFileOnAPlanarArmFailsBeforeAnySolveNamingFileAndLine) {
+  const auto folder = fresh_folder("planarposes");
+  write_file(folder / "t.txt", "# poses\n0.5 0.3 0 1 0 0 0\n");
+  const Options o = cli::parse_args(
+      {"sweep", "--robot", "planar", "--targets", (folder / "t.txt").string(), "--out", (folder / "o.csv").string()});
+  std::ostringstream out, err;
+  EXPECT_EQ(error_of([&] { cli::run(o, out, err); }),
+            (folder / "t.txt").string() + ":2: 'planar-6' is a planar arm: it takes position targets only");
+  EXPECT_FALSE(std::filesystem::exists(folder / "o.csv"));
   std::filesystem::remove_all(folder);
 }
 

@@ -122,7 +122,14 @@ def _bad_input(tmp_path, kind: str) -> tuple:
         return ("--targets", tmp_path / "bad.csv"), "bad.csv:3: column 'y': 'oops' is not a number"
     if kind == "targets_bad_shape":
         (tmp_path / "wide.csv").write_text("0.1,0.2,0.3,0.4\n")
-        return ("--targets", tmp_path / "wide.csv"), "wide.csv:1: a target has 2 (x,y) or 3 (x,y,z) values, got 4"
+        return ("--targets", tmp_path / "wide.csv"), ("wide.csv:1: a target has 2 (x,y), 3 (x,y,z) or 7 "
+                                                      "(x,y,z,qw,qx,qy,qz) values, got 4")
+    if kind == "targets_poses":
+        (tmp_path / "poses.csv").write_text("x,y,z,qw,qx,qy,qz\n0.5,0.3,0,1,0,0,0\n")
+        return ("--targets", tmp_path / "poses.csv"), "poses.csv holds poses (x,y,z,qw,qx,qy,qz)"
+    if kind == "targets_bad_quaternion":
+        (tmp_path / "q.csv").write_text("x,y,z,qw,qx,qy,qz\n0.5,0.3,0,1,0,0,0\n0.5,0.3,0,1,1,0,0\n")
+        return ("--targets", tmp_path / "q.csv"), "q.csv:3: quaternion (w, x, y, z) must be a unit quaternion"
     if kind == "targets_not_finite":
         (tmp_path / "nan.csv").write_text("0.1,nan\n")
         return ("--targets", tmp_path / "nan.csv"), "nan.csv:1: value 2: 'nan' is not a finite number"
@@ -136,7 +143,8 @@ def _bad_input(tmp_path, kind: str) -> tuple:
 
 
 @pytest.mark.parametrize("kind", ["missing_urdf", "malformed_urdf", "unknown_tip", "unknown_base", "targets_bad_row",
-                                  "targets_bad_shape", "targets_not_finite", "targets_bad_json", "targets_empty"])
+                                  "targets_bad_shape", "targets_poses", "targets_bad_quaternion",
+                                  "targets_not_finite", "targets_bad_json", "targets_empty"])
 def test_bad_inputs_print_the_error_and_exit_two(tmp_path, kind):
     args, message = _bad_input(tmp_path, kind)
     r = run("experiment", "sweep", *args, "--out", tmp_path / "out", *FAST, cwd=tmp_path)
@@ -274,6 +282,35 @@ def test_both_command_lines_read_the_same_target_files(tmp_path):
     message = f"{tmp_path / 'bad.csv'}:2: expected 3 values like line 1, got 2"
     assert py_bad.returncode == cpp_bad.returncode == 2
     assert message in py_bad.stderr and message in cpp_bad.stderr
+
+
+def test_marl_ik_sweeps_a_pose_file_as_the_solver_solves_each_pose(tmp_path):
+    import csv
+
+    from marl_ik_cpp.targets import load_targets, poses_from_rows, random_reachable_poses, save_targets
+
+    arm = mik.Robot.baxter_left_arm()  # the command line's "baxter": left_w2 locked
+    save_targets(tmp_path / "poses.csv", random_reachable_poses(arm, 3, seed=4))
+    c = _marl_ik("sweep", "--robot", "baxter", "--targets", tmp_path / "poses.csv", "--out", tmp_path / "o.csv",
+                 "--radius", "0.001", "--seed", "2")
+    assert c.returncode == 0, c.stderr
+    assert " deg, wrote " in c.stdout
+    with open(tmp_path / "o.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0])[:13] == ["index", "x", "y", "z", "qw", "qx", "qy", "qz", "seed", "status", "reached",
+                                  "error", "angle_error"]
+    config = mik.SolverConfig.for_robot(arm).replace(target_radius=0.001)
+    solver = mik.Solver(arm, config)
+    poses = poses_from_rows(load_targets(tmp_path / "poses.csv"))
+    for i, row in enumerate(rows):
+        r = solver.solve(poses[i], seed=2 + i)
+        assert (row["reached"] == "true") == r.reached
+        assert float(row["error"]) == r.error and float(row["angle_error"]) == r.angle_error
+    first = rows[0]
+    c = _marl_ik("solve", "--robot", "baxter", "--target", first["x"], first["y"], first["z"], "--orientation",
+                 first["qw"], first["qx"], first["qy"], first["qz"], "--radius", "0.001", "--seed", "2", "--json")
+    assert c.returncode == 0, c.stderr
+    assert json.loads(c.stdout)["angle_error"] == float(rows[0]["angle_error"])
 
 
 def test_lock_and_the_old_link_flags_work_in_the_python_command_line(tmp_path):

@@ -225,7 +225,10 @@ def _targets_for(spec: dict, targets, n: int | None, target_seed: int, default_n
             return planar_workspace(n or 142, length=float(spec.get("length", 1.0)))
         return random_reachable(robot_from_spec(spec), n or default_n_random, seed=target_seed)
     if isinstance(targets, (str, os.PathLike)):
-        return load_targets(targets)
+        t = load_targets(targets)
+        if t.shape[1] == 7:
+            raise ValueError(f"targets: {os.fspath(targets)} holds poses (7 columns); the experiments take positions")
+        return t
     t = np.asarray(targets, dtype=float)
     if t.ndim != 2 or t.shape[1] not in (2, 3) or len(t) == 0:
         raise ValueError(f"targets must have shape (N, 2) or (N, 3) with N >= 1, got {t.shape}")
