@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "marl_ik/pose.hpp"
 #include "reach_step.hpp"
 #include "validation.hpp"
 
@@ -35,13 +36,20 @@ std::string label(const char* name, int row) {
 
 // --------------------------------------------------------------------------- ReachTask
 
-ReachTask::ReachTask(Robot robot, const SolverConfig& config)
-    : robot_(std::move(robot)), fk_(robot_) {
+ReachTask::ReachTask(Robot robot, const SolverConfig& config, bool poses)
+    : robot_(std::move(robot)), fk_(robot_), poses_(poses) {
   config.validate();
   actions_ = config.actions;
   for (double a : actions_) max_increment_ = std::max(max_increment_, std::abs(a));
   reward_ = Reward{config.target_radius, config.reward_quantum};
   max_steps_ = config.steps;
+  radius_ = config.target_radius;
+  orientation_ = OrientationSettings{config.orientation_tolerance, config.orientation_scale};
+  if (poses_) {  // the Task's own checks: an arm with tip frames, not planar
+    Target probe;
+    probe.rotation = Eigen::Matrix3d::Identity();
+    static_cast<void>(Task(robot_, probe, radius_, orientation_));
+  }
   q_ = robot_.rest();
   scratch_ = q_;
 }
@@ -50,6 +58,7 @@ Eigen::VectorXd ReachTask::observation_low() const {
   Eigen::VectorXd low(observation_size());
   low.head<3>() = robot_.origin().array() - position_bound();
   low.segment<3>(3) = low.head<3>();
+  if (poses_) low.segment<3>(6).setConstant(-orientation_bound());
   low.tail(robot_.n_joints()) = robot_.lower();
   return low;
 }
@@ -58,6 +67,7 @@ Eigen::VectorXd ReachTask::observation_high() const {
   Eigen::VectorXd high(observation_size());
   high.head<3>() = robot_.origin().array() + position_bound();
   high.segment<3>(3) = high.head<3>();
+  if (poses_) high.segment<3>(6).setConstant(orientation_bound());
   high.tail(robot_.n_joints()) = robot_.upper();
   return high;
 }
@@ -89,7 +99,57 @@ Eigen::Vector3d ReachTask::check_target(const Eigen::VectorXd& target, const std
 void ReachTask::reset(const Eigen::VectorXd& target) { reset(target, robot_.rest()); }
 
 void ReachTask::reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q) {
+  if (poses_) {
+    fail("this is a pose task: its targets are poses (a 4 x 4 transform, or a position and a rotation), got a "
+         "position of size ", target.size());
+  }
   const Eigen::Vector3d t = check_target(target, "target");
+  check_start(q);
+  const Eigen::Vector3d tip = fk_.position(q);  // may throw (a function arm): then nothing changed
+  target_ = t;
+  q_ = q;
+  tip_ = tip;
+  distance_ = (tip_ - target_).norm();
+  steps_ = 0;
+  started_ = true;
+  terminated_ = truncated_ = false;
+}
+
+void ReachTask::reset(const Target& target, const Eigen::VectorXd& q) {
+  if (!poses_) {
+    if (target.oriented()) {
+      fail("this task takes position targets; make it with poses = true for pose targets");
+    }
+    reset(Eigen::VectorXd(target.position), q);
+    return;
+  }
+  if (target.direction) fail("a pose task takes a rotation, not a direction");
+  if (!target.rotation) fail("a pose task needs a target with a rotation, got a position only");
+  Target checked;
+  checked.position = check_target(Eigen::VectorXd(target.position), "target position");
+  checked.rotation = check_rotation(*target.rotation, "target rotation");
+  check_start(q);
+  Task task(robot_, checked, radius_, orientation_);
+  const TipObservation observed = task.observe(fk_, q);  // may throw (a function arm): then nothing changed
+  task_.emplace(std::move(task));
+  target_ = checked.position;
+  target_rotation_ = *checked.rotation;
+  q_ = q;
+  observe(observed);
+  steps_ = 0;
+  started_ = true;
+  terminated_ = truncated_ = false;
+}
+
+void ReachTask::observe(const TipObservation& o) {
+  observed_ = o;
+  tip_ = o.p;
+  distance_ = task_->distance(o);
+  angle_ = task_->angle(o);
+  orientation_error_ = task_->error(o).tail<3>();
+}
+
+void ReachTask::check_start(const Eigen::VectorXd& q) const {
   detail::require_size("q", q.size(), robot_.n_joints());
   detail::require_finite("q", q);
   const auto& names = robot_.joint_names();
@@ -103,14 +163,6 @@ void ReachTask::reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q) {
            "], got ", q[j]);
     }
   }
-  const Eigen::Vector3d tip = fk_.position(q);  // may throw (a function arm): then nothing changed
-  target_ = t;
-  q_ = q;
-  tip_ = tip;
-  distance_ = (tip_ - target_).norm();
-  steps_ = 0;
-  started_ = true;
-  terminated_ = truncated_ = false;
 }
 
 void ReachTask::check_running(const char* name, int row) const {
@@ -158,6 +210,7 @@ ReachStep ReachTask::step_increments(const Eigen::Ref<const Eigen::VectorXd>& in
 
 template <typename Increment>
 ReachStep ReachTask::apply(Increment&& increment) {
+  if (poses_) return apply_pose(increment);
   scratch_ = q_;  // the solver's step, on a copy: an FK that throws (a function arm) changes nothing
   const detail::ReachStepOutcome s = detail::reach_step(robot_, fk_, reward_, target_, scratch_, increment);
   q_.swap(scratch_);
@@ -167,6 +220,23 @@ ReachStep ReachTask::apply(Increment&& increment) {
   ReachStep out;
   out.tip = tip_;
   out.distance = distance_;
+  out.reward = s.reward;
+  out.terminated = terminated_ = s.reached;
+  out.truncated = truncated_ = steps_ >= max_steps_;
+  return out;
+}
+
+template <typename Increment>
+ReachStep ReachTask::apply_pose(Increment&& increment) {
+  scratch_ = q_;
+  const detail::TaskStepOutcome s = detail::task_step(robot_, fk_, reward_, *task_, true, scratch_, increment);
+  q_.swap(scratch_);
+  observe(s.tip);
+  ++steps_;
+  ReachStep out;
+  out.tip = tip_;
+  out.distance = distance_;
+  out.angle = angle_;
   out.reward = s.reward;
   out.terminated = terminated_ = s.reached;
   out.truncated = truncated_ = steps_ >= max_steps_;
@@ -183,6 +253,11 @@ void ReachTask::observation(double* out) const {
   for (int k = 0; k < 3; ++k) {
     out[k] = tip_[k];
     out[3 + k] = target_[k];
+  }
+  if (poses_) {
+    for (int k = 0; k < 3; ++k) out[6 + k] = orientation_error_[k];
+    std::copy(q_.data(), q_.data() + q_.size(), out + 9);
+    return;
   }
   std::copy(q_.data(), q_.data() + q_.size(), out + 6);
 }

@@ -27,6 +27,19 @@ or, without ``targets``, the tip of joint values drawn uniformly within the limi
 The random draws come from the seeded generator of ``reset(seed=...)``, so a seed
 gives the same targets and, with the same actions, the same episode. See docs/envs.md.
 
+Pose targets (``ReachEnv(robot, poses=True)``, and ``MultiJointReachEnv``): the targets are
+4 x 4 frames (default: the tip frame of joint values drawn uniformly within the limits), the
+observation, of size ``9 + robot.n_joints``, is::
+
+    [tip x, y, z [m], target x, y, z [m], orientation error (3) [m], q_0 .. q_{n_joints-1}]
+
+the orientation error being ``config.orientation_scale`` times the rotation vector from the
+tip's orientation to the target's (base frame; bounded by +- pi x orientation_scale), and a
+step ends in the goal when the tip is within ``config.target_radius`` and its orientation
+within ``config.orientation_tolerance``; the reward is that of the solver's learners on a
+pose (0 in the goal, else at most -1, falling with the 6-D error). ``info`` adds
+``"angle_error"`` [rad]. The arm must give its tip frame (``robot.has_orientation``).
+
 Needs the ``envs`` extra: ``pip install 'marl_ik_cpp[envs]'`` (gymnasium, pettingzoo).
 """
 
@@ -48,7 +61,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
         "marl_ik_cpp.envs needs the envs extra: pip install 'marl_ik_cpp[envs]' (gymnasium, pettingzoo)"
     ) from error
 
-from ._core import ReachBatch, ReachTask, Robot, SolverConfig
+from ._core import ReachBatch, ReachTask, Robot, SolverConfig, check_pose
 
 __all__ = ["ENV_ID", "ACTION_MODES", "MultiJointReachEnv", "ReachEnv", "ReachVectorEnv"]
 
@@ -108,11 +121,17 @@ class _Targets:
 
     def __init__(self, task: ReachTask, targets: Any) -> None:
         self.robot = task.robot
-        self.check = task.check_target
+        self.poses = task.poses
+        self.check = self._check_pose if task.poses else task.check_target
+        self._check_position = task.check_target
         self.targets: Optional[np.ndarray] = None
         if targets is not None:
             rows = np.asarray(targets, dtype=float)
-            if rows.ndim != 2 or rows.shape[0] == 0:
+            if self.poses and (rows.ndim != 3 or rows.shape[0] == 0):
+                raise ValueError(f"targets must have shape (N, 4, 4) (poses) with N >= 1, got {rows.shape}")
+            if not self.poses and rows.ndim == 3:
+                raise ValueError(f"targets of shape {rows.shape} are poses: pass poses=True for pose targets")
+            if not self.poses and (rows.ndim != 2 or rows.shape[0] == 0):
                 raise ValueError(f"targets must have shape (N, 3), or (N, 2) for a planar arm, with N >= 1, "
                                  f"got {rows.shape}")
             self.targets = np.array([self.check(row, f"targets[{i}]") for i, row in enumerate(rows)])
@@ -129,24 +148,37 @@ class _Targets:
         else:
             q = rng.uniform(self.lower, self.upper)
             q[self.locked] = self.rest[self.locked]
-            target = self.robot.fk(q)
+            target = self.robot.fk_pose(q) if self.poses else self.robot.fk(q)
         return target, options.get("q")
+
+    def _check_pose(self, target: Any, name: str) -> np.ndarray:
+        """A pose target, shape (4, 4), checked (check_pose) with its position inside the observation box."""
+        pose = check_pose(target, name=name)
+        self._check_position(pose[:3, 3], f"{name} position")
+        return pose
 
 
 class _OneTask:
     """What ReachEnv and MultiJointReachEnv share: one ReachTask and where its resets start."""
 
     def _setup(self, robot: Any, config: Optional[SolverConfig], targets: Any, action: str,
-               max_steps: Optional[int], render_mode: Optional[str]) -> None:
+               max_steps: Optional[int], render_mode: Optional[str], poses: bool = False) -> None:
         _check_action_mode(action)
         _check_render_mode(render_mode)
         self.robot = _robot(robot)
         self.config = _config(self.robot, config, max_steps)
-        self.task = ReachTask(self.robot, self.config)
+        self.poses = bool(poses)
+        self.task = ReachTask(self.robot, self.config, poses=self.poses)
         self.action_mode = action
         self.render_mode = render_mode
         self._step = self.task.step if action == "discrete" else self.task.step_increments
         self._targets = _Targets(self.task, targets)
+
+    def _info(self, distance: float) -> dict:
+        """{"distance": [m]}, and for pose targets "angle_error" [rad]."""
+        if self.poses:
+            return {"distance": distance, "angle_error": self.task.angle}
+        return {"distance": distance}
 
 
 class ReachEnv(_OneTask, gymnasium.Env):
@@ -157,10 +189,12 @@ class ReachEnv(_OneTask, gymnasium.Env):
     ``marl_ik_cpp.backends.robot_spec``).
     config: the solver config whose ``actions``, ``target_radius``, ``reward_quantum`` and
     ``steps`` (the step limit) define the task; None: ``SolverConfig.for_robot(robot)``.
-    targets: shape (N, 3) (or (N, 2) planar) [m] to draw reset targets from; None: random
-    reachable targets. action: ``"discrete"`` (``MultiDiscrete``: one index into
-    ``config.actions`` per unlocked joint) or ``"continuous"`` (``Box`` of increments
-    [rad or m], clipped to +- the largest action). max_steps: overrides ``config.steps``.
+    targets: shape (N, 3) (or (N, 2) planar) [m] to draw reset targets from (poses: shape
+    (N, 4, 4)); None: random reachable targets. action: ``"discrete"`` (``MultiDiscrete``: one
+    index into ``config.actions`` per unlocked joint) or ``"continuous"`` (``Box`` of
+    increments [rad or m], clipped to +- the largest action). max_steps: overrides
+    ``config.steps``. poses: pose targets (the module docstring); ``config``'s
+    ``orientation_tolerance`` and ``orientation_scale`` then count too.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}
@@ -174,22 +208,25 @@ class ReachEnv(_OneTask, gymnasium.Env):
         action: str = "discrete",
         max_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
+        poses: bool = False,
     ) -> None:
-        self._setup(robot, config, targets, action, max_steps, render_mode)
+        self._setup(robot, config, targets, action, max_steps, render_mode, poses)
         self.observation_space = _observation_space(self.task)
         self.action_space = _action_space(self.task, action, self.robot.n_active)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
-        """Starts an episode; returns (observation, {"distance": |tip - target| [m]})."""
+        """Starts an episode; returns (observation, {"distance": |tip - target| [m]}) (poses: and
+        "angle_error" [rad])."""
         super().reset(seed=seed)
         target, q = self._targets.pick(self.np_random, options)
         observation = self.task.reset(target, q)
-        return observation, {"distance": self.task.distance}
+        return observation, self._info(self.task.distance)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """One step; returns (observation, reward, terminated, truncated, {"distance": [m]})."""
+        """One step; returns (observation, reward, terminated, truncated, {"distance": [m]}) (poses: and
+        "angle_error" [rad])."""
         observation, reward, terminated, truncated, distance = self._step(action)
-        return observation, reward, terminated, truncated, {"distance": distance}
+        return observation, reward, terminated, truncated, self._info(distance)
 
 
 class ReachVectorEnv(VectorEnv):
@@ -304,7 +341,8 @@ class MultiJointReachEnv(_OneTask, ParallelEnv):
     share the tip position and the reward. Each agent's action is one index into
     ``config.actions`` (``Discrete``) or, with ``action="continuous"``, its increment
     [rad or m] (``Box`` of shape (1,)). Every live agent acts in every step; when the
-    episode ends all agents leave together. The arguments are ReachEnv's.
+    episode ends all agents leave together. The arguments are ReachEnv's (``poses=True``:
+    pose targets, as there).
     """
 
     metadata: dict[str, Any] = {"name": "marl_ik_reach_v0", "render_modes": [], "is_parallelizable": True}
@@ -318,8 +356,9 @@ class MultiJointReachEnv(_OneTask, ParallelEnv):
         action: str = "discrete",
         max_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
+        poses: bool = False,
     ) -> None:
-        self._setup(robot, config, targets, action, max_steps, render_mode)
+        self._setup(robot, config, targets, action, max_steps, render_mode, poses)
         names = self.robot.joint_names
         self.possible_agents = [names[j] for j in self.robot.active_joints]
         self.agents: list[str] = []
@@ -344,7 +383,7 @@ class MultiJointReachEnv(_OneTask, ParallelEnv):
         target, q = self._targets.pick(self._rng, options)
         observation = self.task.reset(target, q)
         self.agents = list(self.possible_agents)
-        return self._per_agent(observation), {agent: {"distance": self.task.distance} for agent in self.agents}
+        return self._per_agent(observation), {agent: self._info(self.task.distance) for agent in self.agents}
 
     def step(self, actions: dict) -> tuple[dict, dict, dict, dict, dict]:
         """One step of every agent; returns (observations, rewards, terminations, truncations, infos)."""
@@ -371,7 +410,7 @@ class MultiJointReachEnv(_OneTask, ParallelEnv):
             dict.fromkeys(agents, reward),
             dict.fromkeys(agents, terminated),
             dict.fromkeys(agents, truncated),
-            {agent: {"distance": distance} for agent in agents},
+            {agent: self._info(distance) for agent in agents},
         )
         if terminated or truncated:
             self.agents = []

@@ -9,6 +9,7 @@
 
 #include "convert.hpp"
 #include "marl_ik/config.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/reach_task.hpp"
 
 namespace marl_ik::bindings {
@@ -81,12 +82,18 @@ void bind_envs(py::module_& m) {
                         "A step applies one increment per unlocked joint (clamped to the limits) and one FK, as a\n"
                         "step of Solver.solve does. marl_ik_cpp.envs builds the Gymnasium and PettingZoo\n"
                         "environments on it.")
-      .def(py::init([](const Robot& robot, const std::optional<SolverConfig>& config) {
-             return ReachTask(robot, config_or_default(robot, config));
+      .def(py::init([](const Robot& robot, const std::optional<SolverConfig>& config, bool poses) {
+             return ReachTask(robot, config_or_default(robot, config), poses);
            }),
-           py::arg("robot"), py::arg("config") = py::none(),
+           py::arg("robot"), py::arg("config") = py::none(), py::kw_only(), py::arg("poses") = false,
            "config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: "
-           "SolverConfig.for_robot(robot).")
+           "SolverConfig.for_robot(robot). poses=True: a pose task (targets of shape (4, 4), reached within "
+           "target_radius and orientation_tolerance; the observation adds orientation_scale x the rotation "
+           "vector to the target's orientation); needs an arm with tip frames.")
+      .def_property_readonly("poses", &ReachTask::poses, "True for a pose task.")
+      .def_property_readonly("orientation_bound", &ReachTask::orientation_bound,
+                             "Pose tasks: half-width [m] of the orientation error in the observation, pi x "
+                             "orientation_scale; 0 otherwise.")
       .def_property_readonly("robot", &ReachTask::robot, "The robot.")
       .def_property_readonly("actions", &ReachTask::actions, "Joint increments [rad or m] an action index picks.")
       .def_property_readonly("n_actions", &ReachTask::n_actions, "len(actions): the action indices per joint.")
@@ -94,7 +101,8 @@ void bind_envs(py::module_& m) {
                              "Largest |increment| [rad or m]; step_increments clips to +- this.")
       .def_property_readonly("reward", &ReachTask::reward, "The solver's reward for this config.")
       .def_property_readonly("max_steps", &ReachTask::max_steps, "Steps per episode before truncation.")
-      .def_property_readonly("observation_size", &ReachTask::observation_size, "6 + n_joints.")
+      .def_property_readonly("observation_size", &ReachTask::observation_size,
+                             "6 + n_joints (pose tasks: 9 + n_joints).")
       .def_property_readonly("position_bound", &ReachTask::position_bound,
                              "Half-width [m] of the box about robot.origin for tip and target: 2 x reach.")
       .def_property_readonly("observation_low", &ReachTask::observation_low, "Lower bounds of the observation.")
@@ -110,16 +118,23 @@ void bind_envs(py::module_& m) {
       .def(
           "reset",
           [](ReachTask& t, const py::object& target, const py::object& q) {
-            const Eigen::VectorXd tv = to_vector(target, "target");
-            if (q.is_none()) {
-              t.reset(tv);
+            const Eigen::VectorXd start = q.is_none() ? t.robot().rest() : to_vector(q, "q");
+            if (t.poses()) {
+              const Eigen::Isometry3d pose =
+                  check_pose(to_matrix(target, "target", "4 rows of 4 numbers (a 4 x 4 homogeneous transform)"),
+                             "target");
+              Target goal;
+              goal.position = pose.translation();
+              goal.rotation = Eigen::Matrix3d(pose.linear());
+              t.reset(goal, start);
             } else {
-              t.reset(tv, to_vector(q, "q"));
+              t.reset(to_vector(target, "target"), start);
             }
             return t.observation();
           },
           py::arg("target"), py::arg("q") = py::none(),
-          "Starts an episode for target [m] at q (None: the rest pose). Returns the observation.")
+          "Starts an episode for target at q (None: the rest pose): a position [m], or for a pose task a pose, "
+          "shape (4, 4) (checked as check_pose). Returns the observation.")
       .def(
           "step", [](ReachTask& t, const py::object& a) { return step_tuple(t, t.step(to_action_vector(a))); },
           py::arg("actions"),
@@ -135,11 +150,18 @@ void bind_envs(py::module_& m) {
            kStepReturns)
               .c_str())
       .def("observation", py::overload_cast<>(&ReachTask::observation, py::const_),
-           "[tip (3) [m], target (3) [m], q (n_joints) [rad or m]].")
+           "[tip (3) [m], target (3) [m], q (n_joints) [rad or m]]; pose tasks [tip, target, orientation "
+           "error (3) [m], q].")
       .def_property_readonly("q", &ReachTask::q, "Joint values [rad or m], shape (n_joints,).")
       .def_property_readonly("tip", &ReachTask::tip, "Tip [m], shape (3,).")
       .def_property_readonly("target", &ReachTask::target, "Target [m], shape (3,).")
       .def_property_readonly("distance", &ReachTask::distance, "|tip - target| [m].")
+      .def_property_readonly("angle", &ReachTask::angle,
+                             "Pose tasks: the angle [rad] from the tip's orientation to the target's; else 0.")
+      .def_property_readonly("tip_rotation", &ReachTask::tip_rotation,
+                             "Pose tasks: the tip's rotation, shape (3, 3); else the identity.")
+      .def_property_readonly("target_rotation", &ReachTask::target_rotation,
+                             "Pose tasks: the target's rotation, shape (3, 3); else the identity.")
       .def_property_readonly("steps", &ReachTask::steps, "Steps taken in this episode.")
       .def_property_readonly("started", &ReachTask::started, "reset() has been called.")
       .def_property_readonly("done", &ReachTask::done, "The episode terminated or was truncated.")

@@ -20,6 +20,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/models/function.hpp"
+#include "marl_ik/pose.hpp"
 #include "marl_ik/reach_task.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
@@ -377,6 +378,84 @@ struct BaxterBatch {
   ReachBatch batch;
   std::vector<ReachTask> singles;
 };
+
+// --- pose tasks --------------------------------------------------------------------
+
+namespace {
+
+Robot baxter7() { return Robot::baxter_left_arm().with_locked({}); }
+
+marl_ik::Target pose_target(const Eigen::Matrix4d& frame) {
+  marl_ik::Target t;
+  t.position = frame.topRightCorner<3, 1>();
+  t.rotation = frame.topLeftCorner<3, 3>();
+  return t;
+}
+
+}  // namespace
+
+TEST(ReachTask, PoseTaskObservesTheScaledRotationVectorToTheTarget) {
+  const Robot arm = baxter7();
+  const SolverConfig c = SolverConfig::for_robot(arm);
+  ReachTask task(arm, c, true);
+  ASSERT_EQ(task.observation_size(), 9 + 7);
+  Eigen::VectorXd q = arm.rest();
+  q.array() += 0.3;
+  task.reset(pose_target(arm.fk_pose(q)), arm.rest());
+  const ReachStep s = task.step(constant_actions(7, 4));
+  const Eigen::Matrix4d frame = arm.fk_pose(task.q());
+  const Eigen::Vector3d w = marl_ik::rotation_error(frame.topLeftCorner<3, 3>(), task.target_rotation());
+  const Eigen::VectorXd o = task.observation();
+  EXPECT_EQ(o.head<3>(), Eigen::Vector3d(frame.topRightCorner<3, 1>()));
+  EXPECT_LT((o.segment<3>(6) - c.orientation_scale * w).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(o.tail(7), task.q());
+  EXPECT_NEAR(s.angle, w.norm(), 1e-15);
+  EXPECT_EQ(task.angle(), s.angle);
+  const Eigen::VectorXd high = task.observation_high();
+  EXPECT_EQ(high.segment<3>(6), Eigen::Vector3d::Constant(M_PI * c.orientation_scale));
+  EXPECT_EQ(task.observation_low().segment<3>(6), Eigen::Vector3d::Constant(-M_PI * c.orientation_scale));
+}
+
+TEST(ReachTask, PoseTaskEndsOnlyWithThePositionAndTheAngleWithinTolerance) {
+  const Robot arm = baxter7();
+  const SolverConfig c = SolverConfig::for_robot(arm);
+  ReachTask task(arm, c, true);
+  Eigen::VectorXd after = arm.rest();
+  after.array() += c.actions[4];
+  const Eigen::Matrix4d goal = arm.fk_pose(after);
+  task.reset(pose_target(goal), arm.rest());
+  ReachStep s = task.step(constant_actions(7, 4));
+  EXPECT_TRUE(s.terminated);
+  EXPECT_EQ(s.reward, 0.0);
+  // The same position, the orientation turned by 2 degrees: no goal, a reward of -1 or less.
+  Eigen::Matrix4d turned = goal;
+  turned.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.topLeftCorner<3, 3>();
+  task.reset(pose_target(turned), arm.rest());
+  s = task.step(constant_actions(7, 4));
+  EXPECT_LE(s.distance, c.target_radius);
+  EXPECT_FALSE(s.terminated);
+  EXPECT_LE(s.reward, -1.0);
+  EXPECT_NEAR(s.angle, 2.0 * M_PI / 180.0, 1e-12);
+}
+
+TEST(ReachTask, PoseTaskRefusesPositionsArmsWithoutFramesAndBadRotations) {
+  const Robot arm = baxter7();
+  const SolverConfig c = SolverConfig::for_robot(arm);
+  EXPECT_EQ(error_message<std::invalid_argument>([] { ReachTask(Robot::planar(), SolverConfig::paper_planar(), true); }),
+            "'planar-6' is a planar arm: it takes position targets only");
+  ReachTask task(arm, c, true);
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { task.reset(Eigen::Vector3d(0.6, 0.5, 0.2)); }),
+                       "this is a pose task"));
+  marl_ik::Target t = pose_target(arm.fk_pose(arm.rest()));
+  t.rotation = 2.0 * *t.rotation;
+  EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { task.reset(t, arm.rest()); }),
+                       "target rotation is not a rotation"));
+  ReachTask positions(arm, c);
+  EXPECT_EQ(error_message<std::invalid_argument>([&] { positions.reset(pose_target(arm.fk_pose(arm.rest())), arm.rest()); }),
+            "this task takes position targets; make it with poses = true for pose targets");
+  EXPECT_FALSE(task.started());
+}
 
 TEST(ReachBatch, EqualsSteppingTheTasksOneByOne) {
   BaxterBatch b(5);

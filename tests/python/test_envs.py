@@ -392,3 +392,117 @@ def test_a_step_before_reset_is_refused(planar_robot: mik.Robot) -> None:
         task.step(np.zeros(6, dtype=np.int64))
     with pytest.raises(IndexError, match=r"^i must be a task index in \[0, 2\), got 2$"):
         mik.ReachBatch(planar_robot, 2).task(2)
+
+
+# --- pose targets ---------------------------------------------------------------------------------
+
+#: Arms with tip frames: the Baxter with all seven joints and a continuum arm.
+POSE_ARMS = {"baxter7": lambda: mik.Robot.baxter_left_arm().with_locked([]),
+             "continuum_3x40": lambda: envs._robot("continuum:3x40")}
+
+
+def _turned(frame: np.ndarray, degrees: float) -> np.ndarray:
+    """`frame` with its orientation turned by `degrees` about the base z axis, its position kept."""
+    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+    out = frame.copy()
+    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ frame[:3, :3]
+    return out
+
+
+@pytest.mark.parametrize("action", MODES)
+@pytest.mark.parametrize("arm", POSE_ARMS)
+def test_gymnasium_check_env_passes_with_pose_targets(arm: str, action: str) -> None:
+    env = gymnasium.make(envs.ENV_ID, robot=POSE_ARMS[arm](), action=action, poses=True)
+    check_env(env.unwrapped)  # with the render and close checks: the spec re-makes the env
+    assert env.observation_space.shape == (9 + env.unwrapped.robot.n_joints,)
+
+
+@pytest.mark.parametrize("arm", POSE_ARMS)
+def test_pettingzoo_parallel_api_test_passes_with_pose_targets(arm: str) -> None:
+    parallel_api_test(envs.MultiJointReachEnv(POSE_ARMS[arm](), poses=True), num_cycles=50)
+    parallel_seed_test(lambda: envs.MultiJointReachEnv(POSE_ARMS[arm](), poses=True))
+
+
+def test_pose_observation_holds_the_scaled_rotation_vector_to_the_target() -> None:
+    arm = POSE_ARMS["baxter7"]()
+    env = envs.ReachEnv(arm, poses=True)
+    scale = env.config.orientation_scale
+    obs, info = env.reset(seed=5)
+    target = env.task.target_rotation
+    env.action_space.seed(5)
+    for _ in range(20):
+        frame = arm.fk_pose(obs[9:])
+        np.testing.assert_array_equal(obs[:3], frame[:3, 3])
+        rotation_vector = mik.rotation_error(frame[:3, :3], target)
+        np.testing.assert_allclose(obs[6:9], scale * rotation_vector, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(info["angle_error"], np.linalg.norm(rotation_vector), rtol=1e-14)
+        assert env.observation_space.contains(obs)
+        obs, _, _, _, info = env.step(env.action_space.sample())
+
+
+def test_pose_rewards_are_the_learners_reward_on_the_six_d_error() -> None:
+    arm = POSE_ARMS["baxter7"]()
+    env = envs.ReachEnv(arm, poses=True)
+    reward = mik.Reward(target_radius=env.config.target_radius, quantum=env.config.reward_quantum)
+    env.reset(seed=2)
+    env.action_space.seed(2)
+    for _ in range(30):
+        obs, r, terminated, truncated, info = env.step(env.action_space.sample())
+        error = np.concatenate([obs[3:6] - obs[:3], obs[6:9]])
+        assert not terminated
+        assert r == min(-1.0, reward(float(np.linalg.norm(error))))
+        np.testing.assert_array_max_ulp(info["distance"], np.linalg.norm(obs[3:6] - obs[:3]), maxulp=2)
+
+
+def test_a_pose_episode_ends_only_with_the_position_and_the_angle_in_tolerance() -> None:
+    arm = POSE_ARMS["baxter7"]()
+    env = envs.ReachEnv(arm, poses=True)
+    step = env.config.actions[5]  # the same increment for every joint: action index 5
+    goal = arm.fk_pose(arm.rest + step)
+    env.reset(options={"target": goal})
+    _, r, terminated, _, info = env.step(np.full(7, 5))
+    assert (r, terminated) == (0.0, True) and info["angle_error"] <= env.config.orientation_tolerance
+    # the same position, the orientation 10 degrees off: no goal, a reward below the goal's
+    env.reset(options={"target": _turned(goal, 10.0)})
+    obs, r, terminated, _, info = env.step(np.full(7, 5))
+    assert info["distance"] <= env.config.target_radius
+    assert not terminated and r <= -1.0
+    np.testing.assert_allclose(info["angle_error"], np.radians(10.0), rtol=1e-12)
+
+
+def test_pose_targets_are_drawn_from_the_seed_or_from_the_given_frames() -> None:
+    from marl_ik_cpp.targets import random_reachable_poses
+
+    arm = POSE_ARMS["baxter7"]()
+    a, b = envs.ReachEnv(arm, poses=True), envs.ReachEnv(arm, poses=True)
+    np.testing.assert_array_equal(a.reset(seed=3)[0], b.reset(seed=3)[0])
+    frames = random_reachable_poses(arm, 4, seed=1)
+    env = envs.ReachEnv(arm, targets=frames, poses=True)
+    for seed in range(5):
+        env.reset(seed=seed)
+        picked = np.eye(4)
+        picked[:3, :3], picked[:3, 3] = env.task.target_rotation, env.task.target
+        assert any(np.array_equal(picked, f) for f in frames)
+
+
+def test_bad_pose_arguments_are_named(planar_robot: mik.Robot) -> None:
+    arm = POSE_ARMS["baxter7"]()
+    with pytest.raises(ValueError, match="is a planar arm: it takes position targets only"):
+        envs.ReachEnv(planar_robot, poses=True)
+    with pytest.raises(ValueError, match=r"targets must have shape \(N, 4, 4\) \(poses\)"):
+        envs.ReachEnv(arm, targets=[[0.6, 0.5, 0.2]], poses=True)
+    with pytest.raises(ValueError, match=r"targets of shape \(1, 4, 4\) are poses: pass poses=True"):
+        envs.ReachEnv(arm, targets=[np.eye(4)])
+    bad = np.eye(4)
+    bad[0, 0] = 2.0
+    with pytest.raises(ValueError, match=r"targets\[1\]\[:3, :3\] is not a rotation"):
+        envs.ReachEnv(arm, targets=[np.eye(4), bad], poses=True)
+    far = np.eye(4)
+    far[0, 3] = 100.0
+    with pytest.raises(ValueError, match=r"targets\[0\] position\[0\] = 100 lies outside the observation box"):
+        envs.ReachEnv(arm, targets=[far], poses=True)
+    env = envs.ReachEnv(arm, poses=True)
+    with pytest.raises(ValueError, match=r'^options\["target"\]'):
+        env.reset(options={"target": [0.6, 0.5, 0.2]})
+    with pytest.raises(ValueError, match=r"^target"):
+        mik.ReachTask(arm, poses=True).reset(np.array([0.6, 0.5, 0.2]))

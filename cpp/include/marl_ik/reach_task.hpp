@@ -10,12 +10,14 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "marl_ik/config.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 
 namespace marl_ik {
 
@@ -30,8 +32,12 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 struct ReachStep {
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();  ///< tip after the step [m]
   double distance = 0.0;    ///< |tip - target| [m]
-  double reward = 0.0;      ///< the solver's reward: Reward{target_radius, reward_quantum}(distance)
-  bool terminated = false;  ///< Reward::reached(distance): the tip is inside the goal radius
+  double angle = 0.0;       ///< pose tasks: the angle of the rotation from the tip's orientation to the target's [rad]
+  double reward = 0.0;      ///< the solver's reward: Reward{target_radius, reward_quantum}(distance); pose
+                            ///< tasks: the reward of the learners on a pose, 0 in the goal, else
+                            ///< min(-1, reward(|error|)) with the 6-D error of task.hpp
+  bool terminated = false;  ///< Reward::reached(distance): the tip is inside the goal radius (pose tasks:
+                            ///< and angle <= orientation_tolerance)
   bool truncated = false;   ///< the step limit is reached (steps() == max_steps()), as Gymnasium's TimeLimit
 };
 
@@ -40,11 +46,18 @@ struct ReachStep {
 /// per unlocked joint, clamped to the joint limits, then one FK, exactly as a step of
 /// Solver::solve does, so the same actions from the same pose give the solver's tips
 /// and rewards bit for bit. Not thread-safe; movable, not copyable (it owns an FK workspace).
+///
+/// A pose task (`poses`) reaches for poses instead: the goal is the position within
+/// target_radius and the orientation within orientation_tolerance, and the reward is that
+/// of the solver's learners on a pose target (reach_step.hpp: task_step), whose 6-D error
+/// weighs a radian as orientation_scale metres (task.hpp).
 class ReachTask {
  public:
   /// Checks `config` (SolverConfig::validate); keeps its actions, target_radius,
-  /// reward_quantum and, as the step limit, steps. The episode starts with reset().
-  ReachTask(Robot robot, const SolverConfig& config);
+  /// reward_quantum and, as the step limit, steps (pose tasks: orientation_tolerance and
+  /// orientation_scale too). The episode starts with reset(). `poses` needs an arm with tip
+  /// frames (Robot::has_orientation, not planar): else std::invalid_argument naming the robot.
+  ReachTask(Robot robot, const SolverConfig& config, bool poses = false);
 
   // --- what does not change ---
 
@@ -60,14 +73,20 @@ class ReachTask {
   const Reward& reward() const { return reward_; }
   /// Steps per episode before it is truncated (config.steps).
   int max_steps() const { return max_steps_; }
-  /// Size of observation(): 3 (tip) + 3 (target) + n_joints.
-  int observation_size() const { return 6 + robot_.n_joints(); }
+  /// True for a pose task.
+  bool poses() const { return poses_; }
+  /// Size of observation(): 3 (tip) + 3 (target) + n_joints; pose tasks 3 more (orientation error).
+  int observation_size() const { return (poses_ ? 9 : 6) + robot_.n_joints(); }
+  /// Half-width [m] of the orientation error in the observation: pi x orientation_scale
+  /// (a rotation vector is at most pi long). 0 for position tasks.
+  double orientation_bound() const { return poses_ ? kPi * orientation_.scale : 0.0; }
   /// Half-width [m] of the box around Robot::origin() that holds tips and targets in
   /// the observation: 2 x Robot::reach() (every tip lies within reach; the rest is room
   /// for targets out of reach and for an estimated reach).
   double position_bound() const { return 2.0 * robot_.reach(); }
   /// Lower / upper bounds of observation(), size observation_size(): origin -+
-  /// position_bound() for tip and target, then the joint limits.
+  /// position_bound() for tip and target, -+ orientation_bound() for the orientation error
+  /// (pose tasks), then the joint limits.
   Eigen::VectorXd observation_low() const;
   Eigen::VectorXd observation_high() const;
 
@@ -77,12 +96,18 @@ class ReachTask {
 
   // --- the episode ---
 
-  /// Starts an episode at the rest pose. Throws std::invalid_argument (check_target).
+  /// Starts an episode at the rest pose. Throws std::invalid_argument (check_target; and
+  /// for a pose task, which needs reset(const Target&, q)).
   void reset(const Eigen::VectorXd& target);
   /// Starts an episode at q [rad or m], size n_joints, finite, within the limits, each
   /// locked joint at its rest value. One FK. Throws std::invalid_argument naming
   /// `target` or `q` and the index.
   void reset(const Eigen::VectorXd& target, const Eigen::VectorXd& q);
+  /// Starts an episode of a pose task at q (as above) for a pose target: its position as
+  /// check_target (naming "target position"), its rotation as check_rotation (naming
+  /// "target rotation"); a position task takes positions only and a pose task needs a
+  /// rotation (no direction). One FK of the frame. Throws std::invalid_argument.
+  void reset(const Target& target, const Eigen::VectorXd& q);
   /// One step: q[j] = clamp(q[j] + actions()[a[i]], lower[j], upper[j]) for the i-th
   /// unlocked joint j, then one FK. Throws std::invalid_argument naming `actions` for a
   /// wrong size or an index outside [0, n_actions()), and std::logic_error before the
@@ -101,13 +126,21 @@ class ReachTask {
   const Eigen::Vector3d& target() const { return target_; }
   /// |tip() - target()| [m].
   double distance() const { return distance_; }
+  /// Pose tasks: the angle [rad] of the rotation from tip_rotation() to target_rotation(); else 0.
+  double angle() const { return angle_; }
+  /// Pose tasks: the tip's rotation at q() (its axes as columns, base frame); else the identity.
+  const Eigen::Matrix3d& tip_rotation() const { return observed_.R; }
+  /// Pose tasks: the target's rotation; else the identity.
+  const Eigen::Matrix3d& target_rotation() const { return target_rotation_; }
   /// Steps taken in this episode.
   int steps() const { return steps_; }
   /// True once reset() has been called.
   bool started() const { return started_; }
   /// True once the episode has terminated or been truncated (reset() to go on).
   bool done() const { return terminated_ || truncated_; }
-  /// [tip (3) [m], target (3) [m], q (n_joints) [rad or m]], size observation_size().
+  /// [tip (3) [m], target (3) [m], q (n_joints) [rad or m]], size observation_size(); pose tasks
+  /// [tip (3), target (3), orientation error (3) [m], q]: orientation_scale x the rotation vector
+  /// from the tip's rotation to the target's in the base frame (the error's rows 3..6 in task.hpp).
   Eigen::VectorXd observation() const;
   /// Writes observation() into out[0 .. observation_size()).
   void observation(double* out) const;
@@ -127,6 +160,15 @@ class ReachTask {
   /// The solver's step (cpp/src/reach_step.hpp) with increment(i) for the i-th unlocked joint: commits, scores.
   template <typename Increment>
   ReachStep apply(Increment&& increment);
+  /// apply() of a pose task: the learners' step on a pose (task_step), one FK of the frame.
+  template <typename Increment>
+  ReachStep apply_pose(Increment&& increment);
+  /// Keeps an observation of the tip (pose tasks): its frame, distance, angle and orientation error.
+  void observe(const TipObservation& o);
+  /// The checks of a start pose q (size, finite, limits, locked joints at rest).
+  void check_start(const Eigen::VectorXd& q) const;
+
+  static constexpr double kPi = 3.14159265358979323846;
 
   Robot robot_;
   ForwardKinematics fk_;
@@ -134,9 +176,16 @@ class ReachTask {
   double max_increment_ = 0.0;
   Reward reward_;
   int max_steps_ = 0;
+  bool poses_ = false;
+  double radius_ = 0.0;             // target_radius [m], for the pose task
+  OrientationSettings orientation_;  // pose tasks
+  std::optional<Task> task_;         // pose tasks: the target of the episode
   Eigen::VectorXd q_, scratch_;  // scratch_: the stepped pose before the FK commits it
   Eigen::Vector3d tip_ = Eigen::Vector3d::Zero(), target_ = Eigen::Vector3d::Zero();
-  double distance_ = 0.0;
+  Eigen::Matrix3d target_rotation_ = Eigen::Matrix3d::Identity();
+  TipObservation observed_;          // pose tasks: the tip's frame at q_
+  Eigen::Vector3d orientation_error_ = Eigen::Vector3d::Zero();  // pose tasks: observation rows 6..9
+  double distance_ = 0.0, angle_ = 0.0;
   int steps_ = 0;
   bool started_ = false, terminated_ = false, truncated_ = false;
 };
