@@ -1212,9 +1212,9 @@ class ReachTask:
     step of Solver.solve does. marl_ik_cpp.envs builds the Gymnasium and PettingZoo
     environments on it.
     """
-    def __init__(self, robot: Robot, config: SolverConfig | None = None) -> None:
+    def __init__(self, robot: Robot, config: SolverConfig | None = None, *, poses: bool = False) -> None:
         """
-        config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: SolverConfig.for_robot(robot).
+        config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: SolverConfig.for_robot(robot). poses=True: a pose task (targets of shape (4, 4), reached within target_radius and orientation_tolerance; the observation adds orientation_scale x the rotation vector to the target's orientation); needs an arm with tip frames.
         """
     def __repr__(self) -> str:
         ...
@@ -1224,11 +1224,11 @@ class ReachTask:
         """
     def observation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        [tip (3) [m], target (3) [m], q (n_joints) [rad or m]].
+        [tip (3) [m], target (3) [m], q (n_joints) [rad or m]]; pose tasks [tip, target, orientation error (3) [m], q].
         """
     def reset(self, target: typing.Any, q: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        Starts an episode for target [m] at q (None: the rest pose). Returns the observation.
+        Starts an episode for target at q (None: the rest pose): a position [m], or for a pose task a pose, shape (4, 4) (checked as check_pose). Returns the observation.
         """
     def step(self, actions: typing.Any) -> tuple:
         """
@@ -1242,6 +1242,11 @@ class ReachTask:
     def actions(self) -> list[float]:
         """
         Joint increments [rad or m] an action index picks.
+        """
+    @property
+    def angle(self) -> float:
+        """
+        Pose tasks: the angle [rad] from the tip's orientation to the target's; else 0.
         """
     @property
     def distance(self) -> float:
@@ -1281,7 +1286,17 @@ class ReachTask:
     @property
     def observation_size(self) -> int:
         """
-        6 + n_joints.
+        6 + n_joints (pose tasks: 9 + n_joints).
+        """
+    @property
+    def orientation_bound(self) -> float:
+        """
+        Pose tasks: half-width [m] of the orientation error in the observation, pi x orientation_scale; 0 otherwise.
+        """
+    @property
+    def poses(self) -> bool:
+        """
+        True for a pose task.
         """
     @property
     def position_bound(self) -> float:
@@ -1319,9 +1334,19 @@ class ReachTask:
         Target [m], shape (3,).
         """
     @property
+    def target_rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose tasks: the target's rotation, shape (3, 3); else the identity.
+        """
+    @property
     def tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Tip [m], shape (3,).
+        """
+    @property
+    def tip_rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose tasks: the tip's rotation, shape (3, 3); else the identity.
         """
 class ReachBatch:
     """
@@ -1610,7 +1635,7 @@ def model_ik_solve(model: Robot, target: typing.Any, settings: ModelIkSettings =
     """
 def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') -> numpy.typing.NDArray[numpy.float64]:
     """
-    Targets [m] of file content; format 'text', 'json' or 'npy'.
+    Targets of file content (as read_targets: shape (N, 2), (N, 3) or (N, 7)); format 'text', 'json' or 'npy'.
     """
 def perturbed_robot(nominal: Robot, perturbation: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> Robot:
     """
@@ -1626,7 +1651,8 @@ def quaternion_from_rotation(rotation: typing.Any) -> typing.Annotated[numpy.typ
     """
 def read_targets(path: os.PathLike | str | bytes) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).
+    Targets of a .csv/.txt, .json or .npy file (targets_file.hpp): positions [m], shape (N, 2) or (N, 3),
+    or poses x, y, z [m], qw, qx, qy, qz, shape (N, 7), each quaternion of norm within 1e-3 of 1.
     """
 def rotation_error(current: typing.Any, target: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
