@@ -168,7 +168,7 @@ TEST(CliParse, OrientationIsAUnitQuaternionAndDirectionANonZeroVector) {
   EXPECT_EQ(parse_error(with({"--orientation", "1", "0", "0", "0", "0"})),
             "--orientation needs 4 numbers (QW QX QY QZ), got more");
   EXPECT_EQ(parse_error(with({"--orientation", "1", "1", "0", "0"})),
-            "--orientation (w, x, y, z) must be a unit quaternion: its norm is 1.41421, more than "
+            "--orientation (w, x, y, z) must be a unit quaternion: its norm is 1.4142135623730951, more than "
             "kQuaternionNormTolerance = 0.001 from 1");
   EXPECT_EQ(parse_error(with({"--orientation", "1", "0", "0", "x"})), "--orientation expects a number, got 'x'");
   EXPECT_EQ(parse_error(with({"--direction", "0", "0", "0"})),
@@ -592,6 +592,7 @@ TEST(CliRun, SweepOfPosesSolvesEachPoseWithItsSeed) {
   const auto folder = fresh_folder("poses");
   std::string csv = "x,y,z,qw,qx,qy,qz\n";
   std::vector<marl_ik::Target> targets;
+  std::vector<Eigen::Vector4d> quaternions;
   for (int i = 0; i < 3; ++i) {
     const Eigen::Matrix4d frame = baxter_mid_frame(0.1 * i);
     const Eigen::Vector4d q = marl_ik::quaternion_from_rotation(frame.topLeftCorner<3, 3>());
@@ -600,6 +601,7 @@ TEST(CliRun, SweepOfPosesSolvesEachPoseWithItsSeed) {
     t.position = frame.topRightCorner<3, 1>();
     t.rotation = marl_ik::rotation_from_quaternion(q);
     targets.push_back(t);
+    quaternions.push_back(q);
   }
   write_file(folder / "t.csv", csv);
   const std::string out_path = (folder / "o.csv").string();
@@ -610,13 +612,12 @@ TEST(CliRun, SweepOfPosesSolvesEachPoseWithItsSeed) {
   EXPECT_NE(out.str().find("reached 3 of 3 targets, mean error "), std::string::npos) << out.str();
   EXPECT_NE(out.str().find(" deg, wrote "), std::string::npos) << out.str();
   const std::string rows = read_file(out_path);
-  EXPECT_EQ(rows.rfind(cli::sweep_csv_header(6, true), 0), 0u) << rows;
+  EXPECT_EQ(rows.rfind(cli::sweep_csv_header(7, true), 0), 0u) << rows;  // 7 joints, left_w2 locked
   marl_ik::SolverConfig c = marl_ik::SolverConfig::for_robot(marl_ik::Robot::baxter_left_arm());
   c.target_radius = 0.001;
   const marl_ik::Solver solver(marl_ik::Robot::baxter_left_arm(), c);
   const marl_ik::SolveResult r = solver.solve(targets[2], 5);
-  const Eigen::Vector4d q = marl_ik::quaternion_from_rotation(*targets[2].rotation);
-  EXPECT_NE(rows.find("\n" + cli::sweep_csv_row(2, 5, r, q)), std::string::npos) << rows;
+  EXPECT_NE(rows.find("\n" + cli::sweep_csv_row(2, 5, r, quaternions[2])), std::string::npos) << rows;
   std::filesystem::remove_all(folder);
 }
 

@@ -313,7 +313,7 @@ TEST(TargetsText, RowsMustHaveAsManyValuesAsTheHeaderOrTheFirstRow) {
   EXPECT_EQ(text_error("x,y\n1,2\n1,2,3\n"), "t.csv:3: expected 2 values (x,y), got 3");
   EXPECT_EQ(text_error("id,x,y,z\n1,2,3\n"), "t.csv:2: expected 4 values (id,x,y,z), got 3");
   EXPECT_EQ(text_error("1 2 3\n\n4 5\n"), "t.csv:3: expected 3 values like line 1, got 2");  // no silent z = 0
-  EXPECT_EQ(text_error("1,2,3,4\n"), "t.csv:1: a target has 2 (x,y) or 3 (x,y,z) values, got 4");
+  EXPECT_EQ(text_error("1,2,3,4\n"), "t.csv:1: a target has 2 (x,y), 3 (x,y,z) or 7 (x,y,z,qw,qx,qy,qz) values, got 4");
 }
 
 TEST(TargetsText, SemicolonLinesAreRefusedNotTakenForAHeader) {
@@ -423,7 +423,7 @@ TEST(TargetsPoses, TextWithHeaderIdColumnOrNoHeaderHasSevenColumns) {
 }
 
 TEST(TargetsPoses, QuaternionThatIsNotUnitIsRefusedNamingTheLine) {
-  EXPECT_EQ(text_error("x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0,0,0,1,1,0,0\n"), "t.csv:3: " + norm_message("1.41421"));
+  EXPECT_EQ(text_error("x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0,0,0,1,1,0,0\n"), "t.csv:3: " + norm_message("1.4142135623730951"));
   EXPECT_EQ(text_error("1 2 3 0 0 0 0\n"), "t.csv:1: " + norm_message("0"));
   EXPECT_EQ(text_error("1 2 3 0.5 0.5 0.5 0.5\n1 2 3 1 0 0\n"), "t.csv:2: expected 7 values like line 1, got 6");
   EXPECT_EQ(text_error("x,y,z,qw,qx,qy,qz\n1,2,3,1,0,0,nan\n"), "t.csv:2: column 'qz': 'nan' is not a finite number");

@@ -447,8 +447,9 @@ TEST(ReachTask, PoseTaskRefusesPositionsArmsWithoutFramesAndBadRotations) {
   ReachTask task(arm, c, true);
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { task.reset(Eigen::Vector3d(0.6, 0.5, 0.2)); }),
                        "this is a pose task"));
-  marl_ik::Target t = pose_target(arm.fk_pose(arm.rest()));
-  t.rotation = 2.0 * *t.rotation;
+  Eigen::Matrix4d scaled = arm.fk_pose(arm.rest());
+  scaled.topLeftCorner<3, 3>() *= 2.0;
+  const marl_ik::Target t = pose_target(scaled);
   EXPECT_TRUE(contains(error_message<std::invalid_argument>([&] { task.reset(t, arm.rest()); }),
                        "target rotation is not a rotation"));
   ReachTask positions(arm, c);
