@@ -148,6 +148,11 @@ def trac_ik_pose_rows(robot: str, frames, *, base_link: str | None = None, tip_l
         pos, _ = ik.fk(q)
         if not np.allclose(pos, arm.fk(q), atol=1e-9):
             raise RuntimeError("TRAC-IK's chain differs from marl_ik's")
+    lower, upper = (np.asarray(v, dtype=float) for v in ik.joint_limits)
+    if not (np.allclose(lower, arm.lower, atol=1e-6) and np.allclose(upper, arm.upper, atol=1e-6)):
+        # seen with example-robot-data's Panda: pytracik reads its limits as 0
+        raise RuntimeError(f"TRAC-IK's joint limits differ from marl_ik's for {robot!r}: lower {lower.tolist()}, "
+                           f"upper {upper.tolist()} against {arm.lower.tolist()}, {arm.upper.tolist()}")
     rows = []
     for frame in np.asarray(frames, dtype=float):
         start = time.perf_counter()
@@ -182,7 +187,10 @@ def main(argv=None) -> int:
         frames = random_reachable_poses(arm, args.n, seed=args.seed)
         results = _run_kdl(args.build, name, frames, None, None, RADIUS, TOLERANCE, args.restarts, 0, 1.0)
         if trac_ik_available():
-            results["trac_ik"] = trac_ik_pose_rows(name, frames)
+            try:
+                results["trac_ik"] = trac_ik_pose_rows(name, frames)
+            except RuntimeError as e:
+                print(f"trac_ik left out for {name}: {e}", file=sys.stderr)
         for solver, rows in results.items():
             share = sum(r["reached"] for r in rows) / len(rows)
             print(f"| {name} | {solver} | {100 * share:.1f} % | {1e3 * np.median([r['error'] for r in rows]):.3g} | "

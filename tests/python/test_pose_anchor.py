@@ -99,6 +99,18 @@ def test_trac_ik_solves_baxter_7_poses() -> None:
     assert all(r["reached"] for r in rows), rows
 
 
+def test_trac_ik_is_refused_where_pytracik_misreads_the_joint_limits() -> None:
+    pytest.importorskip("trac_ik", reason="needs PyPI pytracik")
+    from marl_ik_cpp import arms
+
+    try:
+        arms.example_robot_urdf("panda")
+    except (ImportError, FileNotFoundError) as e:
+        pytest.skip(str(e))
+    with pytest.raises(RuntimeError, match="TRAC-IK's joint limits differ from marl_ik's for 'panda'"):
+        pose_anchor.trac_ik_pose_rows("panda", np.eye(4)[None])
+
+
 def test_an_unknown_robot_without_links_is_refused() -> None:
     with pytest.raises(ValueError, match="a URDF path needs base_link and tip_link"):
         pose_anchor.kdl_pose_rows("build", "my_arm.urdf", np.eye(4)[None])
