@@ -210,35 +210,29 @@ ReachStep ReachTask::step_increments(const Eigen::Ref<const Eigen::VectorXd>& in
 
 template <typename Increment>
 ReachStep ReachTask::apply(Increment&& increment) {
-  if (poses_) return apply_pose(increment);
   scratch_ = q_;  // the solver's step, on a copy: an FK that throws (a function arm) changes nothing
-  const detail::ReachStepOutcome s = detail::reach_step(robot_, fk_, reward_, target_, scratch_, increment);
+  double reward = 0.0;
+  bool reached = false;
+  if (poses_) {  // the learners' step on a pose: the frame, the 6-D error's reward, both tolerances
+    const detail::TaskStepOutcome s = detail::task_step(robot_, fk_, reward_, *task_, true, scratch_, increment);
+    observe(s.tip);
+    reward = s.reward;
+    reached = s.reached;
+  } else {
+    const detail::ReachStepOutcome s = detail::reach_step(robot_, fk_, reward_, target_, scratch_, increment);
+    tip_ = s.tip;
+    distance_ = s.distance;
+    reward = s.reward;
+    reached = s.reached;
+  }
   q_.swap(scratch_);
-  tip_ = s.tip;
-  distance_ = s.distance;
-  ++steps_;
-  ReachStep out;
-  out.tip = tip_;
-  out.distance = distance_;
-  out.reward = s.reward;
-  out.terminated = terminated_ = s.reached;
-  out.truncated = truncated_ = steps_ >= max_steps_;
-  return out;
-}
-
-template <typename Increment>
-ReachStep ReachTask::apply_pose(Increment&& increment) {
-  scratch_ = q_;
-  const detail::TaskStepOutcome s = detail::task_step(robot_, fk_, reward_, *task_, true, scratch_, increment);
-  q_.swap(scratch_);
-  observe(s.tip);
   ++steps_;
   ReachStep out;
   out.tip = tip_;
   out.distance = distance_;
   out.angle = angle_;
-  out.reward = s.reward;
-  out.terminated = terminated_ = s.reached;
+  out.reward = reward;
+  out.terminated = terminated_ = reached;
   out.truncated = truncated_ = steps_ >= max_steps_;
   return out;
 }

@@ -158,11 +158,9 @@ class ReachTask {
 
  private:
   /// The solver's step (cpp/src/reach_step.hpp) with increment(i) for the i-th unlocked joint: commits, scores.
+  /// Pose tasks take the learners' step on a pose (task_step), one FK of the frame.
   template <typename Increment>
   ReachStep apply(Increment&& increment);
-  /// apply() of a pose task: the learners' step on a pose (task_step), one FK of the frame.
-  template <typename Increment>
-  ReachStep apply_pose(Increment&& increment);
   /// Keeps an observation of the tip (pose tasks): its frame, distance, angle and orientation error.
   void observe(const TipObservation& o);
   /// The checks of a start pose q (size, finite, limits, locked joints at rest).
