@@ -56,11 +56,11 @@ std::string join(const std::vector<std::string>& parts) {
 /// A target has 2 (x, y), 3 (x, y, z) or 7 (x, y, z, qw, qx, qy, qz) values.
 bool is_target_size(long long n) { return n == 2 || n == 3 || n == kPoseColumns; }
 
-/// The quaternion of a 7-value row, values[3..7), must be a unit quaternion (pose.hpp,
+/// The rotation of a 7-value row's quaternion, values[3..7), if it is a unit quaternion (pose.hpp,
 /// within kQuaternionNormTolerance); else the message of rotation_from_quaternion after `where`.
-void check_row_quaternion(const double* values, const std::string& where) {
+Eigen::Matrix3d row_rotation(const double* values, const std::string& where) {
   try {
-    rotation_from_quaternion(Eigen::Map<const Eigen::Vector4d>(values + 3), "quaternion");
+    return rotation_from_quaternion(Eigen::Map<const Eigen::Vector4d>(values + 3), "quaternion");
   } catch (const std::invalid_argument& e) {
     fail(where, e.what());
   }
@@ -124,7 +124,7 @@ class TextReader : public TargetFileReader::Impl {
         continue;
       }
       read_row(cells, where, values);
-      if (dims == kPoseColumns) check_row_quaternion(values.data(), where + ": ");
+      if (dims == kPoseColumns) row_rotation(values.data(), where + ": ");
       if (n == static_cast<std::size_t>(out.targets.rows()) || n == 0) {  // grow: max_rows may be huge
         const std::size_t capacity = n == 0 ? std::min<std::size_t>(max_rows, 1024) : std::min(max_rows, 2 * n);
         out.targets.conservativeResize(static_cast<Eigen::Index>(capacity), dims);
@@ -265,12 +265,9 @@ class JsonReader : public TargetFileReader::Impl {
         in.fail(t, name + " has " + std::to_string(xyz.size()) + " values, targets[0] has " + std::to_string(dims));
       }
       for (std::size_t j = 0; j < xyz.size(); ++j) values_.push_back(in.number(xyz[j], name + "[" + std::to_string(j) + "]"));
-      if (dims == kPoseColumns) {
-        try {
-          check_row_quaternion(values_.data() + values_.size() - kPoseColumns, name + ": ");
-        } catch (const std::invalid_argument& e) {
-          in.fail(t, e.what());
-        }
+      if (dims == kPoseColumns) {  // the message as in.fail(t, ...) writes it
+        const std::string where = source + ":" + std::to_string(t.line) + ": " + name + ": ";
+        row_rotation(&values_[values_.size() - kPoseColumns], where);
       }
       lines_.push_back(t.line);
     }
@@ -330,6 +327,7 @@ class NpyReader : public TargetFileReader::Impl {
       fail(source, ": truncated: the header says ", rows_, " rows, the data ends within row ",
            next_ + in_->gcount() / static_cast<std::streamsize>(row_bytes));
     }
+    double row[kPoseColumns];  // the values of one row, for its quaternion
     for (std::size_t i = 0; i < n; ++i) {
       for (int j = 0; j < dims; ++j) {
         const char* p = buffer_.data() + i * row_bytes + static_cast<std::size_t>(j) * item_size_;
@@ -342,13 +340,10 @@ class NpyReader : public TargetFileReader::Impl {
           v = f;
         }
         if (!std::isfinite(v)) fail(source, ": row ", next_ + static_cast<long long>(i), ": value ", j, " is not finite");
-        out.targets(static_cast<Eigen::Index>(i), j) = v;
-      }
-      if (dims == kPoseColumns) {
-        const Eigen::Matrix<double, kPoseColumns, 1> row = out.targets.row(static_cast<Eigen::Index>(i)).transpose();
-        check_row_quaternion(row.data(), source + ": row " + std::to_string(next_ + static_cast<long long>(i)) + ": ");
+        out.targets(static_cast<Eigen::Index>(i), j) = row[j] = v;
       }
       out.lines[i] = next_ + static_cast<long long>(i);
+      if (dims == kPoseColumns) row_rotation(row, source + ": row " + std::to_string(out.lines[i]) + ": ");
     }
     next_ += static_cast<long long>(n);
     if (n == 0 && in_->peek() != std::char_traits<char>::eof()) {
@@ -485,15 +480,9 @@ std::vector<Target> targets_of_rows(const TargetRows& rows) {
   std::vector<Target> out(static_cast<std::size_t>(rows.targets.rows()));
   for (Eigen::Index i = 0; i < rows.targets.rows(); ++i) {
     Target& t = out[static_cast<std::size_t>(i)];
-    t.position.head(2) = rows.targets.row(i).head(2).transpose();
-    t.position.z() = dims == 2 ? 0.0 : rows.targets(i, 2);
-    if (dims == kPoseColumns) {
-      try {
-        t.rotation = rotation_from_quaternion(rows.targets.row(i).segment(3, 4).transpose(), "quaternion");
-      } catch (const std::invalid_argument& e) {
-        fail(rows.where(i), ": ", e.what());
-      }
-    }
+    t.position << rows.targets(i, 0), rows.targets(i, 1), dims == 2 ? 0.0 : rows.targets(i, 2);
+    const Eigen::VectorXd values = rows.targets.row(i).transpose();
+    if (dims == kPoseColumns) t.rotation = row_rotation(values.data(), rows.where(i) + ": ");
   }
   return out;
 }
