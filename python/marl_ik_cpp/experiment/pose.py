@@ -289,7 +289,7 @@ def _section(src) -> list[str]:
                      f"{fmt(c['p90_samples'], '.0f')} | {fmt(c['median_travel'], '.2f')} | "
                      f"{fmt(c['median_error_mm'], '.3f')} | {fmt(c['max_error_mm'], '.3f')} | "
                      f"{fmt(c['median_angle_deg'], '.2f')} | {fmt(c['max_angle_deg'], '.2f')} | "
-                     f"{c['setup_evaluations'] or '-'} |")
+                     f"{c['setup_evaluations']} |")
         L += ["", src.figure(doc["experiment"], "pose", "frames", "solved poses with tool axes"), "",
               src.figure(doc["experiment"], "pose", "samples", "samples per solver"), ""]
     return L
