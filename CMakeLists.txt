@@ -57,6 +57,7 @@ add_library(marl_ik_core STATIC
   cpp/src/agent.cpp
   cpp/src/learner.cpp
   cpp/src/controller.cpp
+  cpp/src/sensing.cpp
   cpp/src/task.cpp
   cpp/src/surrogate.cpp
   cpp/src/memory.cpp

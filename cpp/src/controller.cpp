@@ -19,6 +19,47 @@ constexpr double kShrink = 0.25;
 constexpr double kMinRadius = 1e-6;
 /// Re-probing must have gained this fraction since the last re-probe to be tried again.
 constexpr double kRefreshGain = 1e-2;
+/// Sensor noise: probes move a tip at the arm's reach by this many sigma at least ...
+constexpr double kProbeSigmas = 30.0;
+/// ... and a probe that moves the tip by less than kWeakProbe sigma is made again, further ...
+constexpr double kWeakProbe = 10.0;
+/// ... but never by more than this fraction of the joint's unit.
+constexpr double kMaxNoisyProbe = 0.1;
+/// Sensor noise: the forgetting factor of the recursive least squares over secants.
+constexpr double kForgetting = 0.9;
+/// Sensor noise: a step's observation off the estimate's prediction by more than this many
+/// sigma (and kSurpriseShare of the predicted motion) is observed again (a glitch?).
+constexpr double kSurpriseSigmas = 8.0;
+constexpr double kSurpriseShare = 0.5;
+/// A confirmation gives up on a pose it cannot confirm after this many observations.
+constexpr int kFutileAfter = 6;
+/// Two observations of one pose further apart than this many sigma: one is a glitch.
+constexpr double kDisagreeSigmas = 6.0;
+
+/// Sensor noise: an observation `o` of q whose motion from `from` is far from the
+/// `predicted` one is observed again; if the two disagree, a third decides (the
+/// componentwise median). Returns the observation to use.
+TipObservation recheck(ArmSession& s, const Eigen::VectorXd& q, const TipObservation& o,
+                       const Eigen::VectorXd& predicted, const TipObservation& from) {
+  const double sigma = s.sensing().sigma;
+  const Eigen::VectorXd miss = s.task().motion(from, o) - predicted;
+  if (!(miss.norm() > std::max(kSurpriseSigmas * sigma, kSurpriseShare * predicted.norm()))) return o;
+  const TipObservation o2 = s.observe(q);
+  if (s.last_observations() > 1 || s.done()) return o2;  // a confirmation: its mean
+  if ((o2.p - o.p).norm() <= kDisagreeSigmas * sigma) {
+    TipObservation mean = o2;
+    mean.p = 0.5 * (o.p + o2.p);
+    return mean;
+  }
+  const TipObservation o3 = s.observe(q);
+  if (s.last_observations() > 1) return o3;
+  TipObservation median = o3;
+  for (int i = 0; i < 3; ++i) {
+    const double a = o.p[i], b = o2.p[i], c = o3.p[i];
+    median.p[i] = std::max(std::min(a, b), std::min(std::max(a, b), c));
+  }
+  return median;
+}
 
 }  // namespace
 
@@ -33,6 +74,19 @@ ArmSession::ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm,
     : ArmSession(robot, fk, arm, best, Task(robot, target, radius), budget, std::move(must_stop)) {}
 
 TipObservation ArmSession::observe(const Eigen::VectorXd& q) {
+  if (sensing_.noisy()) {
+    const TipObservation o = task_.observe(fk_, q);
+    arm_.move(q, o.p, o.R);
+    if (on_observation) on_observation(q, o.p);
+    if (task_.distance(o) <= task_.radius() + sensing_.trigger) return confirmed_from(q, o);
+    last_n_ = 1;
+    if (task_.oriented()) {
+      best_.offer(q, o.p, o.R, task_.distance(o), task_.angle(o), task_.score(o));
+    } else {
+      best_.offer(q, o.p, task_.distance(o));
+    }
+    return o;
+  }
   const TipObservation o = task_.observe(fk_, q);
   arm_.move(q, o.p, o.R);
   if (task_.oriented()) {
@@ -44,8 +98,85 @@ TipObservation ArmSession::observe(const Eigen::VectorXd& q) {
   return o;
 }
 
+TipObservation ArmSession::confirm(const Eigen::VectorXd& q) {
+  const TipObservation o = task_.observe(fk_, q);
+  arm_.move(q, o.p, o.R);
+  if (on_observation) on_observation(q, o.p);
+  if (!sensing_.noisy()) {
+    last_n_ = 1;
+    if (best_.q.size() == q.size() && best_.q == q) {  // the best pose observed again replaces its tip
+      best_.p = o.p;
+      best_.R = o.R;
+      best_.distance = task_.distance(o);
+      best_.angle = task_.angle(o);
+      best_.score = task_.score(o);
+      best_.confirmed = task_.reached(o);
+    } else if (task_.oriented()) {
+      best_.offer(q, o.p, o.R, task_.distance(o), task_.angle(o), task_.score(o));
+    } else {
+      best_.offer(q, o.p, task_.distance(o));
+    }
+    return o;
+  }
+  return confirmed_from(q, o);
+}
+
+TipObservation ArmSession::confirmed_from(const Eigen::VectorXd& q, const TipObservation& first) {
+  const Eigen::Vector3d& target = task_.target().position;
+  const bool angle_ok = task_.reached(0.0, task_.angle(first));
+  std::vector<Eigen::Vector3d> tips{first.p};
+  PoseEstimate e;
+  bool confirmed = false, undecided = false;
+  for (int look = sensing_.next_look(0);; look = sensing_.next_look(look)) {
+    while (static_cast<int>(tips.size()) < look && !(budget_ > 0 && evaluations() >= budget_)) {
+      tips.push_back(task_.observe(fk_, q).p);  // the arm stays: no motion
+      if (on_observation) on_observation(q, tips.back());
+    }
+    e = estimate_pose(sensing_, tips, target);
+    if (e.n > 0 && e.upper <= task_.radius() && angle_ok) {
+      confirmed = true;
+      break;
+    }
+    if (e.n > 0 && e.lower > task_.radius()) break;  // refuted: clearly outside
+    // Futile: even max_confirmations observations would not bring the bound below the
+    // radius from here (the estimate less a standard error, plus the best bound); a step
+    // towards the target from the mean does better. Only once the mean is good enough to
+    // step from (kFutileAfter observations).
+    if (e.n >= kFutileAfter && e.distance - e.sd + sensing_.best_bound() > task_.radius()) {
+      undecided = true;
+      break;
+    }
+    if (static_cast<int>(tips.size()) >= sensing_.max_n || static_cast<int>(tips.size()) < look) {
+      undecided = true;  // max_confirmations or the budget spent
+      break;
+    }
+  }
+  if (e.n == 0) e = estimate_pose(sensing_, {first.p}, target);
+  last_n_ = e.n;
+  TipObservation mean{e.mean, first.R};
+  arm_.p = e.mean;
+  const double angle = task_.angle(mean);
+  Eigen::VectorXd err = task_.error(mean);
+  const double score = task_.oriented() ? std::sqrt(std::max(0.0, err.squaredNorm() - e.raw * e.raw + e.distance * e.distance))
+                                        : e.distance;
+  const bool same = best_.q.size() == q.size() && best_.q == q;
+  if (confirmed || same || score < best_.score) {
+    best_.q = q;
+    best_.p = e.mean;
+    best_.R = first.R;
+    best_.distance = e.distance;
+    best_.angle = angle;
+    best_.score = score;
+    best_.observations = e.n;
+    best_.confirmed = confirmed;
+  }
+  if (undecided && sensing_.best_bound() >= task_.radius()) hopeless_ = true;
+  return mean;
+}
+
 bool ArmSession::done() {
   if (reached()) return true;
+  if (hopeless_) return true;
   if (budget_ > 0 && evaluations() >= budget_) return true;
   if (!stopped_ && must_stop_ && must_stop_()) stopped_ = true;
   return stopped_;
@@ -110,20 +241,67 @@ Eigen::MatrixXd Controller::probe(ArmSession& s) {
   const Robot& robot = s.robot();
   const std::vector<int>& joints = robot.active_joints();
   Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(s.dims(), robot.n_active());
+  const double sigma = settings_.sensor_noise;
+  Eigen::VectorXd probed = Eigen::VectorXd::Zero(robot.n_active());
   for (std::size_t k = 0; k < joints.size() && !s.done(); ++k) {
     const int j = joints[k];
-    const double h = settings_.probe * unit_[static_cast<Eigen::Index>(k)];
+    const auto kk = static_cast<Eigen::Index>(k);
+    const double h = probe_step(kk);
     const Eigen::VectorXd from_q = s.arm().q;
     const TipObservation from = s.tip();
     Eigen::VectorXd q = from_q;
     const double mid = 0.5 * (robot.lower()[j] + robot.upper()[j]);
     q[j] = std::clamp(q[j] + (q[j] <= mid ? h : -h), robot.lower()[j], robot.upper()[j]);
-    const double moved = q[j] - from_q[j];
+    double moved = q[j] - from_q[j];
     if (moved == 0.0) continue;  // a joint with no range cannot move the tip
-    const TipObservation to = s.observe(q);
-    jac.col(static_cast<Eigen::Index>(k)) = s.task().motion(from, to) / moved;
+    TipObservation to = s.observe(q);
+    Eigen::VectorXd motion = s.task().motion(from, to);
+    if (sigma > 0.0 && !s.done() && motion.norm() < kWeakProbe * sigma) {
+      // A joint that barely moves the tip: probed again, further, so that noise does not make its column.
+      const double cap = kMaxNoisyProbe * unit_[kk];
+      const double further = std::min(cap, std::abs(moved) * kProbeSigmas * sigma / std::max(motion.norm(), sigma));
+      if (further > std::abs(moved)) {
+        q[j] = std::clamp(from_q[j] + (moved > 0.0 ? further : -further), robot.lower()[j], robot.upper()[j]);
+        moved = q[j] - from_q[j];
+        to = s.observe(q);
+        motion = s.task().motion(from, to);
+      }
+    }
+    jac.col(kk) = motion / moved;
+    probed[kk] = std::abs(moved);
   }
+  if (sigma > 0.0) reset_information(probed);
   return jac;
+}
+
+double Controller::probe_step(Eigen::Index k) const {
+  const double h = settings_.probe * unit_[k];
+  if (!(settings_.sensor_noise > 0.0)) return h;
+  const double above = kProbeSigmas * settings_.sensor_noise / std::max(settings_.reach, 1e-9);
+  return std::min(std::max(h, above), kMaxNoisyProbe * unit_[k]);
+}
+
+void Controller::reset_information(const Eigen::VectorXd& h) {
+  // A probed column's error is the difference of two observations over h: variance
+  // 2 sigma^2 / h^2 per coordinate, i.e. 1 / h^2 in units of a secant's 2 sigma^2.
+  P_ = Eigen::MatrixXd::Zero(h.size(), h.size());
+  for (Eigen::Index k = 0; k < h.size(); ++k) {
+    const double hk = h[k] > 0.0 ? h[k] : probe_step(k);
+    P_(k, k) = 1.0 / (hk * hk);
+  }
+}
+
+void Controller::update(Eigen::MatrixXd& jac, const Eigen::VectorXd& dq, const Eigen::VectorXd& dy) {
+  if (!(settings_.sensor_noise > 0.0)) {
+    jac += (dy - jac * dq) * dq.transpose() / dq.squaredNorm();  // Broyden
+    return;
+  }
+  if (P_.rows() != dq.size()) reset_information(Eigen::VectorXd::Zero(dq.size()));
+  const Eigen::VectorXd pd = P_ * dq;
+  const double denom = kForgetting + dq.dot(pd);
+  jac += (dy - jac * dq) * (pd / denom).transpose();
+  P_ = (P_ - pd * pd.transpose() / denom) / kForgetting;
+  P_ = 0.5 * (P_ + P_.transpose());
 }
 
 bool Controller::descend(ArmSession& s, Eigen::MatrixXd& jac) {
@@ -171,8 +349,13 @@ bool Controller::descend(ArmSession& s, Eigen::MatrixXd& jac) {
     if (!(moved > 0.0)) return false;  // no joint can move that way
     const double length = dq.cwiseQuotient(unit_).norm();
     const double predicted = (e - jac * dq).norm();
-    const TipObservation o = s.observe(q_next);
-    jac += (task.motion(best_o, o) - jac * dq) * dq.transpose() / moved;  // Broyden
+    TipObservation o = s.observe(q_next);
+    if (settings_.sensor_noise > 0.0 && s.last_observations() == 1 && !s.done()) o = recheck(s, q_next, o, jac * dq, best_o);
+    if (settings_.sensor_noise > 0.0) {
+      update(jac, dq, task.motion(best_o, o));
+    } else {
+      jac += (task.motion(best_o, o) - jac * dq) * dq.transpose() / moved;  // Broyden
+    }
     s.annotate(jac);
     const double d = task.score(o);
     if (d < best_d) {
@@ -201,6 +384,7 @@ ControllerEnd Controller::run(ArmSession& s, const ControllerStart& start, std::
   };
   s.move(start.q, start.p, start.R);
   Eigen::MatrixXd jac = start.jacobian;
+  P_.resize(0, 0);  // sensor noise: an estimate not probed here starts with the probes' information
   std::size_t next_restart = 0;
   while (!s.done()) {
     if (jac.cols() != robot.n_active() || jac.rows() != s.dims()) {
@@ -214,6 +398,7 @@ ControllerEnd Controller::run(ArmSession& s, const ControllerStart& start, std::
     if (next_restart < restarts.size()) {
       const ControllerStart& r = restarts[next_restart++];
       jac = r.jacobian;
+      P_.resize(0, 0);
       if (jac.cols() == 0) {
         s.observe(r.q);  // probed from here: its tip observed first
       } else {

@@ -12,7 +12,8 @@ namespace {
 /// The pipeline's status rule: only the final goal counts; a stage's goal hits do not.
 Status precise_status(const PreciseInputs& in, const BestPose& best, bool diverged) {
   if (diverged) return Status::Diverged;
-  if (in.task.reached(best.distance, best.angle)) return Status::Reached;
+  // Under sensor noise only a confirmed pose is reached (sensing.hpp).
+  if (in.config.sensor_noise > 0.0 ? best.confirmed : in.task.reached(best.distance, best.angle)) return Status::Reached;
   if (in.must_stop.interrupted()) return Status::Interrupted;
   if (in.must_stop.out_of_time()) return Status::TimeLimit;
   if ((in.task.target().position - in.robot.origin()).norm() > in.robot.reach() + 1e-9) return Status::OutOfReach;

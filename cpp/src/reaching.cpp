@@ -21,6 +21,11 @@ constexpr int kModelTries = 3;
 constexpr double kModelTolerance = 1e-2;
 /// Uniform seeds tried on the model when the arm's and the memory's do not lead to the target.
 constexpr int kModelRestarts = 64;
+/// Drift check (sensor noise): a re-observed tip this many sensor_noise plus kDriftFloor [m]
+/// from the remembered one means the arm has drifted (about 1 in 2000 false alarms for
+/// two single observations, whose difference has sigma sqrt(2) per coordinate).
+constexpr double kDriftSigmas = 6.0;
+constexpr double kDriftFloor = 1e-5;
 
 Eigen::VectorXd uniform_pose(const Robot& robot, Rng& rng) {
   Eigen::VectorXd q = robot.rest();
@@ -109,6 +114,7 @@ ControllerSettings controller_settings(const SolverConfig& c) {
   s.trust_radius = c.trust_radius;
   s.patience = c.controller_patience;
   s.restarts = c.controller_restarts;
+  s.sensor_noise = c.sensor_noise;
   return s;
 }
 
@@ -186,6 +192,7 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   const SolverConfig& c = in.config;
   Experience* ex = in.experience;
   ArmSession session(robot, in.fk, arm, best, in.task, c.max_evaluations, in.must_stop);
+  session.set_sensing(Sensing(c, in.task.rows() == 2 ? 2 : 3));
   const Eigen::Vector3d& target = in.task.target().position;
   // The memory and the learnt model are of positions: oriented targets use neither.
   if (in.task.oriented()) ex = nullptr;
@@ -196,7 +203,9 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     };
     session.on_jacobian = [ex](const Eigen::MatrixXd& jac) { ex->memory.annotate_newest(jac); };
   }
-  Controller controller(robot, controller_settings(c));
+  ControllerSettings settings = controller_settings(c);
+  settings.reach = robot.reach();
+  Controller controller(robot, settings);
   const int dims = session.dims();
   ControllerStart start{arm.q, arm.p, Eigen::MatrixXd(), arm.R};
   if (ex && ex->jacobian.rows() == dims && ex->jacobian.cols() == robot.n_active()) start.jacobian = ex->jacobian;
@@ -206,6 +215,25 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     return session.stopped() ? ReachingEnd::Stopped : ReachingEnd::Budget;
   };
   if (session.done()) return finish();
+  // Drift: under sensor noise (or with drift_check set) the arm's remembered tip is
+  // observed again; one that moved by more than the threshold makes what the sequence has
+  // remembered stale: the memory, the learnt model and the Jacobian estimate are forgotten.
+  if (ex && !std::isfinite(best.score) && (c.sensor_noise > 0.0 || c.drift_check > 0.0)) {
+    const Eigen::Vector3d remembered = arm.p;
+    const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
+    const TipObservation o = session.observe(arm.q);
+    if ((o.p - remembered).head(dims).norm() > threshold) {
+      ex->memory.clear();
+      if (ex->surrogate) ex->surrogate->clear();
+      ex->jacobian.resize(0, 0);
+      ex->solved.clear();
+      start.jacobian.resize(0, 0);
+      ex->memory.add(arm.q, o.p);
+    } else if (start.jacobian.cols() > 0) {
+      session.annotate(start.jacobian);
+    }
+    if (session.done()) return finish();
+  }
   // A remembered tip within the radius is confirmed by observing it (never reached from memory alone).
   // An oriented target needs the tip frame where the arm stands, observed, before any step.
   if (!std::isfinite(best.score) && (in.task.oriented() || in.task.reached(TipObservation{arm.p, arm.R}))) {

@@ -61,6 +61,13 @@ std::string to_string(const SolveResult& r, TextLayout layout) {
       {"error", millimetres(r.error)},
   };
   if (r.oriented) items.push_back({"angle_error", format_double(r.angle_error * 180.0 / M_PI) + " deg"});
+  const bool noisy = r.error_sd > 0.0 || !r.reason.empty();  // sensor noise: the estimate's evidence
+  if (noisy) {
+    items.push_back({"error_sd", millimetres(r.error_sd)});
+    items.push_back({"observations_of_final", std::to_string(r.observations_of_final)});
+    if (r.lost_measurements > 0) items.push_back({"lost_measurements", std::to_string(r.lost_measurements)});
+    if (!r.reason.empty()) items.push_back({"reason", r.reason});
+  }
   if (layout == TextLayout::OneLine) {
     items.push_back({"episodes", std::to_string(r.episodes)});
     items.push_back({"actions", std::to_string(r.actions)});
@@ -103,6 +110,10 @@ std::string to_json(const SolveResult& r, bool history) {
       << ",\"attempts\":" << r.attempts << ",\"stages\":" << r.stages
       << ",\"joint_travel\":" << number(r.joint_travel) << ",\"target_distance\":" << number(r.target_distance)
       << ",\"reach\":" << number(r.reach) << ",\"seconds\":" << number(r.seconds);
+  if (r.error_sd > 0.0 || !r.reason.empty()) {
+    out << ",\"error_sd\":" << number(r.error_sd) << ",\"observations_of_final\":" << r.observations_of_final
+        << ",\"lost_measurements\":" << r.lost_measurements << ",\"reason\":" << detail::json::quote(r.reason);
+  }
   if (r.oriented) {
     out << ",\"angle_error\":" << number(r.angle_error) << ",\"rotation\":[";
     for (int i = 0; i < 3; ++i) out << (i ? "," : "") << json_list(Eigen::VectorXd(r.rotation.row(i).transpose()));

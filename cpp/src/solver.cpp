@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -18,6 +19,8 @@
 #include "marl_ik/pose.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/reward.hpp"
+#include "marl_ik/sensing.hpp"
+#include "marl_ik/controller.hpp"
 #include "learning_stage.hpp"
 #include "precise.hpp"
 #include "solver_internal.hpp"
@@ -332,6 +335,7 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
       res.episodes += next.episodes;
       res.actions += next.actions;
       res.fk_evaluations += next.fk_evaluations;
+      res.lost_measurements += next.lost_measurements;
       res.goal_hits += next.goal_hits;
       res.joint_travel += next.joint_travel;
       res.stages += next.stages;
@@ -342,6 +346,9 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
         res.position = next.position;
         res.rotation = next.rotation;
         res.error = next.error;
+        res.error_sd = next.error_sd;
+        res.observations_of_final = next.observations_of_final;
+        res.reason = next.reason;
         res.angle_error = next.angle_error;
         res.reached = next.reached;
         res.status = next.status;
@@ -371,6 +378,28 @@ Status paper_status(const detail::StageEnd& end, const detail::StopCheck& must_s
   return Status::NotReached;
 }
 
+/// Why a noisy solve ends not reached, if the noise is the cause: the radius is below what
+/// max_confirmations observations can confirm, or the best pose's estimate is near the
+/// radius and could not be confirmed; else empty (plain not reached).
+std::string unconfirmed_reason(const SolverConfig& c, const Sensing& s, const BestPose& best) {
+  std::ostringstream out;
+  out.precision(3);
+  if (s.best_bound() >= c.target_radius) {
+    out << "sensor_noise = " << c.sensor_noise << " m cannot confirm target_radius = " << c.target_radius
+        << " m at confidence " << c.confidence << ": even at the target, max_confirmations = " << c.max_confirmations
+        << " observations bound the distance by " << s.best_bound() << " m at best";
+    return out.str();
+  }
+  if (best.observations > 1) {
+    out << "not confirmed within target_radius = " << c.target_radius << " m at confidence " << c.confidence
+        << ": the best pose's distance is " << best.distance << " +- "
+        << c.sensor_noise / std::sqrt(static_cast<double>(best.observations)) << " m over " << best.observations
+        << " observations (sensor_noise = " << c.sensor_noise << " m)";
+    return out.str();
+  }
+  return {};
+}
+
 /// The pipeline an attempt runs: config.mode, where auto means precise in a sequence.
 SolveMode pipeline(const SolverConfig& c, bool in_sequence) {
   return c.mode == SolveMode::Auto && in_sequence ? SolveMode::Precise : c.mode;
@@ -383,6 +412,8 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   const Eigen::Vector3d& target = task.target().position;
   if (!begin.keep_learners) ws.learner.reset();
   const long long fk_before = ws.fk.evaluations();
+  const long long lost_before = ws.fk.lost();
+  const bool noisy = config_.sensor_noise > 0.0;
   Rng rng(seed);
   detail::StopCheck must_stop(stop, start, config_.max_seconds);
   ArmState arm;
@@ -415,7 +446,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   res.target_distance = (target - robot_.origin()).norm();
   detail::Tally tally;
   const SolveMode mode = pipeline(config_, begin.in_sequence);
-  if (task.reached(best.distance, best.angle)) {  // the start already reaches the target
+  if (!noisy && task.reached(best.distance, best.angle)) {  // the start already reaches the target
     res.status = mode == SolveMode::Precise ? Status::Reached : Status::Converged;
   } else if (mode == SolveMode::Precise ||
              (mode == SolveMode::Auto && config_.target_radius < config_.refine_below)) {
@@ -433,6 +464,15 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
     res.status = paper_status(end, must_stop, task.reached(best.distance, best.angle), tally.goal_hits,
                               res.target_distance, res.reach);
   }
+  const Sensing sensing(config_, task.rows() == 2 ? 2 : 3);
+  if (noisy && (res.status == Status::Converged || res.status == Status::Reached) && !best.confirmed) {
+    // The learners' goal hits are single observations: the best pose is confirmed now.
+    arm.move(best.q, best.p, best.R);
+    ArmSession check(robot_, ws.fk, arm, best, task, 0, nullptr);
+    check.set_sensing(sensing);
+    check.confirm(best.q);
+    if (!best.confirmed) res.status = Status::NotReached;
+  }
   arm.move(best.q, best.p, best.R);  // the arm ends at the pose it returns
   res.q = best.q;
   res.position = best.p;
@@ -440,7 +480,13 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   res.angle_error = std::isfinite(best.score) ? best.angle : task.angle(TipObservation{best.p, best.R});
   res.rotation = best.R;
   res.oriented = task.oriented();
-  res.reached = task.reached(best.distance, best.angle);
+  res.reached = noisy ? best.confirmed : task.reached(best.distance, best.angle);
+  if (noisy) {
+    res.error_sd = config_.sensor_noise / std::sqrt(static_cast<double>(std::max(best.observations, 1)));
+    res.observations_of_final = best.observations;
+    res.lost_measurements = ws.fk.lost() - lost_before;
+    if (!res.reached && res.status == Status::NotReached) res.reason = unconfirmed_reason(config_, sensing, best);
+  }
   res.history = std::move(tally.history);
   res.episodes = static_cast<int>(res.history.size());
   res.actions = tally.actions;

@@ -26,9 +26,15 @@ inline SarsaTeam make_learner(const Solver& solver) {
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) { sense(solver); }
   /// A copy of other's learners with a workspace of its own for FK.
-  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {}
+  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {
+    sense(solver);
+  }
+  /// Under sensor noise a lost measurement (NaN from fk) is retried, not an error.
+  void sense(const Solver& solver) {
+    if (solver.config().sensor_noise > 0.0) fk.set_lost_retries(ForwardKinematics::kLostRetries);
+  }
   ForwardKinematics fk;
   SarsaTeam learner;
 };

@@ -19,6 +19,13 @@ along it). Their residual is then the solver's: the position difference, then
 times ``direction - tool axis``); they observe ``robot.fk_pose`` and stop when the
 position is within the radius and the angle within ``orientation_tolerance`` [rad].
 
+Under sensor noise (``sensor_noise`` [m] > 0, with ``confidence`` and ``max_confirmations``,
+the solver's fields) every peer stops by the solver's rule (docs/sensing.md): an
+observation within the radius + 3 sigma is observed again until the one-sided bound
+``|mean - target| + z sigma / sqrt(n)`` is within the radius (reached), the mean is clearly
+outside, or ``max_confirmations`` observations; glitches beyond 5 sigma of the median are
+dropped, and a NaN from fk (``LostMeasurement``) is retried and counted.
+
 They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
 """
 
@@ -29,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import angle_between, rotation_error
+from ._core import LostMeasurement, angle_between, rotation_error
 
 __all__ = ["PeerResult", "cmaes_solve", "nelder_mead_solve", "PEERS"]
 
@@ -45,11 +52,69 @@ class PeerResult:
     joint_travel: float  #: [rad or m]
     seconds: float
     angle_error: float = 0.0  #: [rad] pose and direction targets: the orientation error at q
+    error_sd: float = 0.0  #: [m] sensor noise: the standard error of `error` (0 if exact)
+    observations_of_final: int = 1  #: sensor noise: observations behind `error`
 
 
 #: The solver's defaults (SolverConfig.orientation_tolerance and orientation_scale).
 ORIENTATION_TOLERANCE = np.radians(0.5)  #: [rad]
 ORIENTATION_SCALE = 0.3  #: [m/rad]
+
+
+class Sensing:
+    """The solver's confirmation rule (cpp/include/marl_ik/sensing.hpp), for the peers.
+
+    ``sigma`` [m] per coordinate (0: exact, nothing is confirmed), ``confidence`` in
+    (0.5, 1), ``max_confirmations`` >= 2 observations of one pose at most."""
+
+    FIRST_LOOK, TRIGGER_SIGMAS, OUTLIER_SIGMAS, FUTILE_AFTER, LOST_RETRIES = 3, 3.0, 5.0, 6, 20
+
+    def __init__(self, sigma: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64, dims: int = 3):
+        from scipy.stats import norm
+
+        self.sigma, self.max_n, self.dims = float(sigma), int(max_confirmations), int(dims)
+        if not (np.isfinite(self.sigma) and self.sigma >= 0.0):
+            raise ValueError(f"sensor_noise must be a finite number >= 0, got {sigma}")
+        if not 0.5 < confidence < 1.0:
+            raise ValueError(f"confidence must be in (0.5, 1), got {confidence}")
+        if self.max_n < 2:
+            raise ValueError(f"max_confirmations must be >= 2, got {max_confirmations}")
+        looks, n = 0, 0
+        while n < self.max_n:
+            n, looks = self.next_look(n), looks + 1
+        p = 1.0 - (1.0 - confidence) / max(looks, 1)
+        self.z = float(norm.ppf(p))
+        h = 2.0 / (9.0 * self.dims)
+        self.c = float(np.sqrt(self.dims * (1.0 - h + self.z * np.sqrt(h)) ** 3))  # Wilson-Hilferty, as the core
+        self.trigger = self.TRIGGER_SIGMAS * self.sigma
+
+    @property
+    def noisy(self) -> bool:
+        return self.sigma > 0.0
+
+    def best_bound(self) -> float:
+        return self.z * self.sigma / np.sqrt(self.max_n)
+
+    def next_look(self, n: int) -> int:
+        return min(self.max_n, self.FIRST_LOOK if n < self.FIRST_LOOK else 2 * n)
+
+    def estimate(self, tips, target):
+        """(mean, n, distance, sd, upper, lower) of observations `tips` of one pose."""
+        t = np.asarray(tips, dtype=float)
+        if len(t) >= 3:
+            keep = np.all(np.abs(t - np.median(t, axis=0)) <= self.OUTLIER_SIGMAS * self.sigma, axis=1)
+            if keep.any():
+                t = t[keep]
+        mean = t.mean(axis=0)
+        n = len(t)
+        raw = float(np.linalg.norm(mean[: self.dims] - target[: self.dims]))
+        sd = self.sigma / np.sqrt(n)
+        dist = float(np.sqrt(max(0.0, raw * raw - self.dims * self.sigma ** 2 / n)))
+        return mean, n, dist, sd, raw + self.z * sd, raw - self.c * sd
+
+
+def _sensing(sensor_noise, confidence, max_confirmations, robot) -> Sensing:
+    return Sensing(sensor_noise, confidence, max_confirmations, 2 if robot.dims == 2 else 3)
 
 
 class _Goal:
@@ -83,6 +148,15 @@ class _Goal:
 
     def observe(self, q):
         """(y, distance [m], angle [rad]) at q: one FK evaluation."""
+        if getattr(self, "lost_ok", False):
+            for _ in range(Sensing.LOST_RETRIES):
+                try:
+                    return self._observe(q)
+                except LostMeasurement:
+                    self.lost += 1
+        return self._observe(q)
+
+    def _observe(self, q):
         if not self.oriented:
             p = np.asarray(self.robot.fk(q), dtype=float)[: self.dims]
             return p, float(np.linalg.norm(p - self.position)), 0.0
@@ -111,28 +185,76 @@ class _Reached(Exception):
     pass
 
 
+def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
+    """Repeated observations of q after its first (y, d, angle) `first`, by the solver's rule.
+
+    Returns (y, distance estimate, angle, n, confirmed, extra evaluations)."""
+    y0, _, angle = first
+    dims = goal.dims
+    tips = [np.asarray(y0[:dims], dtype=float)]
+    extra, look = 0, sensing.next_look(0)
+    while True:
+        while len(tips) < look and extra < budget_left:
+            lost = goal.lost
+            y, _, _ = goal.observe(q)
+            extra += 1 + goal.lost - lost
+            tips.append(np.asarray(y[:dims], dtype=float))
+        mean, n, dist, sd, upper, lower = sensing.estimate(tips, goal.position)
+        angle_ok = angle <= goal.tolerance if goal.oriented else True
+        if upper <= goal.radius and angle_ok:
+            confirmed = True
+            break
+        confirmed = False
+        if lower > goal.radius:
+            break
+        if n >= Sensing.FUTILE_AFTER and dist - sd + sensing.best_bound() > goal.radius:
+            break
+        if len(tips) >= sensing.max_n or len(tips) < look:
+            break
+        look = sensing.next_look(look)
+    y = np.array(y0, dtype=float)
+    y[:dims] = mean
+    return y, dist, angle, n, confirmed, extra
+
+
 class _Objective:
     """Counts evaluations and travel; raises _Reached at the first one within the radius."""
 
-    def __init__(self, robot, goal: _Goal, start, max_evaluations):
+    def __init__(self, robot, goal: _Goal, start, max_evaluations, sensing: Sensing | None = None):
         self.robot, self.goal = robot, goal
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.q = np.array(start, dtype=float)
         self.prev = self.q[self.active].copy()
         self.evaluations, self.travel = 0, 0.0
         self.best_key, self.best_d, self.best_angle, self.best_q = (True, np.inf), np.inf, np.inf, self.q.copy()
+        self.best_n = 1
         self.max_evaluations = max_evaluations
+        self.sensing = sensing if sensing is not None else Sensing()
+        goal.lost_ok, goal.lost = self.sensing.noisy, 0
 
     def __call__(self, x) -> float:
         if self.evaluations >= self.max_evaluations:
             raise _Reached  # out of budget: stop the optimiser the same way
         x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
         self.q[self.active] = x
+        lost = self.goal.lost
         y, d, angle = self.goal.observe(self.q)
-        score, key = self.goal.score(y, d), self.goal.key(y, d, angle)
-        self.evaluations += 1
+        self.evaluations += 1 + self.goal.lost - lost
         self.travel += float(np.abs(x - self.prev).sum())
         self.prev = x
+        if self.sensing.noisy:
+            n, confirmed = 1, False
+            if d <= self.goal.radius + self.sensing.trigger:
+                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle),
+                                                            self.max_evaluations - self.evaluations)
+                self.evaluations += extra
+            key = (not confirmed, self.goal.score(y, d))
+            if key < self.best_key:
+                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_n = key, d, angle, self.q.copy(), n
+            if confirmed:
+                raise _Reached
+            return self.goal.score(y, d)
+        score, key = self.goal.score(y, d), self.goal.key(y, d, angle)
         if key < self.best_key:
             self.best_key, self.best_d, self.best_angle, self.best_q = key, d, angle, self.q.copy()
         if self.goal.reached(d, angle):
@@ -140,8 +262,10 @@ class _Objective:
         return score
 
     def result(self, t0: float) -> PeerResult:
-        return PeerResult(self.goal.reached(self.best_d, self.best_angle), self.best_d, self.best_q,
-                          self.evaluations, self.travel, time.perf_counter() - t0, self.best_angle)
+        reached = (not self.best_key[0]) if self.sensing.noisy else self.goal.reached(self.best_d, self.best_angle)
+        return PeerResult(reached, self.best_d, self.best_q, self.evaluations, self.travel,
+                          time.perf_counter() - t0, self.best_angle,
+                          self.sensing.sigma / np.sqrt(self.best_n) if self.sensing.noisy else 0.0, self.best_n)
 
 
 def _start(robot, start):
@@ -149,15 +273,17 @@ def _start(robot, start):
 
 
 def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0.3, start=None,
-                max_evaluations: int = 20000, **orientation) -> PeerResult:
+                max_evaluations: int = 20000, sensor_noise: float = 0.0, confidence: float = 0.95,
+                max_confirmations: int = 64, **orientation) -> PeerResult:
     """CMA-ES (PyPI ``cmaes``) from the rest pose (or `start`) with step size `sigma`
-    [rad or m], bounded by the joint limits; stops within `radius` [m] or after
-    `max_evaluations`."""
+    [rad or m], bounded by the joint limits; stops within `radius` [m] (under
+    `sensor_noise`: confirmed, see the module's doc) or after `max_evaluations`."""
     from cmaes import CMA
 
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations)
+    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations,
+                   _sensing(sensor_noise, confidence, max_confirmations, robot))
     lo, hi = robot.lower[f.active], robot.upper[f.active]
     span = hi - lo
     mean = np.clip(q0[f.active], lo + 1e-9 * span, hi - 1e-9 * span)
@@ -207,8 +333,11 @@ class _Arm:
     Observations are residual points y (the tip position, for positions): the goal is
     `target`, the error target - y."""
 
-    def __init__(self, robot, goal: _Goal, start, max_evaluations):
+    def __init__(self, robot, goal: _Goal, start, max_evaluations, sensing: Sensing | None = None):
         self.robot, self.goal = robot, goal
+        self.sensing = sensing if sensing is not None else Sensing()
+        goal.lost_ok, goal.lost = self.sensing.noisy, 0
+        self.best_n = 1
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.lo, self.hi = robot.lower[self.active], robot.upper[self.active]
         self.dims = len(goal.y)
@@ -235,8 +364,20 @@ class _Arm:
     def observe(self, x) -> np.ndarray:
         self.move(x)
         self.q[self.active] = self.x
+        lost = self.goal.lost
         y, d, angle = self.goal.observe(self.q)
-        self.evaluations += 1
+        self.evaluations += 1 + self.goal.lost - lost
+        if self.sensing.noisy:
+            n, confirmed = 1, False
+            if d <= self.goal.radius + self.sensing.trigger:
+                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle),
+                                                            self.max_evaluations - self.evaluations)
+                self.evaluations += extra
+            key = (not confirmed, self.goal.score(y, d))
+            if key < self.best_key:
+                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
+                self.best_n = n
+            return y
         key = self.goal.key(y, d, angle)
         if key < self.best_key:
             self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
@@ -247,7 +388,8 @@ class _Arm:
 
     def result(self, t0: float) -> PeerResult:
         return PeerResult(not self.best_key[0], self.best_d, self.best_q, self.evaluations, self.travel,
-                          time.perf_counter() - t0, self.best_angle)
+                          time.perf_counter() - t0, self.best_angle,
+                          self.sensing.sigma / np.sqrt(self.best_n) if self.sensing.noisy else 0.0, self.best_n)
 
 
 def _units(arm: _Arm) -> np.ndarray:
@@ -320,6 +462,7 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
 
 def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, max_evaluations: int = 3000,
                   probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3,
+                  sensor_noise: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64,
                   **orientation) -> PeerResult:
     """The model-less Broyden controller with restarts, as a roboticist writes it in 60 lines.
 
@@ -331,12 +474,17 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
     step, joints pushed against a limit left out of the step; after `patience` steps
     without an error drop of `min_gain` (0.1 %), a restart from a uniform random in-limit
     pose (seeded by `seed`) with a new forward-difference Jacobian. Stops at the first
-    evaluation within `radius` [m] or after `max_evaluations`.
+    evaluation within `radius` [m] (under `sensor_noise` [m]: confirmed by repeated observations,
+    see the module's doc; the probe is then the one the solver uses, enough to move a tip at the
+    reach by 30 sigma) or after `max_evaluations`.
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations)
+    sensing = _sensing(sensor_noise, confidence, max_confirmations, robot)
+    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations, sensing)
     unit = _units(arm)
+    if sensing.noisy:
+        probe = min(max(probe, 30.0 * sensing.sigma / max(robot.reach, 1e-9)), 0.1)
     x = arm.x.copy()
     while not arm.done():
         p = arm.observe(x)

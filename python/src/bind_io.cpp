@@ -118,13 +118,15 @@ py::tuple result_getstate(const SolveResult& r) {
   std::copy(r.history.begin(), r.history.end(), history.mutable_data());
   return py::make_tuple(r.status, r.q, r.position, r.target, r.error, r.reached, r.episodes, r.actions,
                         r.fk_evaluations, r.goal_hits, r.attempts, r.target_distance, r.reach, r.seconds, history,
-                        r.joint_travel, r.stages, r.angle_error, r.rotation, r.oriented);
+                        r.joint_travel, r.stages, r.angle_error, r.rotation, r.oriented, r.error_sd,
+                        r.observations_of_final, r.lost_measurements, r.reason);
 }
 
 SolveResult result_setstate(const py::tuple& t) {
-  // 17 items before oriented targets, 20 with the angle error, the rotation and the flag.
-  if (t.size() != 17 && t.size() != 20) {
-    throw std::invalid_argument("SolveResult state must have 17 or 20 items, got " + std::to_string(t.size()));
+  // 17 items before oriented targets, 20 with the angle error, the rotation and the flag,
+  // 24 with the sensing fields (error_sd, observations_of_final, lost_measurements, reason).
+  if (t.size() != 17 && t.size() != 20 && t.size() != 24) {
+    throw std::invalid_argument("SolveResult state must have 17, 20 or 24 items, got " + std::to_string(t.size()));
   }
   SolveResult r;
   r.status = t[0].cast<Status>();
@@ -143,10 +145,16 @@ SolveResult result_setstate(const py::tuple& t) {
   r.seconds = t[13].cast<double>();
   r.joint_travel = t[15].cast<double>();
   r.stages = t[16].cast<int>();
-  if (t.size() == 20) {
+  if (t.size() >= 20) {
     r.angle_error = t[17].cast<double>();
     r.rotation = t[18].cast<Eigen::Matrix3d>();
     r.oriented = t[19].cast<bool>();
+  }
+  if (t.size() == 24) {
+    r.error_sd = t[20].cast<double>();
+    r.observations_of_final = t[21].cast<int>();
+    r.lost_measurements = t[22].cast<long long>();
+    r.reason = t[23].cast<std::string>();
   }
   const auto history = py::array_t<EpisodeRecord, py::array::c_style | py::array::forcecast>::ensure(t[14]);
   if (!history) throw std::invalid_argument("SolveResult state: history must be a record array");

@@ -110,9 +110,20 @@ void bind_solver(py::module_& m) {
       .def_readonly("q", &SolveResult::q, "Best joint values found [rad], shape (n_joints,).")
       .def_readonly("position", &SolveResult::position, "Tip position at q [m], shape (3,).")
       .def_readonly("target", &SolveResult::target, "Target [m], shape (3,).")
-      .def_readonly("error", &SolveResult::error, "|position - target| [m].")
+      .def_readonly("error", &SolveResult::error,
+                    "|position - target| [m]; under sensor noise the estimate from the observations of q (their "
+                    "mean, bias-corrected; docs/sensing.md).")
+      .def_readonly("error_sd", &SolveResult::error_sd,
+                    "Standard error of error [m]: sensor_noise / sqrt(observations_of_final); 0 if exact.")
+      .def_readonly("observations_of_final", &SolveResult::observations_of_final,
+                    "Observations of q behind position and error (1 when measurements are exact).")
+      .def_readonly("lost_measurements", &SolveResult::lost_measurements,
+                    "Sensor noise: fk calls that returned NaN and were retried (counted in fk_evaluations).")
+      .def_readonly("reason", &SolveResult::reason,
+                    "Why a noisy solve is not reached although it got close (empty otherwise).")
       .def_readonly("reached", &SolveResult::reached,
-                    "error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance).")
+                    "error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance); "
+                    "under sensor noise: confirmed by repeated observations at config.confidence.")
       .def_readonly("oriented", &SolveResult::oriented, "True if the target was a pose or a direction.")
       .def_readonly("angle_error", &SolveResult::angle_error,
                     "Pose and direction targets: the orientation error at q [rad]; 0 for positions.")

@@ -29,6 +29,10 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  // A non-finite tip from an arm's fk (errors.hpp): a ValueError; under sensor_noise > 0 a
+  // solve retries it, and the peers do the same.
+  py::register_exception<LostMeasurement>(m, "LostMeasurement", PyExc_ValueError);
+
   py::enum_<Status>(m, "Status", "Outcome of a solve.")
       .value("converged", Status::Converged, "a greedy episode reached the goal")
       .value("reached", Status::Reached, "the goal was reached, the policy did not converge")

@@ -121,6 +121,16 @@ struct SolverConfig {
   /// of the reach (for_robot: 0.25 x reach for continuum and function arms; docs/pose.md).
   double orientation_scale = 0.3;
 
+  // --- sensing (docs/sensing.md) ---
+  /// [m] standard deviation of the tip measurement per coordinate; 0 = exact (the default:
+  /// every result as without sensing). Above 0 a reached pose is confirmed by repeated
+  /// observations, the controller probes above the noise and pools secants, and a NaN from
+  /// fk is a lost measurement (retried and counted) rather than an error.
+  double sensor_noise = 0.0;
+  double confidence = 0.95;    ///< sensor_noise > 0: the confidence at which a reached tip is within the radius
+  int max_confirmations = 64;  ///< sensor_noise > 0: observations of one pose at most to decide whether it is reached
+  double drift_check = 0.0;    ///< [m] solve_sequence: a remembered tip this far from its re-observation is stale (0: 6 x sensor_noise + 10 um)
+
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
   double max_seconds = 0.0;       ///< wall-time budget per solve [s]; 0 = none (status TimeLimit)
@@ -208,6 +218,20 @@ struct SolverConfig {
     v(Field<double, Positive>{"orientation_scale", &C::orientation_scale, {},
                               "[m/rad] pose and direction targets: the length a radian of orientation error "
                               "weighs as in the controller's error and the learners' reward."});
+    v(Field<double, NonNegative>{"sensor_noise", &C::sensor_noise, {"exact measurements"},
+                                 "[m] standard deviation of the tip measurement per coordinate (0 = exact, the "
+                                 "default). Above 0: reached means confirmed at `confidence` by repeated "
+                                 "observations of the final pose; NaN from fk is a lost measurement, retried."});
+    v(Field<double, Interval>{"confidence", &C::confidence, {0.5, 1.0, true, true},
+                              "sensor_noise > 0: the confidence at which a reached tip is truly within the "
+                              "radius, in (0.5, 1)."});
+    v(Field<int, AtLeast>{"max_confirmations", &C::max_confirmations, {2},
+                          "sensor_noise > 0: observations of one pose at most to confirm or refute that it is "
+                          "within the radius (>= 2)."});
+    v(Field<double, NonNegative>{"drift_check", &C::drift_check, {"6 x sensor_noise + 10 um"},
+                                 "[m] solve_sequence: a remembered tip that far from the tip observed again at its "
+                                 "pose means the arm has drifted: the memory, the learnt model and the Jacobian "
+                                 "estimate are forgotten (0 = 6 x sensor_noise + 10 um)."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},

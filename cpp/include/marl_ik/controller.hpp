@@ -17,6 +17,7 @@
 #include "marl_ik/agent.hpp"
 #include "marl_ik/motion.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/sensing.hpp"
 #include "marl_ik/task.hpp"
 
 namespace marl_ik {
@@ -28,6 +29,11 @@ struct ControllerSettings {
   int patience = 3;            ///< steps in a row without a 0.1 % gain before it re-probes, then restarts
   bool refresh = true;        ///< re-probe the Jacobian where it stalls before restarting
   bool restarts = true;       ///< restart from another pose when re-probing did not help
+  /// [m] SolverConfig::sensor_noise: above 0 probes move the tip well above the noise and
+  /// secants are pooled by recursive least squares (with forgetting) instead of Broyden's
+  /// rank-one update; a step whose observation surprises the estimate is observed again.
+  double sensor_noise = 0.0;
+  double reach = 1.0;  ///< [m] Robot::reach(), to size probes above the noise
 };
 
 /// A start the controller may use: a pose, its tip as last observed, and a Jacobian
@@ -52,15 +58,28 @@ class ArmSession {
   ArmSession(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best,
              const Eigen::Vector3d& target, double radius, long long budget, std::function<bool()> must_stop);
 
-  /// Moves the arm to q [rad or m], size n_joints, and observes its tip.
+  /// Moves the arm to q [rad or m], size n_joints, and observes its tip. Under sensor noise
+  /// (set_sensing) an observation within radius + Sensing::trigger is confirmed(): the
+  /// observation returned is then the mean of the repeats.
   TipObservation observe(const Eigen::VectorXd& q);
+  /// Observes q, then (under sensor noise) observes it again until the estimate confirms
+  /// or refutes that q is within the radius, or max_confirmations, the budget or the stop
+  /// check ends it; the best pose gets the estimate (the mean, the bias-corrected distance,
+  /// the observations; `confirmed` if confirmed). Returns the mean observation.
+  TipObservation confirm(const Eigen::VectorXd& q);
+  /// Measurement model of the session (default: exact measurements).
+  void set_sensing(const Sensing& sensing) { sensing_ = sensing; }
+  const Sensing& sensing() const { return sensing_; }
+  /// Observations behind the last observe() or confirm() (1 without a confirmation).
+  int last_observations() const { return last_n_; }
   /// Moves the arm to q whose tip is known (no evaluation).
   void move(const Eigen::VectorXd& q, const TipObservation& o) { arm_.move(q, o.p, o.R); }
   void move(const Eigen::VectorXd& q, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) { arm_.move(q, p, R); }
   /// True once the best pose reaches the target, the budget is spent or must_stop().
   bool done();
-  /// True if the best pose is within the radius (and the orientation tolerance).
-  bool reached() const { return task_.reached(best_.distance, best_.angle); }
+  /// True if the best pose is within the radius (and the orientation tolerance); under
+  /// sensor noise, if repeated observations confirmed it.
+  bool reached() const { return sensing_.noisy() ? best_.confirmed : task_.reached(best_.distance, best_.angle); }
   /// True if the caller's check ended the session.
   bool stopped() const { return stopped_; }
 
@@ -91,6 +110,9 @@ class ArmSession {
   Eigen::VectorXd error(const TipObservation& o) const { return task_.error(o); }
 
  private:
+  /// The confirmation of q after its first observation `first` (confirm()).
+  TipObservation confirmed_from(const Eigen::VectorXd& q, const TipObservation& first);
+
   const Robot& robot_;
   ForwardKinematics& fk_;
   ArmState& arm_;
@@ -100,6 +122,9 @@ class ArmSession {
   std::function<bool()> must_stop_;
   long long fk_start_;
   bool stopped_ = false;
+  Sensing sensing_;
+  int last_n_ = 1;
+  bool hopeless_ = false;  // sensor noise: the radius is below what max_confirmations can confirm, and a try failed
 };
 
 /// How a controller run ended.
@@ -139,10 +164,19 @@ class Controller {
   /// One descent from the arm's pose with Jacobian `jac`: returns true if it should end
   /// the run (reached, budget, stop), false if it stalled.
   bool descend(ArmSession& session, Eigen::MatrixXd& jac);
+  /// The secant (dq, dy) into jac: Broyden's rank-one update when measurements are exact,
+  /// else recursive least squares with forgetting (P_ its inverse information).
+  void update(Eigen::MatrixXd& jac, const Eigen::VectorXd& dq, const Eigen::VectorXd& dy);
+  /// P_ for a Jacobian estimate whose columns came from probes of h [rad or m] each.
+  void reset_information(const Eigen::VectorXd& h);
+  /// The probe motion of active joint k [rad or m]: probe x unit, and under sensor noise
+  /// at least enough to move a tip at the arm's reach by kProbeSigmas x sigma.
+  double probe_step(Eigen::Index k) const;
 
   ControllerSettings settings_;
   Eigen::VectorXd unit_;
   Eigen::MatrixXd jacobian_;
+  Eigen::MatrixXd P_;  // sensor noise: the RLS inverse information of the Jacobian rows (n_active x n_active)
 };
 
 namespace detail {

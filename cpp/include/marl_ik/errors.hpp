@@ -32,4 +32,12 @@ class IsADirectoryError : public std::runtime_error {
   std::string path_;
 };
 
+/// A tip measurement that came back non-finite (NaN or infinite) from an arm's fk: the
+/// tracker lost the marker. An std::invalid_argument (its message as before); with
+/// SolverConfig::sensor_noise > 0 solves retry it as a lost measurement (ForwardKinematics).
+class LostMeasurement : public std::invalid_argument {
+ public:
+  explicit LostMeasurement(const std::string& what) : std::invalid_argument(what) {}
+};
+
 }  // namespace marl_ik

@@ -40,6 +40,8 @@ struct BestPose {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< tip rotation at q (oriented targets)
   double angle = 0.0;                               ///< orientation error [rad] (0 for positions)
   double score = 0.0;                               ///< what offer() compares
+  int observations = 1;     ///< observations of q behind p (sensor noise: their mean; SolverConfig::sensor_noise)
+  bool confirmed = false;   ///< sensor noise: repeated observations confirmed q within the radius
 
   BestPose() = default;
   /// A position target's best pose: score = distance.
@@ -54,6 +56,8 @@ struct BestPose {
     distance = d;
     angle = 0.0;
     score = d;
+    observations = 1;
+    confirmed = false;
     return true;
   }
   /// Keeps the pose if its score is lower than the best so far; returns true if it was.
@@ -66,6 +70,8 @@ struct BestPose {
     distance = d;
     angle = a;
     score = s;
+    observations = 1;
+    confirmed = false;
     return true;
   }
 };

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "marl_ik/errors.hpp"
 #include "marl_ik/forward_model.hpp"
 
 namespace marl_ik {
@@ -213,25 +214,49 @@ class ForwardKinematics {
   explicit ForwardKinematics(const Robot& robot);
   /// Tip position [m] for q, size n_joints.
   Eigen::Vector3d position(const Eigen::VectorXd& q) {
-    ++evaluations_;
-    return ws_->tip(q);
+    for (int lost = 0;; ++lost) {
+      ++evaluations_;
+      try {
+        return ws_->tip(q);
+      } catch (const LostMeasurement&) {
+        if (lost >= lost_retries_) throw;
+        ++lost_;
+      }
+    }
   }
   /// Tip frame for q, size n_joints: one evaluation of the model, counted as position() is
   /// (its translation is position(q)). Only for a robot with has_orientation(); a model
   /// without orientation throws std::logic_error.
   Eigen::Isometry3d pose(const Eigen::VectorXd& q) {
-    ++evaluations_;
-    return ws_->frame(q);
+    for (int lost = 0;; ++lost) {
+      ++evaluations_;
+      try {
+        return ws_->frame(q);
+      } catch (const LostMeasurement&) {
+        if (lost >= lost_retries_) throw;
+        ++lost_;
+      }
+    }
   }
   /// The arm's shape at q [m], shape 3 x K (not counted as an evaluation of the tip).
   Eigen::Matrix3Xd points(const Eigen::VectorXd& q, int per_section = 1) { return ws_->points(q, per_section); }
   /// Number of tip evaluations (position and pose) made by this workspace.
   long long evaluations() const { return evaluations_; }
+  /// A non-finite tip (LostMeasurement) is retried up to `retries` times in a row, each try
+  /// counted as an evaluation, before it throws (0, the default: it throws at once).
+  /// Solves with SolverConfig::sensor_noise > 0 set kLostRetries.
+  void set_lost_retries(int retries) { lost_retries_ = retries; }
+  /// Lost measurements retried so far.
+  long long lost() const { return lost_; }
+  /// The retries of a lost measurement under sensor noise.
+  static constexpr int kLostRetries = 20;
 
  private:
   std::shared_ptr<const ForwardModel> model_;  // keeps the model alive for ws_
   std::unique_ptr<ForwardModelWorkspace> ws_;
   long long evaluations_ = 0;
+  long long lost_ = 0;
+  int lost_retries_ = 0;
 };
 
 }  // namespace marl_ik

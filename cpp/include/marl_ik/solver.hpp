@@ -53,8 +53,14 @@ struct SolveResult {
   Eigen::VectorXd q;                                     ///< [rad], size n_joints
   Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< tip at q [m]
   Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
-  double error = 0.0;          ///< |position - target| [m]
-  bool reached = false;        ///< error <= target_radius (and angle_error <= orientation_tolerance)
+  double error = 0.0;          ///< |position - target| [m]; under sensor noise the estimate from the
+                               ///< observations of q (their mean, bias-corrected; docs/sensing.md)
+  double error_sd = 0.0;       ///< [m] standard error of `error`: sensor_noise / sqrt(observations_of_final); 0 if exact
+  int observations_of_final = 1;  ///< observations of q behind position and error (1 when measurements are exact)
+  long long lost_measurements = 0;  ///< sensor noise: fk calls that returned NaN, retried (counted in fk_evaluations)
+  std::string reason;          ///< why a noisy solve is not reached although it got close (empty otherwise)
+  bool reached = false;        ///< error <= target_radius (and angle_error <= orientation_tolerance); under
+                               ///< sensor noise: repeated observations confirmed it at config.confidence
   bool oriented = false;       ///< the target was a pose or a direction (angle_error and rotation hold)
   double angle_error = 0.0;    ///< oriented targets: the orientation error at q [rad]; 0 for positions
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< oriented targets: the tip's rotation at q

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "marl_ik/errors.hpp"
 #include "marl_ik/pose.hpp"
 #include "../validation.hpp"
 
@@ -81,11 +82,20 @@ Eigen::Isometry3d FunctionModel::frame(const Eigen::VectorXd& q) const {
                            "built by FunctionModel::returning_pose");
   }
   const Eigen::MatrixXd m = pose_fk_(q);
+  if (!m.allFinite()) {
+    std::ostringstream out;
+    out << "fk function '" << name_ << "' of robot '" << robot_ << "' returned a non-finite tip frame";
+    throw LostMeasurement(out.str());
+  }
   try {
     return check_pose(m, "frame");
   } catch (const std::invalid_argument& e) {
-    fail("fk function '", name_, "' of robot '", robot_, "' returned a bad tip frame for q = ", joint_values(q), ": ",
-         e.what());
+    std::ostringstream out;
+    out.precision(17);
+    out << "fk function '" << name_ << "' of robot '" << robot_ << "' returned a bad tip frame for q = "
+        << joint_values(q) << ": " << e.what();
+    if (!m.allFinite()) throw LostMeasurement(out.str());  // a lost measurement under sensor noise
+    throw std::invalid_argument(out.str());
   }
 }
 
@@ -98,7 +108,12 @@ Eigen::Vector3d FunctionModel::tip(const Eigen::VectorXd& q) const {
          dims_ == 2 ? " or (x, y)" : "");
   }
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (!std::isfinite(p[i])) fail("fk function '", name_, "' returned a non-finite value ", p[i], " at index ", i);
+    if (!std::isfinite(p[i])) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "fk function '" << name_ << "' returned a non-finite value " << p[i] << " at index " << i;
+      throw LostMeasurement(m.str());
+    }
   }
   if (n == 2) return {p[0], p[1], 0.0};
   if (dims_ == 2 && std::abs(p[2]) > 1e-9) {
