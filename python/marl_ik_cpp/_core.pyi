@@ -8,7 +8,9 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['CorrectionSettings', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
+__all__: list[str] = ['CorrectionSettings', 'LostMeasurement', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
+class LostMeasurement(ValueError):
+    pass
 class Status:
     """
     Outcome of a solve.
@@ -595,6 +597,14 @@ class SolverConfig:
     def attempts(self, arg1: typing.Any) -> None:
         ...
     @property
+    def confidence(self) -> float:
+        """
+        sensor_noise > 0: the confidence at which a reached tip is truly within the radius, in (0.5, 1).
+        """
+    @confidence.setter
+    def confidence(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def controller_patience(self) -> int:
         """
         Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1).
@@ -625,6 +635,14 @@ class SolverConfig:
         """
     @divergence_limit.setter
     def divergence_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drift_check(self) -> float:
+        """
+        [m] solve_sequence: a remembered tip that far from the tip observed again at its pose means the arm has drifted: the memory, the learnt model and the Jacobian estimate are forgotten (0 = 6 x sensor_noise + 10 um).
+        """
+    @drift_check.setter
+    def drift_check(self, arg1: typing.Any) -> None:
         ...
     @property
     def episodes(self) -> int:
@@ -681,6 +699,14 @@ class SolverConfig:
         """
     @lambda_.setter
     def lambda_(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_confirmations(self) -> int:
+        """
+        sensor_noise > 0: observations of one pose at most to confirm or refute that it is within the radius (>= 2).
+        """
+    @max_confirmations.setter
+    def max_confirmations(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_evaluations(self) -> int:
@@ -801,6 +827,14 @@ class SolverConfig:
         """
     @reward_quantum.setter
     def reward_quantum(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sensor_noise(self) -> float:
+        """
+        [m] standard deviation of the tip measurement per coordinate (0 = exact, the default). Above 0: reached means confirmed at `confidence` by repeated observations of the final pose; NaN from fk is a lost measurement, retried.
+        """
+    @sensor_noise.setter
+    def sensor_noise(self, arg1: typing.Any) -> None:
         ...
     @property
     def steps(self) -> int:
@@ -935,7 +969,12 @@ class SolveResult:
     @property
     def error(self) -> float:
         """
-        |position - target| [m].
+        |position - target| [m]; under sensor noise the estimate from the observations of q (their mean, bias-corrected; docs/sensing.md).
+        """
+    @property
+    def error_sd(self) -> float:
+        """
+        Standard error of error [m]: sensor_noise / sqrt(observations_of_final); 0 if exact.
         """
     @property
     def fk_evaluations(self) -> int:
@@ -954,6 +993,16 @@ class SolveResult:
     def joint_travel(self) -> float:
         """
         Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, probes and finish steps.
+        """
+    @property
+    def lost_measurements(self) -> int:
+        """
+        Sensor noise: fk calls that returned NaN and were retried (counted in fk_evaluations).
+        """
+    @property
+    def observations_of_final(self) -> int:
+        """
+        Observations of q behind position and error (1 when measurements are exact).
         """
     @property
     def oriented(self) -> bool:
@@ -978,7 +1027,12 @@ class SolveResult:
     @property
     def reached(self) -> bool:
         """
-        error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance).
+        error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance); under sensor noise: confirmed by repeated observations at config.confidence.
+        """
+    @property
+    def reason(self) -> str:
+        """
+        Why a noisy solve is not reached although it got close (empty otherwise).
         """
     @property
     def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:

@@ -19,7 +19,8 @@ def baxter() -> mik.Robot:
 
 
 def _config(arm: mik.Robot, **fields) -> mik.SolverConfig:
-    return mik.SolverConfig.for_robot(arm).replace(target_radius=1e-3, **fields)
+    fields.setdefault("target_radius", 1e-3)
+    return mik.SolverConfig.for_robot(arm).replace(**fields)
 
 
 @pytest.mark.parametrize(("field", "value", "message"), [

@@ -63,6 +63,9 @@ class NoisyArm:
         self.robot = mik.Robot.from_function(self._fk, robot.lower, robot.upper, rest=robot.rest,
                                              names=robot.joint_names, origin=robot.origin, reach=robot.reach,
                                              dims=self.dims, name=f"noisy {robot.name}")
+        locked = [robot.joint_names[j] for j in range(robot.n_joints) if j not in set(robot.active_joints)]
+        if locked:  # the real arm's locks (the Baxter's left_w2)
+            self.robot = self.robot.with_locked(locked)
 
     def _fk(self, q: np.ndarray) -> np.ndarray:
         self.calls += 1
