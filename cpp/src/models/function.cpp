@@ -82,11 +82,6 @@ Eigen::Isometry3d FunctionModel::frame(const Eigen::VectorXd& q) const {
                            "built by FunctionModel::returning_pose");
   }
   const Eigen::MatrixXd m = pose_fk_(q);
-  if (!m.allFinite()) {
-    std::ostringstream out;
-    out << "fk function '" << name_ << "' of robot '" << robot_ << "' returned a non-finite tip frame";
-    throw LostMeasurement(out.str());
-  }
   try {
     return check_pose(m, "frame");
   } catch (const std::invalid_argument& e) {
