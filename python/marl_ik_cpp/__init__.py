@@ -12,6 +12,7 @@ BioRob 2016). Only observed tip positions are used: no Jacobian, no model.
 import logging as _logging
 
 from ._core import (
+    LostMeasurement,
     OffsetMode,
     RangeMode,
     ReachBatch,
@@ -65,6 +66,7 @@ __all__ = [
     "ReachBatch",
     "ReachTask",
     "Reward",
+    "LostMeasurement",
     "Robot",
     "RobotSpec",
     "SolveResult",

@@ -31,7 +31,9 @@ PYBIND11_MODULE(_core, m) {
 
   // A non-finite tip from an arm's fk (errors.hpp): a ValueError; under sensor_noise > 0 a
   // solve retries it, and the peers do the same.
-  py::register_exception<LostMeasurement>(m, "LostMeasurement", PyExc_ValueError);
+  py::register_exception<LostMeasurement>(m, "LostMeasurement", PyExc_ValueError)
+      .attr("__doc__") = "A non-finite tip (NaN) from an arm's fk: the tracker lost the marker. A ValueError; "
+                         "with SolverConfig.sensor_noise > 0 solves retry it and count it (lost_measurements).";
 
   py::enum_<Status>(m, "Status", "Outcome of a solve.")
       .value("converged", Status::Converged, "a greedy episode reached the goal")
