@@ -229,8 +229,9 @@ def pose_experiment(arms: Sequence[str] = tuple(ARMS), *, n: int = 200, solvers:
                     cmaes_n: int = 50, seed: int = 7, name: str = "pose", say: Callable[[str], None] | None = None,
                     options: RunOptions | None = None, **run) -> ExperimentResult:
     """`n` random reachable frames per arm of `arms` (those available), solved by each of
-    `solvers` (CMA-ES on the first `cmaes_n`); `say` gets a line per arm left out; `run`:
-    the fields of :class:`RunOptions`, or `options`."""
+    `solvers` (CMA-ES on the first `cmaes_n`); `seed`: of the targets
+    (``random_reachable_poses``) and of the solves (target i: seed + i); `say` gets a line per
+    arm left out; `run`: the fields of :class:`RunOptions`, or `options`."""
     opts = RunOptions.build(options, run, "pose_experiment")
     for s in solvers:
         if s not in SOLVERS:
@@ -240,6 +241,8 @@ def pose_experiment(arms: Sequence[str] = tuple(ARMS), *, n: int = 200, solvers:
         for a in arms:
             if a not in cases:
                 say(f"{name}: left out {a} (needs the robots extra: pip install 'marl_ik_cpp[robots]')")
+    if not cases:
+        raise ValueError(f"arms: none of {', '.join(arms)} is available (Panda and UR5 need the robots extra)")
     blocks = [b for arm, (spec, kind, tol) in cases.items()
               for b in _blocks(name, arm, spec, kind, tol, n, seed, solvers, cmaes_n)]
     cells = _Cells()
@@ -266,8 +269,8 @@ _INTRO = ("Random reachable frames (`random_reachable_poses`: the tip frames of 
           "within 1 mm and the angle (the continuum arm: direction targets, the tool axis along a vector). Ours: "
           "`SolverConfig.for_robot`; the peers (`marl_ik_cpp.peers`) on the solver's residual, 3000 samples a target "
           "(CMA-ES 20000, on the first {cmaes_n}). Samples are FK evaluations (set-up not charged: ours spends "
-          "the set-up column once per arm); median over the reached targets, 90th percentile over all; errors and "
-          "angles over the reached; travel is the sum of |dq|_1 over every motion.")
+          "the set-up column once per arm); samples, travel, errors and angles: medians and largest over the "
+          "reached targets, the 90th percentile of samples over all; travel is the sum of |dq|_1 over every motion.")
 
 
 def _section(src) -> list[str]:
