@@ -58,6 +58,7 @@ add_library(marl_ik_core STATIC
   cpp/src/learner.cpp
   cpp/src/controller.cpp
   cpp/src/sensing.cpp
+  cpp/src/solve_result.cpp
   cpp/src/task.cpp
   cpp/src/surrogate.cpp
   cpp/src/memory.cpp

@@ -185,6 +185,26 @@ bool start_from_model(const ReachingInputs& in, SurrogateModel& model, Observati
   return true;
 }
 
+/// Observes the arm's remembered tip again; if it moved by more than the drift threshold
+/// (drift_check, or a few sigma of the sensor noise), what the sequence remembered is stale:
+/// the memory, the learnt model, the solved targets and the Jacobian estimates are forgotten.
+void check_drift(const SolverConfig& c, Experience& ex, ArmSession& session, const ArmState& arm,
+                 ControllerStart& start) {
+  const Eigen::Vector3d remembered = arm.p;
+  const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
+  const TipObservation o = session.observe(arm.q);
+  if ((o.p - remembered).head(session.dims()).norm() > threshold) {
+    ex.memory.clear();
+    if (ex.surrogate) ex.surrogate->clear();
+    ex.jacobian.resize(0, 0);
+    ex.solved.clear();
+    start.jacobian.resize(0, 0);
+    ex.memory.add(arm.q, o.p);
+  } else if (start.jacobian.cols() > 0) {
+    session.annotate(start.jacobian);
+  }
+}
+
 }  // namespace
 
 ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
@@ -219,19 +239,7 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   // observed again; one that moved by more than the threshold makes what the sequence has
   // remembered stale: the memory, the learnt model and the Jacobian estimate are forgotten.
   if (ex && !std::isfinite(best.score) && (c.sensor_noise > 0.0 || c.drift_check > 0.0)) {
-    const Eigen::Vector3d remembered = arm.p;
-    const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
-    const TipObservation o = session.observe(arm.q);
-    if ((o.p - remembered).head(dims).norm() > threshold) {
-      ex->memory.clear();
-      if (ex->surrogate) ex->surrogate->clear();
-      ex->jacobian.resize(0, 0);
-      ex->solved.clear();
-      start.jacobian.resize(0, 0);
-      ex->memory.add(arm.q, o.p);
-    } else if (start.jacobian.cols() > 0) {
-      session.annotate(start.jacobian);
-    }
+    check_drift(c, *ex, session, arm, start);
     if (session.done()) return finish();
   }
   // A remembered tip within the radius is confirmed by observing it (never reached from memory alone).

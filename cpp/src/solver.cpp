@@ -378,28 +378,6 @@ Status paper_status(const detail::StageEnd& end, const detail::StopCheck& must_s
   return Status::NotReached;
 }
 
-/// Why a noisy solve ends not reached, if the noise is the cause: the radius is below what
-/// max_confirmations observations can confirm, or the best pose's estimate is near the
-/// radius and could not be confirmed; else empty (plain not reached).
-std::string unconfirmed_reason(const SolverConfig& c, const Sensing& s, const BestPose& best) {
-  std::ostringstream out;
-  out.precision(3);
-  if (s.best_bound() >= c.target_radius) {
-    out << "sensor_noise = " << c.sensor_noise << " m cannot confirm target_radius = " << c.target_radius
-        << " m at confidence " << c.confidence << ": even at the target, max_confirmations = " << c.max_confirmations
-        << " observations bound the distance by " << s.best_bound() << " m at best";
-    return out.str();
-  }
-  if (best.observations > 1) {
-    out << "not confirmed within target_radius = " << c.target_radius << " m at confidence " << c.confidence
-        << ": the best pose's distance is " << best.distance << " +- "
-        << c.sensor_noise / std::sqrt(static_cast<double>(best.observations)) << " m over " << best.observations
-        << " observations (sensor_noise = " << c.sensor_noise << " m)";
-    return out.str();
-  }
-  return {};
-}
-
 /// The pipeline an attempt runs: config.mode, where auto means precise in a sequence.
 SolveMode pipeline(const SolverConfig& c, bool in_sequence) {
   return c.mode == SolveMode::Auto && in_sequence ? SolveMode::Precise : c.mode;
@@ -474,19 +452,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
     if (!best.confirmed) res.status = Status::NotReached;
   }
   arm.move(best.q, best.p, best.R);  // the arm ends at the pose it returns
-  res.q = best.q;
-  res.position = best.p;
-  res.error = std::isfinite(best.distance) ? best.distance : (best.p - target).norm();
-  res.angle_error = std::isfinite(best.score) ? best.angle : task.angle(TipObservation{best.p, best.R});
-  res.rotation = best.R;
-  res.oriented = task.oriented();
-  res.reached = noisy ? best.confirmed : task.reached(best.distance, best.angle);
-  if (noisy) {
-    res.error_sd = config_.sensor_noise / std::sqrt(static_cast<double>(std::max(best.observations, 1)));
-    res.observations_of_final = best.observations;
-    res.lost_measurements = ws.fk.lost() - lost_before;
-    if (!res.reached && res.status == Status::NotReached) res.reason = unconfirmed_reason(config_, sensing, best);
-  }
+  detail::write_best(res, task, best, config_, sensing, ws.fk.lost() - lost_before);
   res.history = std::move(tally.history);
   res.episodes = static_cast<int>(res.history.size());
   res.actions = tally.actions;

@@ -61,4 +61,15 @@ struct Solver::Sequence {
 };
 
 
+struct Sensing;
+class Task;
+
+namespace detail {
+/// The result's pose fields from the best pose: q, position, errors, reached (under sensor
+/// noise: confirmed, with the estimate's standard error, observations, `lost`
+/// measurements and the reason of an unconfirmed end). solve_result.cpp.
+void write_best(SolveResult& res, const Task& task, const BestPose& best, const SolverConfig& c,
+                const Sensing& sensing, long long lost);
+}  // namespace detail
+
 }  // namespace marl_ik

@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "marl_ik_cpp"
 #: in ".*" stands for every module of that package; "x" alone is the package's __init__ or x.py.
 LAYERS = [
     ("bindings", ["_core"]),
-    ("the package and its helpers", ["__init__", "targets", "peers", "specs", "display", "rows", "arms", "soft",
+    ("the package and its helpers", ["__init__", "targets", "peer_goal", "peers", "specs", "display", "rows", "arms", "soft",
                                      "sim", "envs"]),
     ("execution", ["backends"]),
     ("experiments", ["experiment", "experiment.*"]),

@@ -401,7 +401,7 @@ def _reproduce(plan: Plan) -> ExperimentResult:
         r = pose_experiment(("baxter7",), n=5, solvers=("ours", "broyden"), seed=plan.seed, options=plan.options)
     else:
         solvers = [s for s in SOLVERS if s not in _NEEDS or importlib.util.find_spec(_NEEDS[s])]
-        r = pose_experiment(n=50, solvers=solvers, cmaes_n=20, seed=plan.seed, say=plan.say, options=plan.options)
+        r = pose_experiment(n=30, solvers=solvers, cmaes_n=10, seed=plan.seed, say=plan.say, options=plan.options)
     for line in summary_lines(r):
         plan.say(line)
     plan.say(f"{r.name}: {r.solves} solves  [{r.wall_time:.1f} s]{resumed_note(r)}")

@@ -1,0 +1,249 @@
+"""What every peer of :mod:`marl_ik_cpp.peers` shares: the target as the peers see it
+(position, pose or direction: :class:`_Goal`, the solver's residual), the measurement rule
+under sensor noise (:class:`Sensing`, :func:`_confirm`), the counted objective of the
+optimisers (:class:`_Objective`) and their result (:class:`PeerResult`)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._core import LostMeasurement, angle_between, rotation_error
+
+__all__ = ["ORIENTATION_SCALE", "ORIENTATION_TOLERANCE", "PeerResult", "Sensing"]
+
+
+@dataclass
+class PeerResult:
+    """What a peer returns: the best pose found and what it cost."""
+
+    reached: bool
+    error: float  #: [m] best distance found
+    q: np.ndarray  #: [rad or m] the best pose, shape (n_joints,)
+    fk_evaluations: int
+    joint_travel: float  #: [rad or m]
+    seconds: float
+    angle_error: float = 0.0  #: [rad] pose and direction targets: the orientation error at q
+    error_sd: float = 0.0  #: [m] sensor noise: the standard error of `error` (0 if exact)
+    observations_of_final: int = 1  #: sensor noise: observations behind `error`
+
+
+#: The solver's defaults (SolverConfig.orientation_tolerance and orientation_scale).
+ORIENTATION_TOLERANCE = np.radians(0.5)  #: [rad]
+ORIENTATION_SCALE = 0.3  #: [m/rad]
+
+
+class Sensing:
+    """The solver's confirmation rule (cpp/include/marl_ik/sensing.hpp), for the peers.
+
+    ``sigma`` [m] per coordinate (0: exact, nothing is confirmed), ``confidence`` in
+    (0.5, 1), ``max_confirmations`` >= 2 observations of one pose at most."""
+
+    FIRST_LOOK, TRIGGER_SIGMAS, OUTLIER_SIGMAS, FUTILE_AFTER, LOST_RETRIES = 3, 3.0, 5.0, 6, 20
+
+    def __init__(self, sigma: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64, dims: int = 3):
+        from scipy.stats import norm
+
+        self.sigma, self.max_n, self.dims = float(sigma), int(max_confirmations), int(dims)
+        if not (np.isfinite(self.sigma) and self.sigma >= 0.0):
+            raise ValueError(f"sensor_noise must be a finite number >= 0, got {sigma}")
+        if not 0.5 < confidence < 1.0:
+            raise ValueError(f"confidence must be in (0.5, 1), got {confidence}")
+        if self.max_n < 2:
+            raise ValueError(f"max_confirmations must be >= 2, got {max_confirmations}")
+        looks, n = 0, 0
+        while n < self.max_n:
+            n, looks = self.next_look(n), looks + 1
+        p = 1.0 - (1.0 - confidence) / max(looks, 1)
+        self.z = float(norm.ppf(p))
+        h = 2.0 / (9.0 * self.dims)
+        self.c = float(np.sqrt(self.dims * (1.0 - h + self.z * np.sqrt(h)) ** 3))  # Wilson-Hilferty, as the core
+        self.trigger = self.TRIGGER_SIGMAS * self.sigma
+
+    @property
+    def noisy(self) -> bool:
+        return self.sigma > 0.0
+
+    def best_bound(self) -> float:
+        return self.z * self.sigma / np.sqrt(self.max_n)
+
+    def next_look(self, n: int) -> int:
+        return min(self.max_n, self.FIRST_LOOK if n < self.FIRST_LOOK else 2 * n)
+
+    def estimate(self, tips, target):
+        """(mean, n, distance, sd, upper, lower) of observations `tips` of one pose."""
+        t = np.asarray(tips, dtype=float)
+        if len(t) >= 3:
+            keep = np.all(np.abs(t - np.median(t, axis=0)) <= self.OUTLIER_SIGMAS * self.sigma, axis=1)
+            if keep.any():
+                t = t[keep]
+        mean = t.mean(axis=0)
+        n = len(t)
+        raw = float(np.linalg.norm(mean[: self.dims] - target[: self.dims]))
+        sd = self.sigma / np.sqrt(n)
+        dist = float(np.sqrt(max(0.0, raw * raw - self.dims * self.sigma ** 2 / n)))
+        return mean, n, dist, sd, raw + self.z * sd, raw - self.c * sd
+
+
+def _sensing(sensor_noise, confidence, max_confirmations, robot) -> Sensing:
+    return Sensing(sensor_noise, confidence, max_confirmations, 2 if robot.dims == 2 else 3)
+
+
+class _Goal:
+    """A target as the peers see it (the solver's Task): observe q, the residual point y
+    whose goal is `self.y` (so goal - y is the solver's error), the score |goal - y| the
+    peers minimise, and the goal test."""
+
+    def __init__(self, robot, target, radius, direction=None, orientation_tolerance=ORIENTATION_TOLERANCE,
+                 orientation_scale=ORIENTATION_SCALE):
+        t = np.asarray(target, dtype=float)
+        self.robot, self.radius = robot, float(radius)
+        self.dims = 2 if robot.dims == 2 else 3
+        self.rotation = self.direction = None
+        if t.shape == (4, 4):
+            if direction is not None:
+                raise ValueError("target is a pose (4, 4): it takes no direction")
+            self.rotation, t = t[:3, :3], t[:3, 3]
+        elif direction is not None:
+            d = np.asarray(direction, dtype=float)
+            if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0.0:
+                raise ValueError(f"direction must be a finite vector of shape (3,), not of length 0, got {d!r}")
+            self.direction = d / np.linalg.norm(d)
+        self.oriented = self.rotation is not None or self.direction is not None
+        if self.oriented and not robot.has_orientation:
+            raise ValueError(f"'{robot.name}' gives no tip frame: it takes position targets only")
+        self.position = t[: self.dims]
+        self.tolerance, self.scale = float(orientation_tolerance), float(orientation_scale)
+        self.axis = np.asarray(robot.tool_axis, dtype=float) if self.oriented else None
+        self.y = np.concatenate([self.position, self.direction * self.scale]) if self.direction is not None else (
+            np.concatenate([self.position, np.zeros(3)]) if self.rotation is not None else self.position)
+
+    def observe(self, q):
+        """(y, distance [m], angle [rad]) at q: one FK evaluation."""
+        if getattr(self, "lost_ok", False):
+            for _ in range(Sensing.LOST_RETRIES):
+                try:
+                    return self._observe(q)
+                except LostMeasurement:
+                    self.lost += 1
+        return self._observe(q)
+
+    def _observe(self, q):
+        if not self.oriented:
+            p = np.asarray(self.robot.fk(q), dtype=float)[: self.dims]
+            return p, float(np.linalg.norm(p - self.position)), 0.0
+        frame = np.asarray(self.robot.fk_pose(q), dtype=float)
+        p, rot = frame[:3, 3], frame[:3, :3]
+        if self.rotation is not None:
+            w = rotation_error(rot, self.rotation)
+            y, angle = np.concatenate([p, -self.scale * w]), float(np.linalg.norm(w))
+        else:
+            a = rot @ self.axis
+            y, angle = np.concatenate([p, self.scale * a]), float(angle_between(a, self.direction))
+        return y, float(np.linalg.norm(p - self.position)), angle
+
+    def score(self, y, distance) -> float:
+        return float(np.linalg.norm(self.y - y)) if self.oriented else distance
+
+    def reached(self, distance, angle) -> bool:
+        return distance <= self.radius and angle <= self.tolerance
+
+    def key(self, y, distance, angle) -> tuple:
+        """Orders observations: reached ones first, then by score."""
+        return (not self.reached(distance, angle), self.score(y, distance))
+
+
+class _Reached(Exception):
+    pass
+
+
+def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
+    """Repeated observations of q after its first (y, d, angle) `first`, by the solver's rule.
+
+    Returns (y, distance estimate, angle, n, confirmed, extra evaluations)."""
+    y0, _, angle = first
+    dims = goal.dims
+    tips = [np.asarray(y0[:dims], dtype=float)]
+    extra, look = 0, sensing.next_look(0)
+    while True:
+        while len(tips) < look and extra < budget_left:
+            lost = goal.lost
+            y, _, _ = goal.observe(q)
+            extra += 1 + goal.lost - lost
+            tips.append(np.asarray(y[:dims], dtype=float))
+        mean, n, dist, sd, upper, lower = sensing.estimate(tips, goal.position)
+        angle_ok = angle <= goal.tolerance if goal.oriented else True
+        if upper <= goal.radius and angle_ok:
+            confirmed = True
+            break
+        confirmed = False
+        if lower > goal.radius:
+            break
+        if n >= Sensing.FUTILE_AFTER and dist - sd + sensing.best_bound() > goal.radius:
+            break
+        if len(tips) >= sensing.max_n or len(tips) < look:
+            break
+        look = sensing.next_look(look)
+    y = np.array(y0, dtype=float)
+    y[:dims] = mean
+    return y, dist, angle, n, confirmed, extra
+
+
+class _Objective:
+    """Counts evaluations and travel; raises _Reached at the first one within the radius (if
+    stop_within_radius) or when max_evaluations (None: no budget) are spent."""
+
+    def __init__(self, robot, goal: _Goal, start, max_evaluations, stop_within_radius: bool = True,
+                 sensing: Sensing | None = None):
+        self.robot, self.goal = robot, goal
+        self.stop_within_radius = stop_within_radius
+        self.active = np.asarray(robot.active_joints, dtype=int)
+        self.q = np.array(start, dtype=float)
+        self.prev = self.q[self.active].copy()
+        self.evaluations, self.travel = 0, 0.0
+        self.best_key, self.best_d, self.best_angle, self.best_q = (True, np.inf), np.inf, np.inf, self.q.copy()
+        self.best_n = 1
+        self.max_evaluations = max_evaluations
+        self.sensing = sensing if sensing is not None else Sensing()
+        goal.lost_ok, goal.lost = self.sensing.noisy, 0
+
+    def __call__(self, x) -> float:
+        if self.max_evaluations is not None and self.evaluations >= self.max_evaluations:
+            raise _Reached  # out of budget: stop the optimiser the same way
+        x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
+        self.q[self.active] = x
+        lost = self.goal.lost
+        y, d, angle = self.goal.observe(self.q)
+        self.evaluations += 1 + self.goal.lost - lost
+        self.travel += float(np.abs(x - self.prev).sum())
+        self.prev = x
+        if self.sensing.noisy:
+            n, confirmed = 1, False
+            if d <= self.goal.radius + self.sensing.trigger:
+                left = np.inf if self.max_evaluations is None else self.max_evaluations - self.evaluations
+                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle), left)
+                self.evaluations += extra
+            key = (not confirmed, self.goal.score(y, d))
+            if key < self.best_key:
+                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_n = key, d, angle, self.q.copy(), n
+            if confirmed and self.stop_within_radius:
+                raise _Reached
+            return self.goal.score(y, d)
+        score, key = self.goal.score(y, d), self.goal.key(y, d, angle)
+        if key < self.best_key:
+            self.best_key, self.best_d, self.best_angle, self.best_q = key, d, angle, self.q.copy()
+        if self.stop_within_radius and self.goal.reached(d, angle):
+            raise _Reached
+        return score
+
+    def result(self, t0: float) -> PeerResult:
+        reached = (not self.best_key[0]) if self.sensing.noisy else self.goal.reached(self.best_d, self.best_angle)
+        return PeerResult(reached, self.best_d, self.best_q, self.evaluations, self.travel,
+                          time.perf_counter() - t0, self.best_angle,
+                          self.sensing.sigma / np.sqrt(self.best_n) if self.sensing.noisy else 0.0, self.best_n)
+
+
+def _start(robot, start):
+    return np.array(robot.rest if start is None else start, dtype=float)
