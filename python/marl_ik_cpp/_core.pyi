@@ -10,7 +10,9 @@ import os
 import typing
 __all__: list[str] = ['CorrectionSettings', 'LostMeasurement', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
 class LostMeasurement(ValueError):
-    pass
+    """
+    A non-finite tip (NaN) from an arm's fk: the tracker lost the marker. A ValueError; with SolverConfig.sensor_noise > 0 solves retry it and count it (lost_measurements).
+    """
 class Status:
     """
     Outcome of a solve.
