@@ -222,7 +222,9 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     const Eigen::Vector3d remembered = arm.p;
     const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
     const TipObservation o = session.observe(arm.q);
-    if ((o.p - remembered).head(dims).norm() > threshold) {
+    Eigen::Vector3d moved = o.p - remembered;
+    if (dims == 2) moved.z() = 0.0;  // a planar arm's z is 0
+    if (moved.norm() > threshold) {
       ex->memory.clear();
       if (ex->surrogate) ex->surrogate->clear();
       ex->jacobian.resize(0, 0);
