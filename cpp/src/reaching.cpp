@@ -193,7 +193,9 @@ void check_drift(const SolverConfig& c, Experience& ex, ArmSession& session, con
   const Eigen::Vector3d remembered = arm.p;
   const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
   const TipObservation o = session.observe(arm.q);
-  if ((o.p - remembered).head(session.dims()).norm() > threshold) {
+  Eigen::Vector3d moved = o.p - remembered;
+  if (session.dims() == 2) moved.z() = 0.0;  // a planar arm's z is 0
+  if (moved.norm() > threshold) {
     ex.memory.clear();
     if (ex.surrogate) ex.surrogate->clear();
     ex.jacobian.resize(0, 0);
