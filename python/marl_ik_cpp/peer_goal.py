@@ -191,6 +191,24 @@ def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
     return y, dist, angle, n, confirmed, extra
 
 
+def _look(goal: _Goal, sensing: Sensing, q, budget_left):
+    """One look at q by the peers' rule: an observation (lost measurements retried and
+    counted) and, under noise, its confirmation when it looks within the radius.
+
+    Returns (y, distance, angle, key, n, evaluations): key orders looks (reached, or under
+    noise confirmed, first; then by score); n the observations behind the estimate."""
+    lost = goal.lost
+    y, d, angle = goal.observe(q)
+    used = 1 + goal.lost - lost
+    if not sensing.noisy:
+        return y, d, angle, goal.key(y, d, angle), 1, used
+    n, confirmed = 1, False
+    if d <= goal.radius + sensing.trigger:
+        y, d, angle, n, confirmed, extra = _confirm(goal, sensing, q, (y, d, angle), budget_left - used)
+        used += extra
+    return y, d, angle, (not confirmed, goal.score(y, d)), n, used
+
+
 class _Objective:
     """Counts evaluations and travel; raises _Reached at the first one within the radius (if
     stop_within_radius) or when max_evaluations (None: no budget) are spent."""
@@ -214,33 +232,19 @@ class _Objective:
             raise _Reached  # out of budget: stop the optimiser the same way
         x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
         self.q[self.active] = x
-        lost = self.goal.lost
-        y, d, angle = self.goal.observe(self.q)
-        self.evaluations += 1 + self.goal.lost - lost
+        left = np.inf if self.max_evaluations is None else self.max_evaluations - self.evaluations
+        y, d, angle, key, n, used = _look(self.goal, self.sensing, self.q, left)
+        self.evaluations += used
         self.travel += float(np.abs(x - self.prev).sum())
         self.prev = x
-        if self.sensing.noisy:
-            n, confirmed = 1, False
-            if d <= self.goal.radius + self.sensing.trigger:
-                left = np.inf if self.max_evaluations is None else self.max_evaluations - self.evaluations
-                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle), left)
-                self.evaluations += extra
-            key = (not confirmed, self.goal.score(y, d))
-            if key < self.best_key:
-                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_n = key, d, angle, self.q.copy(), n
-            if confirmed and self.stop_within_radius:
-                raise _Reached
-            return self.goal.score(y, d)
-        score, key = self.goal.score(y, d), self.goal.key(y, d, angle)
         if key < self.best_key:
-            self.best_key, self.best_d, self.best_angle, self.best_q = key, d, angle, self.q.copy()
-        if self.stop_within_radius and self.goal.reached(d, angle):
+            self.best_key, self.best_d, self.best_angle, self.best_q, self.best_n = key, d, angle, self.q.copy(), n
+        if self.stop_within_radius and not key[0]:
             raise _Reached
-        return score
+        return self.goal.score(y, d)
 
     def result(self, t0: float) -> PeerResult:
-        reached = (not self.best_key[0]) if self.sensing.noisy else self.goal.reached(self.best_d, self.best_angle)
-        return PeerResult(reached, self.best_d, self.best_q, self.evaluations, self.travel,
+        return PeerResult(not self.best_key[0], self.best_d, self.best_q, self.evaluations, self.travel,
                           time.perf_counter() - t0, self.best_angle,
                           self.sensing.sigma / np.sqrt(self.best_n) if self.sensing.noisy else 0.0, self.best_n)
 

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .peer_goal import (ORIENTATION_SCALE, ORIENTATION_TOLERANCE, PeerResult, Sensing, _confirm, _Goal,  # noqa: F401
-                        _Objective, _Reached, _sensing, _start)
+from .peer_goal import (ORIENTATION_SCALE, ORIENTATION_TOLERANCE, PeerResult, Sensing, _Goal,  # noqa: F401
+                        _look, _Objective, _Reached, _sensing, _start)
 
 __all__ = ["PeerResult", "cmaes_solve", "nelder_mead_solve", "PEERS"]
 
@@ -147,23 +147,11 @@ class _Arm:
     def observe(self, x) -> np.ndarray:
         self.move(x)
         self.q[self.active] = self.x
-        lost = self.goal.lost
-        y, d, angle = self.goal.observe(self.q)
-        self.evaluations += 1 + self.goal.lost - lost
-        if self.sensing.noisy:
-            n, confirmed = 1, False
-            if d <= self.goal.radius + self.sensing.trigger:
-                left = np.inf if self.max_evaluations is None else self.max_evaluations - self.evaluations
-                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle), left)
-                self.evaluations += extra
-            key = (not confirmed, self.goal.score(y, d))
-            if key < self.best_key:
-                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
-                self.best_n = n
-            return y
-        key = self.goal.key(y, d, angle)
+        y, d, angle, key, n, used = _look(self.goal, self.sensing, self.q, self.max_evaluations - self.evaluations)
+        self.evaluations += used
         if key < self.best_key:
             self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
+            self.best_n = n
         return y
 
     def random_pose(self, rng) -> np.ndarray:
