@@ -44,6 +44,9 @@ import marl_ik_cpp as mik
 from marl_ik_cpp.display import fmt
 from marl_ik_cpp.peers import broyden_solve, cmaes_solve, least_squares_solve, nelder_mead_solve
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from doc_section import write_section  # noqa: E402  (the one writer of a doc section)
+
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 RADII = (0.008, 0.001, 0.0001)
@@ -236,12 +239,7 @@ def main() -> None:
     lines += [f"- {'holds' if ok else 'FAILS'}: {text}" for text, ok in checks]
     lines += ["", "![precision](figures/precision.png)", "", END]
     section = "\n".join(lines)
-    text = args.out.read_text() if args.out.is_file() else ""
-    if BEGIN in text and END in text:
-        text = text[: text.index(BEGIN)] + section + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    args.out.write_text(text)
+    write_section(args.out, section, BEGIN, END)
     plot(results, DOCS / "figures" / "precision.png")
     for text_, ok in checks:
         print(("holds: " if ok else "FAILS: ") + text_)

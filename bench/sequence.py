@@ -33,6 +33,9 @@ import numpy as np
 import marl_ik_cpp as mik
 from marl_ik_cpp.peers import broyden_sequence
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from doc_section import write_section  # noqa: E402  (the one writer of a doc section)
+
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 BEGIN, END = "<!-- experience:begin -->", "<!-- experience:end -->"
@@ -157,12 +160,7 @@ def main() -> None:
                          f"{seq['reached']}/{seq['n']} | {seq['mean']:.2f} | {seq['last_mean']:.2f} |")
     lines += ["", END]
     section = "\n".join(lines)
-    text = args.out.read_text() if args.out.is_file() else ""
-    if BEGIN in text and END in text:
-        text = text[: text.index(BEGIN)] + section + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    args.out.write_text(text)
+    write_section(args.out, section, BEGIN, END)
     for text_, ok in checks:
         print(("holds: " if ok else "FAILS: ") + text_)
     print(f"wrote {args.out}", file=sys.stderr)
