@@ -13,8 +13,8 @@ observation within both tolerances, at most 3000 samples a target (CMA-ES 20000)
   continuum arm, ``orientation_tolerance``) set; seed = target index.
 - ``broyden``, ``least_squares``, ``cmaes``: ``marl_ik_cpp.peers`` on the same residual
   (the solver's ``orientation_scale`` passed to them).
-- ``kdl (model)``: KDL's solvers on the model's full frame, the model-based anchor
-  (bench/pose_anchor.py, when the bench program is built; ``--build``).
+- ``kdl_lma (model, from rest)``: KDL's LMA on the model's full frame, the model-based
+  anchor (bench/pose_anchor.py, when the bench program is built; ``--build``).
 
 CMA-ES runs on the first ``--cmaes-n`` targets (it is slow in Python); the check against
 it compares ours on the same targets. Per cell: share reached, median samples over the
@@ -41,6 +41,7 @@ from marl_ik_cpp.display import fmt
 from marl_ik_cpp.peers import broyden_solve, cmaes_solve, least_squares_solve
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from doc_section import write_section  # noqa: E402  (the one writer of a doc section)
 from precision import cell  # noqa: E402  (the same cells as the precision table)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -98,16 +99,18 @@ def run_peer(fn, robot, probs, cfg, budget=BUDGET) -> list[dict]:
 
 
 def anchor_rows(build: Path, name: str, robot, kind: str, frames: np.ndarray) -> list[dict] | None:
-    """KDL on the model's full frame, if bench/pose_anchor.py and its program are there."""
+    """KDL's LMA on the model's full frame from the rest pose, if the bench program is built
+    (``--build``); None otherwise (with a note)."""
     if kind != "pose":
         return None
+    from pose_anchor import kdl_pose_rows, program
+
     try:
-        from pose_anchor import kdl_pose_rows
-    except ImportError:
+        program(build)
+    except FileNotFoundError as e:
+        print(f"left out the KDL anchor: {e}", file=sys.stderr)
         return None
     rows = kdl_pose_rows(build, name, frames)
-    if rows is None:
-        return None
     for r in rows:
         r.update(fk=None, travel=None, angle=r["angle_error"])
         r["reached"] = r["error"] <= RADIUS and r["angle_error"] <= np.radians(0.5)
@@ -159,7 +162,7 @@ def measure(args) -> tuple[dict, float]:
             res["ours, CMA-ES's targets"] = with_angle(cell(ours[:k]), ours[:k])
         anchor = anchor_rows(args.build, name, robot, kind, frames)
         if anchor is not None:
-            res["kdl (model)"] = with_angle(cell(anchor), anchor)
+            res["kdl_lma (model, from rest)"] = with_angle(cell(anchor), anchor)
         results[name] = res
         print(name, {k: (round(v["share"], 3), v["fk"], v["p90"]) for k, v in res.items()}, flush=True)
     return results, time.perf_counter() - t_start
@@ -213,13 +216,7 @@ def main() -> None:
         return
     results, total = measure(args)
     checks = acceptance(results, args.cmaes_n)
-    text = args.out.read_text() if args.out.is_file() else ""
-    new = section(args, results, total, checks)
-    if BEGIN in text and END in text:
-        text = text[: text.index(BEGIN)] + new + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + new + "\n"
-    args.out.write_text(text)
+    write_section(args.out, section(args, results, total, checks), BEGIN, END)
     for text_, ok in checks:
         print(("holds: " if ok else "FAILS: ") + text_)
     sys.exit(0 if all(ok for _, ok in checks) else 1)
