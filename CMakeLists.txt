@@ -68,6 +68,7 @@ add_library(marl_ik_core STATIC
   cpp/src/precise.cpp
   cpp/src/sequence.cpp
   cpp/src/solver_io.cpp
+  cpp/src/output_file.cpp
   cpp/src/json.cpp
   cpp/src/log.cpp
   cpp/src/robot_spec.cpp

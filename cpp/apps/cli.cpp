@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "marl_ik/log.hpp"
+#include "marl_ik/output_file.hpp"
 #include "marl_ik/targets_file.hpp"
 
 namespace marl_ik::cli {
@@ -62,7 +63,7 @@ void run_solve(const Options& o, std::ostream& out) {
 
 void run_sweep(const Options& o, std::ostream& out) {
   TargetFileReader reader(o.targets_path);
-  OutputFile::check(o.out_path, o.targets_path);
+  check_out(o.out_path, o.targets_path);
   const Robot robot = parse_robot_spec(o.robot).build();
   const Solver solver(robot, make_config(robot, o.settings));
   TargetRows rows;
@@ -74,18 +75,19 @@ void run_sweep(const Options& o, std::ostream& out) {
     TargetFileReader check(o.targets_path);
     while (check.next(kSweepBlock, rows)) check_rows_fit_robot(rows, solver);
   }
-  OutputFile file(o.out_path, o.targets_path);
-  file.stream() << sweep_csv_header(robot.n_joints());
+  OutputFile file(o.out_path, "--out", o.targets_path, "--targets");
+  file.write(sweep_csv_header(robot.n_joints()));
   SweepSummary summary;
   while (reader.next(kSweepBlock, rows)) {
     if (!rereadable) check_rows_fit_robot(rows, solver);
     const uint64_t first_seed = o.seed + static_cast<uint64_t>(summary.targets);
     const std::vector<SolveResult> results = solver.solve_many(rows.targets, first_seed, o.threads);
-    std::ostream& csv = file.stream();
+    std::string csv;
     for (std::size_t i = 0; i < results.size(); ++i) {
-      csv << sweep_csv_row(summary.targets, first_seed + i, results[i]);
+      csv += sweep_csv_row(summary.targets, first_seed + i, results[i]);
       summary.add(results[i]);
     }
+    file.write(csv);
   }
   file.commit();
   out << summary.text(o.out_path);

@@ -9,7 +9,6 @@
 /// bad files throw std::invalid_argument naming the file and line.
 
 #include <cstdint>
-#include <fstream>
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
@@ -99,38 +98,10 @@ struct SweepSummary {
   std::string text(const std::string& out_path) const;
 };
 
-/// Where `sweep --out` writes, so that it never destroys anything: a regular file
-/// or a new path gets a temporary file beside it, renamed over it by commit()
-/// (a failed run leaves what was there); a symlink is followed to its target (the
-/// link stays); devices (/dev/null), FIFOs and other special files are written
-/// through, as they come.
-class OutputFile {
- public:
-  /// Throws UsageError naming --out for a path that cannot be written: empty, a
-  /// directory, in a missing or read-only folder, or the same file as `input`
-  /// (--targets; st_dev and st_ino, through links). Called before a sweep starts.
-  static void check(const std::string& path, const std::string& input);
-  /// Checks (as check()) and opens. Throws std::runtime_error if it cannot.
-  OutputFile(const std::string& path, const std::string& input);
-  /// Removes the temporary file if commit() was not reached.
-  ~OutputFile();
-  OutputFile(const OutputFile&) = delete;
-  OutputFile& operator=(const OutputFile&) = delete;
-
-  /// Where to write; throws std::runtime_error naming the path if a write failed.
-  std::ostream& stream();
-  /// Flushes, closes and (regular files) renames the temporary file into place.
-  void commit();
-  /// True if the output goes through a temporary file and a rename.
-  bool atomic() const { return !temporary_.empty(); }
-
- private:
-  std::string path_;       // as given
-  std::string final_;      // where the rename goes (the link's target for a symlink)
-  std::string temporary_;  // empty when written through
-  std::ofstream stream_;
-  bool committed_ = false;
-};
+/// Checks the --out path before a sweep starts (OutputFile::check, output_file.hpp,
+/// with `input` the --targets file): throws UsageError naming --out for a path that
+/// cannot be written (empty, a directory, in a missing or read-only folder, the targets).
+void check_out(const std::string& path, const std::string& input);
 
 /// Targets per block of a sweep: read, solved and written before the next, so
 /// memory does not grow with the number of targets.

@@ -1,24 +1,18 @@
 // What `marl_ik` writes: the solve report (text or JSON), the sweep CSV and its summary
-// line, and the --out file that never destroys what was there (cli.hpp).
+// line, and the check of the --out path (cli.hpp).
 
 #include "cli.hpp"
 
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 
+#include "marl_ik/output_file.hpp"
 #include "marl_ik/result_format.hpp"
 
 namespace marl_ik::cli {
-
-namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------------------
 // Output
@@ -72,103 +66,12 @@ std::string SweepSummary::text(const std::string& out_path) const {
          millimetres(mean) + ", wrote " + out_path + "\n";
 }
 
-// ---------------------------------------------------------------------------
-// The --out file
-// ---------------------------------------------------------------------------
-
-namespace {
-
-bool same_regular_file(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
-  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
-  return S_ISREG(sa.st_mode) && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
-/// The folder that will hold `file` (a new path or a regular file).
-fs::path folder_of(const fs::path& file) { return file.parent_path().empty() ? fs::path(".") : file.parent_path(); }
-
-}  // namespace
-
-void OutputFile::check(const std::string& path, const std::string& input) {
-  if (path.empty()) throw UsageError("--out must not be empty");
-  std::error_code ec;
-  const fs::file_status status = fs::status(path, ec);  // follows links
-  if (fs::is_directory(status)) throw UsageError("--out '" + path + "' is a directory");
-  if (!input.empty() && same_regular_file(path, input)) {
-    throw UsageError("--out '" + path + "' is the same file as --targets '" + input +
-                     "': the results would overwrite the targets");
+void check_out(const std::string& path, const std::string& input) {
+  try {
+    OutputFile::check(path, "--out", input, "--targets");
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
   }
-  if (fs::exists(status) && !fs::is_regular_file(status)) return;  // a device or FIFO: written through
-  if (!fs::exists(status) && fs::is_symlink(fs::symlink_status(path, ec))) return;  // dangling: written through
-  // A new file or a regular one (through a link: its target) is renamed into its folder.
-  const fs::path folder = folder_of(fs::exists(status) ? fs::canonical(path, ec) : fs::path(path));
-  if (!fs::is_directory(folder)) {
-    throw UsageError("--out '" + path + "': folder '" + folder.string() + "' does not exist");
-  }
-  if (::access(folder.c_str(), W_OK) != 0) {
-    throw UsageError("--out '" + path + "': folder '" + folder.string() + "' is not writable");
-  }
-}
-
-OutputFile::OutputFile(const std::string& path, const std::string& input) : path_(path), final_(path) {
-  check(path, input);
-  std::error_code ec;
-  const fs::file_status status = fs::status(path, ec);
-  const bool is_link = fs::is_symlink(fs::symlink_status(path, ec));
-  const bool through = (fs::exists(status) && !fs::is_regular_file(status)) || (is_link && !fs::exists(status));
-  if (through) {  // a device, FIFO or socket; or a dangling link, whose target the open creates
-    stream_.open(path, std::ios::binary | std::ios::out | std::ios::trunc);
-    if (!stream_) throw std::runtime_error("cannot open --out '" + path + "' for writing");
-    return;
-  }
-  if (is_link) final_ = fs::canonical(path).string();  // replace the link's target, keep the link
-  const fs::path target(final_);
-  std::string name = (folder_of(target) / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) throw std::runtime_error("cannot create a temporary file beside '" + final_ + "'");
-  struct stat old {};
-  mode_t mode = 0;
-  if (::stat(final_.c_str(), &old) == 0) {
-    mode = old.st_mode & 07777;  // keep the permissions of the file it replaces
-  } else {
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    mode = 0666 & ~mask;
-  }
-  ::fchmod(fd, mode);
-  ::close(fd);
-  temporary_ = name;
-  stream_.open(temporary_, std::ios::binary | std::ios::out | std::ios::trunc);
-  if (!stream_) {  // the destructor does not run for a constructor that throws
-    std::error_code ignored;
-    fs::remove(temporary_, ignored);
-    throw std::runtime_error("cannot write the temporary file '" + name + "'");
-  }
-}
-
-OutputFile::~OutputFile() {
-  if (!committed_ && !temporary_.empty()) {
-    stream_.close();
-    std::error_code ignored;
-    fs::remove(temporary_, ignored);
-  }
-}
-
-std::ostream& OutputFile::stream() {
-  if (!stream_) throw std::runtime_error("cannot write --out '" + path_ + "'");
-  return stream_;
-}
-
-void OutputFile::commit() {
-  stream_.flush();
-  stream_.close();
-  if (!stream_) throw std::runtime_error("cannot write --out '" + path_ + "'");
-  if (!temporary_.empty()) {
-    std::error_code error;
-    fs::rename(temporary_, final_, error);
-    if (error) throw std::runtime_error("cannot rename '" + temporary_ + "' to '" + final_ + "': " + error.message());
-  }
-  committed_ = true;
 }
 
 }  // namespace marl_ik::cli

@@ -1,5 +1,6 @@
 #include "json.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <climits>
@@ -17,10 +18,46 @@ namespace marl_ik::detail::json {
 namespace {
 
 constexpr int kMaxDepth = 256;
+/// With a memory limit per byte: what any text may take [bytes], however short.
+constexpr double kFreeParseBytes = 64.0 * 1024 * 1024;
+
+/// The length of the valid UTF-8 sequence at text[i], or 0 (overlong forms, surrogates
+/// and code points beyond U+10FFFF are not valid).
+std::size_t utf8_length(const std::string& text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char b = byte(i);
+  std::size_t n = 0;
+  unsigned long cp = 0;
+  if (b >= 0xC2 && b <= 0xDF) {
+    n = 2, cp = b & 0x1F;
+  } else if (b >= 0xE0 && b <= 0xEF) {
+    n = 3, cp = b & 0x0F;
+  } else if (b >= 0xF0 && b <= 0xF4) {
+    n = 4, cp = b & 0x07;
+  } else {
+    return 0;
+  }
+  if (i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3F);
+  }
+  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)) || (cp >= 0xD800 && cp < 0xE000)) {
+    return 0;
+  }
+  return n;
+}
 
 class Parser {
  public:
-  Parser(const std::string& text, const std::string& source) : text_(text), source_(source) {}
+  Parser(const std::string& text, const std::string& source, double max_memory_per_byte)
+      : text_(text), source_(source) {
+    if (max_memory_per_byte > 0.0) {
+      max_values_ = static_cast<std::size_t>(
+          std::max(kFreeParseBytes, max_memory_per_byte * static_cast<double>(text.size())) / sizeof(Value));
+      memory_per_byte_ = max_memory_per_byte;
+    }
+  }
 
   Value document() {
     skip_space();
@@ -64,6 +101,12 @@ class Parser {
 
   Value value(int depth) {
     if (depth > kMaxDepth) fail("nested more than 256 deep");
+    if (++values_ > max_values_) {
+      std::ostringstream limit;
+      limit << memory_per_byte_;
+      fail("its values would take more than " + limit.str() + " bytes of memory per byte of text (" +
+           std::to_string(values_) + " values in " + std::to_string(text_.size()) + " bytes)");
+    }
     Value v;
     v.line = line_;
     const char c = peek();
@@ -133,7 +176,7 @@ class Parser {
       return v;
     }
     if (at_end()) fail("unexpected end of the text");
-    fail(std::string("unexpected character '") + c + "'");
+    fail("unexpected character '" + printable(std::string(1, c)) + "'");
   }
 
   double number_value() {
@@ -247,6 +290,9 @@ class Parser {
   const std::string& source_;
   std::size_t pos_ = 0;
   long long line_ = 1;
+  std::size_t values_ = 0;
+  std::size_t max_values_ = static_cast<std::size_t>(-1);
+  double memory_per_byte_ = 0.0;
 };
 
 }  // namespace
@@ -270,7 +316,32 @@ const char* type_name(Value::Type type) {
   return "a value";
 }
 
-Value parse(const std::string& text, const std::string& source) { return Parser(text, source).document(); }
+Value parse(const std::string& text, const std::string& source, double max_memory_per_byte) {
+  return Parser(text, source, max_memory_per_byte).document();
+}
+
+std::string printable(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    if (b >= 0x20 && b < 0x7F) {
+      out += text[i++];
+      continue;
+    }
+    const std::size_t n = b >= 0x80 ? utf8_length(text, i) : 0;
+    if (n > 0) {
+      out.append(text, i, n);
+      i += n;
+      continue;
+    }
+    char escaped[5];
+    std::snprintf(escaped, sizeof escaped, "\\x%02x", b);
+    out += escaped;
+    ++i;
+  }
+  return out;
+}
 
 // --------------------------------------------------------------------------- Reader
 

@@ -29,8 +29,14 @@ struct Value {
 const char* type_name(Value::Type type);
 
 /// Parses JSON text (RFC 8259; no NaN or Infinity, nesting at most 256 deep).
-/// Throws std::invalid_argument "SOURCE:LINE: ...".
-Value parse(const std::string& text, const std::string& source);
+/// Throws std::invalid_argument "SOURCE:LINE: invalid JSON: ...". With
+/// max_memory_per_byte > 0, also when the parsed values would take more than that many
+/// bytes of memory per byte of text (and more than 64 MiB): "[[],[],...]" takes about 40.
+Value parse(const std::string& text, const std::string& source, double max_memory_per_byte = 0.0);
+
+/// `text` with every byte that is a control character or not part of valid UTF-8 as
+/// "\xNN", so that a message quoting a file is valid UTF-8 (Python decodes it).
+std::string printable(const std::string& text);
 
 /// Reads typed values out of a parsed document and names the document and the value
 /// in every error: std::invalid_argument "SOURCE: WHAT must be a number, got a string",

@@ -37,8 +37,11 @@ bool is_string(const py::handle& v) { return py::isinstance<py::str>(v) || py::i
 
 void from_python(const char* field, const py::handle& v, int& out) {
   if (PyBool_Check(v.ptr()) || is_numpy_bool(v) || !PyIndex_Check(v.ptr())) wrong_type(field, "an integer", v);
-  const auto value = py::cast<long long>(py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr())));
-  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
+  const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
+  if (!index) throw py::error_already_set();
+  int overflow = 0;  // beyond long long (2**63, -2**127): the same message as beyond int
+  const long long value = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow != 0 || value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
     throw py::value_error(std::string(field) + " must be an integer within 32 bits, got " + repr_of(v));
   }
   out = static_cast<int>(value);

@@ -26,6 +26,9 @@ PYBIND11_MODULE(_core, m) {
       py::set_error(PyExc_FileNotFoundError, e.what());
     } catch (const IsADirectoryError& e) {
       py::set_error(PyExc_IsADirectoryError, e.what());
+    } catch (const FileError& e) {
+      // OSError(errno, message): Python picks the subclass of the errno (FileNotFoundError, ...).
+      py::set_error(PyExc_OSError, py::make_tuple(e.error_number(), e.what()));
     }
   });
 

@@ -9,7 +9,7 @@ set(MARL_IK_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Default of the optional shared reference folder (MARL_IK_SHARED overrides it at run time)")
 
-foreach(_concept IN ITEMS robot tile_coder agent solver config controller surrogate continuum io reach_task model_ik
+foreach(_concept IN ITEMS robot tile_coder agent solver solver_file config controller surrogate continuum io reach_task model_ik
                          perturbation pose)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)

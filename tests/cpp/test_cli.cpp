@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "marl_ik/output_file.hpp"
 #include "marl_ik/result_format.hpp"
 #include "marl_ik/robot_spec.hpp"
 #include "test_helpers.hpp"
@@ -336,12 +337,12 @@ TEST(CliOutput, SweepSummaryCountsReachedTargets) {
 // --- the --out file never destroys anything ---
 
 TEST(CliOutputFile, PathMustBeANewOrWritableFileInAnExistingFolder) {
-  EXPECT_EQ(error_of([] { cli::OutputFile::check("/nonexistent-folder/out.csv", ""); }),
+  EXPECT_EQ(error_of([] { cli::check_out("/nonexistent-folder/out.csv", ""); }),
             "--out '/nonexistent-folder/out.csv': folder '/nonexistent-folder' does not exist");
   const std::string tmp = std::filesystem::temp_directory_path().string();
-  EXPECT_EQ(error_of([&] { cli::OutputFile::check(tmp, ""); }), "--out '" + tmp + "' is a directory");
-  EXPECT_EQ(error_of([] { cli::OutputFile::check("", ""); }), "--out must not be empty");
-  EXPECT_NO_THROW(cli::OutputFile::check("out.csv", ""));
+  EXPECT_EQ(error_of([&] { cli::check_out(tmp, ""); }), "--out '" + tmp + "' is a directory");
+  EXPECT_EQ(error_of([] { cli::check_out("", ""); }), "--out must not be empty");
+  EXPECT_NO_THROW(cli::check_out("out.csv", ""));
 }
 
 TEST(CliOutputFile, RegularFileIsReplacedAtOnceAndAFailedRunLeavesIt) {
@@ -350,14 +351,14 @@ TEST(CliOutputFile, RegularFileIsReplacedAtOnceAndAFailedRunLeavesIt) {
   write_file(path, "old\n");
   ::chmod(path.c_str(), 0640);
   {
-    cli::OutputFile out(path, "");
+    marl_ik::OutputFile out(path, "--out");
     EXPECT_TRUE(out.atomic());
-    out.stream() << "half";
+    out.write("half");
   }  // no commit: a failed run
   EXPECT_EQ(read_file(path), "old\n");
   {
-    cli::OutputFile out(path, "");
-    out.stream() << "new\n";
+    marl_ik::OutputFile out(path, "--out");
+    out.write("new\n");
     EXPECT_EQ(read_file(path), "old\n");  // not yet
     out.commit();
   }
@@ -375,8 +376,8 @@ TEST(CliOutputFile, SymlinkIsWrittenThroughToItsTarget) {
   const auto link = folder / "link.csv";
   write_file(target, "old\n");
   std::filesystem::create_symlink(target, link);
-  cli::OutputFile out(link.string(), "");
-  out.stream() << "new\n";
+  marl_ik::OutputFile out(link.string(), "--out");
+  out.write("new\n");
   out.commit();
   EXPECT_TRUE(std::filesystem::is_symlink(link));
   EXPECT_EQ(read_file(target), "new\n");
@@ -385,9 +386,9 @@ TEST(CliOutputFile, SymlinkIsWrittenThroughToItsTarget) {
 
 TEST(CliOutputFile, DeviceIsWrittenThroughAndStaysADevice) {
   {
-    cli::OutputFile out("/dev/null", "");
+    marl_ik::OutputFile out("/dev/null", "--out");
     EXPECT_FALSE(out.atomic());
-    out.stream() << "rows\n";
+    out.write("rows\n");
     out.commit();
   }
   struct stat st {};
@@ -401,9 +402,9 @@ TEST(CliOutputFile, FifoIsWrittenThroughToItsReader) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   auto reader = std::async(std::launch::async, [&] { return read_file(fifo); });
   {
-    cli::OutputFile out(fifo, "");  // opens when the reader has
+    marl_ik::OutputFile out(fifo, "--out");  // opens when the reader has
     EXPECT_FALSE(out.atomic());
-    out.stream() << "a,b\n1,2\n";
+    out.write("a,b\n1,2\n");
     out.commit();
   }
   EXPECT_EQ(reader.get(), "a,b\n1,2\n");
@@ -419,13 +420,13 @@ TEST(CliOutputFile, OutThatIsTheTargetsFileIsRefusedAlsoThroughALink) {
   write_file(targets, "x,y\n0.5,0.3\n");
   std::filesystem::create_symlink(targets, folder / "link.csv");
   const std::string t = targets.string();
-  EXPECT_EQ(error_of([&] { cli::OutputFile::check(t, t); }),
-            "--out '" + t + "' is the same file as --targets '" + t + "': the results would overwrite the targets");
+  EXPECT_EQ(error_of([&] { cli::check_out(t, t); }),
+            "--out '" + t + "' is the same file as --targets '" + t + "': writing it would overwrite --targets");
   const std::string link = (folder / "link.csv").string();
-  EXPECT_NE(error_of([&] { cli::OutputFile::check(link, t); }).find("is the same file as --targets"),
+  EXPECT_NE(error_of([&] { cli::check_out(link, t); }).find("is the same file as --targets"),
             std::string::npos);
   std::filesystem::create_hard_link(targets, folder / "hard.csv");
-  EXPECT_NE(error_of([&] { cli::OutputFile::check((folder / "hard.csv").string(), t); }).find("same file"),
+  EXPECT_NE(error_of([&] { cli::check_out((folder / "hard.csv").string(), t); }).find("same file"),
             std::string::npos);
   EXPECT_EQ(read_file(targets), "x,y\n0.5,0.3\n");
   std::filesystem::remove_all(folder);

@@ -32,4 +32,17 @@ class IsADirectoryError : public std::runtime_error {
   std::string path_;
 };
 
+/// The system refused an operation on a file named by the caller (open, write, rename,
+/// a missing folder, a directory where a file was meant): the message names the file and
+/// gives the reason; error_number() is the errno. Python sees the OSError subclass of
+/// that errno (FileNotFoundError, IsADirectoryError, PermissionError, InterruptedError, ...).
+class FileError : public std::runtime_error {
+ public:
+  FileError(int error_number, const std::string& message) : std::runtime_error(message), errno_(error_number) {}
+  int error_number() const { return errno_; }
+
+ private:
+  int errno_;
+};
+
 }  // namespace marl_ik
