@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cstdint>
 #include <mutex>
+#include <stdexcept>
+#include <thread>
 
 #include "solver_internal.hpp"
 
@@ -16,8 +18,14 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
   for (int i = 0; i < n; ++i) {
     checked[i] = check_target(targets.row(i).transpose(), "targets[" + std::to_string(i) + "]");
   }
+  check_not_inside_sequence("runs solve_sequence");
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
+  struct Running {  // marks this thread as the sequence's while it runs
+    std::atomic<std::thread::id>& runner;
+    explicit Running(std::atomic<std::thread::id>& r) : runner(r) { runner = std::this_thread::get_id(); }
+    ~Running() { runner = std::thread::id(); }
+  } running(sequence_->runner);
   Experience& ex = sequence_->experience;
   Workspace& ws = sequence_->ws;
   std::vector<SolveResult> results(n);
@@ -62,14 +70,23 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
   return results;
 }
 
+void Solver::check_not_inside_sequence(const std::string& call) const {
+  if (sequence_ && sequence_->runner.load() == std::this_thread::get_id()) {
+    throw std::runtime_error("the Solver of robot '" + robot_.name() + "' is busy: its solve_sequence is running, " +
+                             "and this call (" + call + ") came from inside it");
+  }
+}
+
 Experience Solver::experience() const {
   if (!sequence_) return fresh_experience();
+  check_not_inside_sequence("reads its experience");
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   return sequence_->experience;
 }
 
 void Solver::forget() {
   if (sequence_) {
+    check_not_inside_sequence("forgets its experience");
     std::lock_guard<std::mutex> lock(sequence_->mutex);
     sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();

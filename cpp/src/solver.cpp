@@ -118,6 +118,7 @@ Solver::Solver(const Solver& other)
       coder_(other.coder_),
       pool_(other.pool_) {
   if (other.sequence_) {
+    other.check_not_inside_sequence("copies it");
     std::lock_guard<std::mutex> lock(other.sequence_->mutex);
     sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
   }

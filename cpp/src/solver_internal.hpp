@@ -2,7 +2,9 @@
 // Internal to the solver's sources (solver.cpp, sequence.cpp, solver_io.cpp): the
 // mutable state of solves, which solver.hpp only declares.
 
+#include <atomic>
 #include <mutex>
+#include <thread>
 
 #include "marl_ik/experience.hpp"
 #include "marl_ik/learner.hpp"
@@ -50,6 +52,7 @@ struct Solver::Sequence {
   explicit Sequence(const Solver& solver) : experience(solver.fresh_experience()), ws(solver) {}
   Sequence(const Solver& solver, const Sequence& other) : experience(other.experience), ws(solver, other.ws) {}
   std::mutex mutex;
+  std::atomic<std::thread::id> runner{};  ///< the thread running solve_sequence (none: no thread)
   Experience experience;
   Workspace ws;
 };

@@ -1,5 +1,7 @@
 // Solver::save / load and the JSON of a solver and of its experience (solver.hpp).
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,11 +9,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <mutex>
 #include <sstream>
 
 #include "marl_ik/errors.hpp"
+#include "marl_ik/output_file.hpp"
 #include "marl_ik/robot_spec.hpp"
 #include "json.hpp"
 #include "solver_internal.hpp"
@@ -104,29 +107,60 @@ SolverConfig config_of(const json::Value& v, const json::Reader& in, int version
   return c;
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write the solver file '" + path + "'");
-    out << text;
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write the solver file '" + path + "'");
+/// What the parsed document of a solver file may take per byte of its text [bytes]: a
+/// saved solver takes 5 to 8 (its numbers are written in full); "[[],[],...]" about 40.
+constexpr double kParseBytesPerByte = 16.0;
+
+/// The text of the solver file at `path`, read in chunks up to Solver::kMaxFileBytes.
+/// Stops early where the text cannot be a solver (its first character is not '{', or a
+/// NUL byte, which JSON never has): the parser then names what it found. A signal while
+/// it blocks (a FIFO nobody writes to) is FileError(EINTR), never "not found".
+std::string read_solver_text(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int error = errno;
+    if (error == ENOENT) throw FileNotFoundError(path, "solver file");
+    throw FileError(error, "solver file '" + path + "': " + std::strerror(error) + " (opening it)");
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw IsADirectoryError(path, "solver file");
+    if (S_ISREG(st.st_mode) && static_cast<unsigned long long>(st.st_size) > Solver::kMaxFileBytes) {
+      fail("solver file '", path, "' has ", st.st_size, " bytes, more than the ", Solver::kMaxFileBytes,
+           " allowed (Solver::kMaxFileBytes)");
     }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write the solver file '" + path + "'");
+  std::string text;
+  std::vector<char> chunk(std::size_t{1} << 16);
+  while (true) {
+    const ssize_t n = ::read(fd, chunk.data(), chunk.size());
+    if (n < 0) {
+      const int error = errno;
+      throw FileError(error, "solver file '" + path + "': " + std::strerror(error) + " (reading it)");
+    }
+    if (n == 0) break;
+    if (text.size() + static_cast<std::size_t>(n) > Solver::kMaxFileBytes) {
+      fail("solver file '", path, "' has more than the ", Solver::kMaxFileBytes,
+           " bytes allowed (Solver::kMaxFileBytes)");
+    }
+    text.append(chunk.data(), static_cast<std::size_t>(n));
+    const std::size_t first = text.find_first_not_of(" \t\r\n");
+    if ((first != std::string::npos && text[first] != '{') || std::memchr(chunk.data(), '\0', static_cast<std::size_t>(n))) {
+      break;  // not a solver: parsing what was read says why
+    }
   }
+  return text;
 }
 
 }  // namespace
 
 std::string Solver::experience_json() const {
   if (!sequence_) return "null";
+  check_not_inside_sequence("reads its experience");
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   const Experience& e = sequence_->experience;
   std::ostringstream out;
@@ -293,6 +327,7 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
 void Solver::load_experience(const std::string& text, const std::string& source) {
   const json::Reader in(source);
   const json::Value doc = json::parse(text, source);
+  check_not_inside_sequence("replaces its experience");
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   if (doc.type == json::Value::Type::Null) {
@@ -326,8 +361,16 @@ std::string Solver::to_json() const {
 }
 
 Solver Solver::from_json(const std::string& text, const std::string& source) {
+  try {
+    return from_document(text, source);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(json::printable(e.what()));  // a message quoting the file stays valid UTF-8
+  }
+}
+
+Solver Solver::from_document(const std::string& text, const std::string& source) {
   const json::Reader in(source);
-  const json::Value doc = json::parse(text, source);
+  const json::Value doc = json::parse(text, source, kParseBytesPerByte);
   if (doc.type != json::Value::Type::Object || !doc.find("format") ||
       doc.find("format")->type != json::Value::Type::String || doc.find("format")->string != kFormat) {
     in.fail("not a solver saved by marl_ik_cpp (\"format\" is not \"" + std::string(kFormat) + "\")");
@@ -361,14 +404,18 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
   return solver;
 }
 
-void Solver::save(const std::string& path) const { write_file(path, to_json()); }
-
-Solver Solver::load(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw FileNotFoundError(path, "solver file");
-  std::stringstream buffer;
-  buffer << file.rdbuf();
-  return from_json(buffer.str(), path);
+void Solver::save(const std::string& path) const {
+  OutputFile::check(path, "solver file");  // before the text is made: a bad path fails at once
+  const std::string text = to_json();
+  if (text.size() > kMaxFileBytes) {
+    fail("solver file '", path, "': the solver's text has ", text.size(), " bytes, more than the ", kMaxFileBytes,
+         " that load() accepts (Solver::kMaxFileBytes); lower memory_capacity or forget() first");
+  }
+  OutputFile file(path, "solver file");
+  file.write(text);
+  file.commit();
 }
+
+Solver Solver::load(const std::string& path) { return from_json(read_solver_text(path), path); }
 
 }  // namespace marl_ik

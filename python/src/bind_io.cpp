@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include <algorithm>
+#include <memory>
 #include <optional>
 
 #include "convert.hpp"
@@ -221,10 +222,22 @@ void bind_io(py::module_& m) {
       .def(py::pickle(&robot_getstate, &robot_setstate));
 
   auto solver = py::reinterpret_borrow<py::class_<Solver>>(m.attr("Solver"));
-  solver.def("__copy__", [](const Solver& s) { return s; })
-      .def("__deepcopy__", [](const Solver& s, const py::dict&) { return s; }, py::arg("memo"))
+  // Copies wait for a running sequence without the GIL, which its fk needs.
+  const auto copy = [](const Solver& s) {
+    py::gil_scoped_release release;
+    return std::make_unique<Solver>(s);
+  };
+  solver.def("__copy__", copy)
+      .def("__deepcopy__", [copy](const Solver& s, const py::dict&) { return copy(s); }, py::arg("memo"))
       .def(py::pickle(
-          [](const Solver& s) { return py::make_tuple(s.robot(), s.config(), s.experience_json()); },
+          [](const Solver& s) {
+            std::string experience;
+            {
+              py::gil_scoped_release release;
+              experience = s.experience_json();
+            }
+            return py::make_tuple(s.robot(), s.config(), experience);
+          },
           [](const py::tuple& t) {
             if (t.size() != 3) throw std::invalid_argument("Solver state must be (robot, config, experience)");
             Solver s(t[0].cast<Robot>(), t[1].cast<SolverConfig>());

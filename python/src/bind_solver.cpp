@@ -5,9 +5,11 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cerrno>
 #include <filesystem>
 
 #include "convert.hpp"
+#include "marl_ik/errors.hpp"
 #include "marl_ik/result_format.hpp"
 #include "marl_ik/reward.hpp"
 #include "marl_ik/solver.hpp"
@@ -110,6 +112,7 @@ void bind_solver(py::module_& m) {
       .def("solve_sequence",
            [](Solver& s, const py::object& targets, uint64_t seed) {
              const Eigen::MatrixXd t = to_matrix(targets, "targets");
+             s.check_not_inside_sequence("runs solve_sequence");  // here: the sequence runs on another thread
              return run_interruptible<std::vector<SolveResult>>(
                  [&](const std::atomic<bool>* stop) { return s.solve_sequence(t, seed, stop); });
            },
@@ -117,16 +120,38 @@ void bind_solver(py::module_& m) {
            "Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt "
            "from one target to the next (the pose, a memory of solved targets with their poses and Jacobian "
            "estimates, the learners). Target i uses seed + i. The experience persists across calls.")
-      .def("forget", &Solver::forget, "Forget what solve_sequence has learnt.")
+      // The experience's readers wait for a running sequence without the GIL, which its fk needs.
+      .def("forget", &Solver::forget, py::call_guard<py::gil_scoped_release>(),
+           "Forget what solve_sequence has learnt.")
       .def("save", [](const Solver& s, const std::filesystem::path& path) { s.save(path.string()); },
-           py::arg("path"),
+           py::arg("path"), py::call_guard<py::gil_scoped_release>(),
            "Write the solver to a JSON file: its robot by content, its config and what solve_sequence has "
-           "learnt (a robot from a Python function cannot be saved).")
-      .def_static("load", [](const std::filesystem::path& path) { return Solver::load(path.string()); },
-                  py::arg("path"), "The solver save() wrote; solve_sequence carries on exactly as it would have.")
+           "learnt (a robot from a Python function cannot be saved). An existing file is replaced at once "
+           "(keeping its permissions), a symlink's target replaced, a device or FIFO written through; OSError "
+           "(FileNotFoundError, PermissionError, ...) gives the system's reason.")
+      .def_static("load",
+                  [](const std::filesystem::path& path) {
+                    while (true) {  // a signal (Ctrl-C) while open() waits on a FIFO: its handler runs
+                      try {
+                        py::gil_scoped_release release;
+                        return Solver::load(path.string());
+                      } catch (const FileError& e) {
+                        if (e.error_number() != EINTR) throw;
+                      }
+                      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+                    }
+                  },
+                  py::arg("path"),
+                  "The solver save() wrote; solve_sequence carries on exactly as it would have. Reads at most "
+                  "max_file_bytes; ValueError names the file and the field that is wrong.")
+      .def_property_readonly_static("max_file_bytes", [](const py::object&) { return Solver::kMaxFileBytes; },
+                                    "The most bytes of a solver file that load reads.")
       .def_property_readonly("solved_targets",
                              [](const Solver& s) {
-                               const Experience e = s.experience();
+                               const Experience e = [&] {
+                                 py::gil_scoped_release release;
+                                 return s.experience();
+                               }();
                                Eigen::MatrixX3d out(static_cast<Eigen::Index>(e.solved.size()), 3);
                                for (std::size_t i = 0; i < e.solved.size(); ++i)
                                  out.row(static_cast<Eigen::Index>(i)) = e.solved[i].target.transpose();

@@ -120,23 +120,41 @@ class Solver {
   /// pipeline (even at the paper's 8 mm) unless config.mode is paper (then the paper's
   /// single stage, from where the arm is). Target i uses seed + i. The experience
   /// persists across calls (forget() clears it; save() keeps it). Not for two
-  /// threads at once: calls on one solver run one after the other.
+  /// threads at once: calls on one solver run one after the other. A callback of the
+  /// sequence (an fk) that calls solve_sequence, experience(), forget(), save(), to_json(),
+  /// experience_json(), load_experience() or the copy constructor of this solver gets
+  /// std::runtime_error naming the busy solver (check_not_inside_sequence) instead of a
+  /// deadlock; other threads wait for the sequence to end.
   std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                           const std::atomic<bool>* stop = nullptr);
+  /// Throws std::runtime_error "the Solver of robot 'NAME' is busy: its solve_sequence is
+  /// running, and this call (CALL) came from inside it" if the calling thread is running this
+  /// solver's solve_sequence (a callback re-entering it); else nothing. For bindings that
+  /// hand a call to another thread.
+  void check_not_inside_sequence(const std::string& call) const;
   /// A copy of what solve_sequence has learnt so far.
   Experience experience() const;
   /// Forgets it: the next sequence starts at the rest pose with fresh learners.
   void forget();
   /// Writes the solver to `path` (JSON): its robot by content (the URDF text, the
   /// parameters, limits, rest, locks), its config and what solve_sequence has learnt,
-  /// so that a lab trains once on its arm and reuses it. Throws std::invalid_argument
-  /// for a robot without content (a Python function) and std::runtime_error if the
-  /// file cannot be written (an existing file is replaced at once, never half-written).
+  /// so that a lab trains once on its arm and reuses it. The path is handled as
+  /// OutputFile (output_file.hpp) does: an existing file is replaced at once (never
+  /// half-written, keeping its permissions), a symlink's target is replaced, a device or
+  /// FIFO written through. Throws std::invalid_argument for an empty path, a robot
+  /// without content (a Python function) or a text beyond kMaxFileBytes, and FileError
+  /// (errors.hpp) with the system's reason if the file cannot be written.
   void save(const std::string& path) const;
   /// The solver save() wrote: solve_sequence carries on from its experience exactly as
-  /// the saved solver would. Throws FileNotFoundError, or std::invalid_argument naming
-  /// the file and the field that is wrong.
+  /// the saved solver would. Reads at most kMaxFileBytes, and stops at the first bytes
+  /// that cannot begin a solver file. Throws FileNotFoundError, IsADirectoryError,
+  /// FileError (errno EINTR: a signal came while it waited, e.g. on a FIFO), or
+  /// std::invalid_argument naming the file and the field that is wrong (in valid UTF-8:
+  /// other bytes quoted as \xNN).
   static Solver load(const std::string& path);
+  /// The most bytes of a solver file: 512 MiB (a Baxter solver at the default
+  /// memory_capacity takes about 110 MB).
+  static constexpr std::size_t kMaxFileBytes = std::size_t{512} << 20;
   /// The text save() writes, and back (`source` names it in messages).
   std::string to_json() const;
   static Solver from_json(const std::string& text, const std::string& source = "solver");
@@ -168,6 +186,7 @@ class Solver {
   class Lease;           // a workspace borrowed from the pool
   struct Begin;          // where an attempt starts and what it keeps (solve_sequence)
   struct Sequence;       // the experience of solve_sequence and its workspace
+  static Solver from_document(const std::string& text, const std::string& source);
   /// An empty experience for this robot and config (memory, surrogate).
   Experience fresh_experience() const;
   SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
