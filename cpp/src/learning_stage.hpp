@@ -19,25 +19,32 @@
 
 namespace marl_ik::detail {
 
-/// The caller's stop flag and the time budget of one attempt. The flag is read at
-/// every call (a relaxed load: free, and an arm whose fk is slow, a simulator or
-/// hardware, stops after the current step); the clock every kCheckEvery calls.
+/// The caller's stop flag and the time budget of one attempt, asked before every FK
+/// call. The flag is read at every call (a relaxed load: free, and an arm whose fk is
+/// slow, a simulator or hardware, stops after the current step). The clock is read at
+/// every call for a model that is not concurrent (a Python function, a simulator, an
+/// arm) or once calls turn out slow (kCheckEvery of them took more than kSlowCheck),
+/// else every kCheckEvery calls: the budget holds to within one FK call, or within
+/// kSlowCheck where calls are fast.
 class StopCheck {
  public:
   using Clock = std::chrono::steady_clock;
-  /// `stop` may be null; `max_seconds` [s] counts from `start`, 0 = no budget.
-  StopCheck(const std::atomic<bool>* stop, Clock::time_point start, double max_seconds)
-      : stop_(stop), start_(start), max_seconds_(max_seconds) {}
+  /// `stop` may be null; `max_seconds` [s] counts from `start`, 0 = no budget;
+  /// `every_call`: read the clock at every call from the first.
+  StopCheck(const std::atomic<bool>* stop, Clock::time_point start, double max_seconds, bool every_call = false)
+      : stop_(stop), start_(start), max_seconds_(max_seconds), last_check_(start), every_call_(every_call) {}
 
   /// True once the flag has been seen set or the budget has run out (and from then on).
   bool operator()() {
     if (interrupted_ || out_of_time_) return true;
     if (stop_ && stop_->load(std::memory_order_relaxed)) interrupted_ = true;
-    if (--until_check_ > 0) return interrupted_;
+    if (max_seconds_ <= 0.0) return interrupted_;
+    if (!every_call_ && --until_check_ > 0) return interrupted_;
     until_check_ = kCheckEvery;
-    if (max_seconds_ > 0.0 && std::chrono::duration<double>(Clock::now() - start_).count() > max_seconds_) {
-      out_of_time_ = true;
-    }
+    const Clock::time_point now = Clock::now();
+    if (now - last_check_ > kSlowCheck) every_call_ = true;  // slow calls: from now on at every one
+    last_check_ = now;
+    if (std::chrono::duration<double>(now - start_).count() > max_seconds_) out_of_time_ = true;
     return interrupted_ || out_of_time_;
   }
   /// The stop flag was seen set.
@@ -45,11 +52,17 @@ class StopCheck {
   /// The time budget ran out.
   bool out_of_time() const { return out_of_time_; }
 
- private:
+  /// Calls between two reads of the clock while calls are fast.
   static constexpr int kCheckEvery = 128;
+  /// kCheckEvery calls that take longer than this are slow [1 ms: 8 us a call].
+  static constexpr std::chrono::milliseconds kSlowCheck{1};
+
+ private:
   const std::atomic<bool>* stop_;
   Clock::time_point start_;
   double max_seconds_;
+  Clock::time_point last_check_;
+  bool every_call_;
   int until_check_ = 0;
   bool interrupted_ = false, out_of_time_ = false;
 };

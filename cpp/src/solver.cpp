@@ -339,7 +339,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   if (!begin.keep_learners) ws.learner.reset();
   const long long fk_before = ws.fk.evaluations();
   Rng rng(seed);
-  detail::StopCheck must_stop(stop, start, config_.max_seconds);
+  detail::StopCheck must_stop(stop, start, config_.max_seconds, !robot_.concurrent());
   ArmState arm;
   std::optional<Eigen::Vector3d> rest_tip;
   if (begin.rest_tip) rest_tip = *begin.rest_tip;
