@@ -103,6 +103,7 @@ namespace rule {
 
 void check(const char* name, int value, const AtLeast& r) {
   if (value < r.min) fail(name, " must be >= ", r.min, ", got ", value);
+  if (value > r.max) fail(name, " must be <= ", r.max, ", got ", value);
 }
 
 void check(const char* name, const std::array<int, 3>& value, const EachAtLeast& r) {

@@ -109,6 +109,14 @@ Solver::Solver(Robot robot, SolverConfig config)
   if (weights > int64_t{std::numeric_limits<int32_t>::max()}) {
     detail::fail("tilings x tiles x actions = ", weights, " weights per agent, more than an int32 index holds");
   }
+  // One solve's learners: a weight and a trace slot per weight and agent (JointAgent).
+  const int64_t bytes = int64_t{robot_.n_active()} * weights * int64_t{sizeof(double) + sizeof(int32_t)};
+  if (bytes > int64_t{kMaxLearnerBytes}) {
+    detail::fail("the learners of robot '", robot_.name(), "' would take ", bytes, " bytes per solve (",
+                 robot_.n_active(), " unlocked joints x ", coder_.n_features(), " features (tilings x tiles) x ",
+                 config_.actions.size(), " actions x 12 bytes), more than the ", kMaxLearnerBytes,
+                 " allowed (Solver::kMaxLearnerBytes): lock joints, or use fewer tilings, tiles or actions");
+  }
 }
 
 Solver::Solver(const Solver& other)

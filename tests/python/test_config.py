@@ -371,3 +371,10 @@ def test_feature_counts_that_overflow_are_refused_by_name() -> None:
         mik.Solver(arm, mik.SolverConfig(tilings=2182403))
     with pytest.raises(ValueError, match=r"tiles \(50000, 50000, 1\) give more than"):
         mik.Solver(mik.Robot.baxter_left_arm(), mik.SolverConfig.paper_baxter().replace(tiles=(50000, 50000, 1)))
+
+
+def test_memory_capacity_has_a_documented_cap_named_in_its_error():
+    # Issue 21, item 4: any int was accepted, and the memory grew until the kernel stepped in.
+    with pytest.raises(ValueError, match=r"^memory_capacity must be <= 500000, got 500001$"):
+        mik.SolverConfig(memory_capacity=500_001)
+    assert mik.SolverConfig(memory_capacity=500_000).memory_capacity == 500_000

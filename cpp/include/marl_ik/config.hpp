@@ -36,7 +36,7 @@ enum class SolveMode {
 /// The rule on one field's value alone; checked when the field is set and by validate().
 namespace rule {
 struct Any {};                                 ///< every value of the type
-struct AtLeast { long long min; };             ///< an integer >= min
+struct AtLeast { long long min; long long max = 2147483647; };  ///< an integer in [min, max]
 struct EachAtLeast { int min; };               ///< every entry of an integer array >= min
 struct Interval {                              ///< a finite number in an interval
   double lo, hi;
@@ -114,6 +114,9 @@ struct SolverConfig {
   bool memory = true;                 ///< solve_sequence starts from the remembered observation nearest the target
   bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
   int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
+  /// The largest memory_capacity: 500,000 observations (about 175 MB of memory for Baxter,
+  /// 500 bytes each in a solver file: 250 MB, within Solver::kMaxFileBytes).
+  static constexpr int kMaxMemoryCapacity = 500000;
 
   // --- safety ---
   double divergence_limit = 1e9;  ///< |TD error| above this (or non-finite) ends the solve as Diverged
@@ -194,8 +197,9 @@ struct SolverConfig {
     v(Field<bool, Any>{"surrogate", &C::surrogate, {},
                        "solve_sequence: fit a forward model to every observation where the arm's class has one "
                        "(revolute/prismatic chains, planar chains, bent continuum sections) and solve on it first."});
-    v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1},
-                          "Observations solve_sequence remembers at most; beyond it the oldest are forgotten."});
+    v(Field<int, AtLeast>{"memory_capacity", &C::memory_capacity, {1, kMaxMemoryCapacity},
+                          "Observations solve_sequence remembers at most, in [1, 500000]; beyond it the oldest "
+                          "are forgotten."});
     v(Field<double, Positive>{"divergence_limit", &C::divergence_limit, {},
                               "|TD error| above this ends the solve as diverged (> 0)."});
     v(Field<double, NonNegative>{"max_seconds", &C::max_seconds, {"no limit"},

@@ -78,7 +78,8 @@ struct SolveResult {
 class Solver {
  public:
   /// Validates the config against the robot (throws std::invalid_argument) and
-  /// builds the tile coder, estimating ranges when config.ranges == Estimate.
+  /// builds the tile coder, estimating ranges when config.ranges == Estimate. Refuses
+  /// learners of more than kMaxLearnerBytes per solve, naming the joints and features.
   Solver(Robot robot, SolverConfig config);
   /// Copies hold their own experience (a copy of this one's).
   Solver(const Solver& other);
@@ -152,8 +153,10 @@ class Solver {
   /// std::invalid_argument naming the file and the field that is wrong (in valid UTF-8:
   /// other bytes quoted as \xNN).
   static Solver load(const std::string& path);
-  /// The most bytes of a solver file: 512 MiB (a Baxter solver at the default
-  /// memory_capacity takes about 110 MB).
+  /// The most bytes of learner state one solve may allocate: 1 GiB (Baxter's: 7 MB).
+  static constexpr std::size_t kMaxLearnerBytes = std::size_t{1} << 30;
+  /// The most bytes of a solver file: 512 MiB (a Baxter solver takes about 500 bytes per
+  /// remembered observation: 100 MB at the default memory_capacity, 250 MB at its largest).
   static constexpr std::size_t kMaxFileBytes = std::size_t{512} << 20;
   /// The text save() writes, and back (`source` names it in messages).
   std::string to_json() const;

@@ -53,7 +53,10 @@ FunctionReturns parse_function_returns(const std::string& text) {
 
 FunctionModel::FunctionModel(int n_joints, Fk fk, int dims, std::string name, bool concurrent)
     : n_joints_(n_joints), fk_(std::move(fk)), dims_(dims), name_(std::move(name)), concurrent_(concurrent) {
-  if (n_joints < 1) fail("n_joints (the size of lower and upper) must be >= 1, got ", n_joints);
+  if (n_joints < 1 || n_joints > kMaxJoints) {
+    fail("n_joints (the size of lower and upper) must be in [1, ", kMaxJoints, "] (FunctionModel::kMaxJoints), got ",
+         n_joints);
+  }
   if (!fk_) fail("fk must be a callable, got an empty function");
   if (dims != 2 && dims != 3) fail("dims must be 2 or 3, got ", dims);
 }

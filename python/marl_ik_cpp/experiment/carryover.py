@@ -38,8 +38,11 @@ from ..backends import config_dict, robot_from_spec, robot_spec
 from ..targets import random_reachable
 from .output import OutputDir, replace_atomically
 
-__all__ = ["CarryOverResult", "SHAPES", "path_targets", "trajectory", "many_targets", "many_joints"]
+__all__ = ["CarryOverResult", "MAX_PATH_TARGETS", "SHAPES", "path_targets", "trajectory", "many_targets", "many_joints"]
 
+#: The most targets of one path of :func:`trajectory` (a spacing of 4.95 um at the least):
+#: each is a solve with its rows, kept in memory until the experiment's files are written.
+MAX_PATH_TARGETS = 100_000
 #: The path shapes of :func:`trajectory`.
 SHAPES = ("line", "circle", "figure8")
 #: The length of every path [m] (100 targets 5 mm apart; 25 targets 2 cm apart).
@@ -225,6 +228,23 @@ def _finish(name: str, kind: str, rows: list[dict], summary: dict, out_dir, t0: 
 # --------------------------------------------------------------------------- experiments
 
 
+def _path_targets_count(spacing) -> int:
+    """The targets of a path `spacing` [m] apart: PATH_LENGTH / spacing + 1, at most
+    MAX_PATH_TARGETS. ValueError naming `spacings` otherwise."""
+    try:
+        value = float(spacing)
+    except (TypeError, ValueError):
+        raise ValueError(f"spacings must be numbers [m], got {spacing!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"spacings must be finite and > 0 [m], got {spacing!r}")
+    n = PATH_LENGTH / value + 1
+    if n > MAX_PATH_TARGETS:
+        raise ValueError(f"spacings: {value:g} m gives {n:.4g} targets on a {PATH_LENGTH} m path, more than the "
+                         f"{MAX_PATH_TARGETS} allowed (MAX_PATH_TARGETS); use a spacing >= "
+                         f"{PATH_LENGTH / (MAX_PATH_TARGETS - 1):.3g} m")
+    return int(np.floor(PATH_LENGTH / value + 1e-9)) + 1
+
+
 def trajectory(
     robot: str | dict = "baxter",
     *,
@@ -240,16 +260,18 @@ def trajectory(
     """Each shape at each spacing: one :meth:`~marl_ik_cpp.Solver.solve_sequence` along
     ``path_targets(shape, centre, spacing, n)`` with n = PATH_LENGTH / spacing + 1
     (100 targets 5 mm apart, 25 targets 2 cm apart), a fresh solver each, goal radius
-    `radius` [m]. The summary gives the medians from the 11th target on."""
+    `radius` [m]. The summary gives the medians from the 11th target on. Every spacing must
+    be finite, > 0 and give at most MAX_PATH_TARGETS targets (ValueError naming `spacings`,
+    before anything runs)."""
     t0 = time.perf_counter()
+    counts = [_path_targets_count(spacing) for spacing in spacings]  # every spacing checked before any solve
     spec = robot_spec(robot)
     arm = robot_from_spec(spec)
     cfg = _config(spec, arm, radius, config)
     centre = _centre(spec, arm)
     rows: list[dict] = []
     for shape in shapes:
-        for spacing in spacings:
-            n = int(np.floor(PATH_LENGTH / spacing + 1e-9)) + 1
+        for spacing, n in zip(spacings, counts):
             targets = path_targets(shape, centre, spacing, n, planar=arm.is_planar)
             rows += _sequence_rows({"experiment": name, "shape": shape, "spacing": float(spacing)}, spec, arm, cfg,
                                    targets, seed)

@@ -40,7 +40,11 @@ class FunctionModel : public ForwardModel {
   /// q [rad or m], size n_joints -> tip frame, shape 4 x 4 (translation [m]).
   using PoseFk = std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>;
 
-  /// n_joints >= 1; fk non-empty; dims 2 or 3; `name` names the function in errors.
+  /// The most joints of a function arm: 1024, as Robot::kMaxPlanarJoints (each unlocked
+  /// joint is an agent with a learner of its own; Solver::kMaxLearnerBytes bounds them all).
+  static constexpr int kMaxJoints = 1024;
+
+  /// n_joints in [1, kMaxJoints]; fk non-empty; dims 2 or 3; `name` names the function in errors.
   /// Throws std::invalid_argument naming the argument.
   FunctionModel(int n_joints, Fk fk, int dims = 3, std::string name = "fk", bool concurrent = false);
   /// A model whose `fk` returns the 4 x 4 tip frame (dims 3). `name` names the function and
