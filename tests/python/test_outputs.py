@@ -213,3 +213,16 @@ def test_resume_refuses_the_rows_of_a_urdf_file_that_changed_under_the_same_path
     _urdf(tmp_path, "0.1")  # back as it was: the rows are this robot's again
     r = cli(*args, "--resume")
     assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("command", [["experiment", "miscalibration", "--quick"],
+                                     ["experiment", "trajectory", "--robot", "planar", "--spacings", "0.02"]])
+def test_a_users_timings_json_is_refused_before_the_experiment_runs(tmp_path, command):
+    # Issue 21, item 5: miscalibration ran fully, wrote its csv, json and manifest, then
+    # exited 2 saying "nothing was written".
+    (tmp_path / "timings.json").write_text('{"mine": 1}')
+    r = cli(*command, "--out", tmp_path, "--quiet", timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "timings.json exists and was not written by marl_ik_cpp" in r.stderr, r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == ["timings.json"]
+    assert (tmp_path / "timings.json").read_text() == '{"mine": 1}'

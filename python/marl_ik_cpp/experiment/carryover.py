@@ -209,6 +209,14 @@ def _csv_text(rows: Sequence[Mapping]) -> str:
     return buf.getvalue()
 
 
+def _check_out(out_dir, name: str) -> None:
+    """Refuses (ForeignFile) a file at one of the names _finish writes that marl_ik_cpp did
+    not write, before the experiment runs."""
+    if out_dir is not None:
+        with OutputDir(out_dir) as out:
+            out.check([f"{name}.csv", f"{name}.json", "timings.json"])
+
+
 def _finish(name: str, kind: str, rows: list[dict], summary: dict, out_dir, t0: float) -> CarryOverResult:
     res = CarryOverResult(name, kind, rows, summary, wall_time=time.perf_counter() - t0)
     if out_dir is not None:
@@ -264,6 +272,7 @@ def trajectory(
     be finite, > 0 and give at most MAX_PATH_TARGETS targets (ValueError naming `spacings`,
     before anything runs)."""
     t0 = time.perf_counter()
+    _check_out(out_dir, name)
     counts = [_path_targets_count(spacing) for spacing in spacings]  # every spacing checked before any solve
     spec = robot_spec(robot)
     arm = robot_from_spec(spec)
@@ -301,6 +310,7 @@ def many_targets(
     target_seed defaulting to seed) solved in sequence by ours, and one by one by each
     peer. The summary gives the medians over all targets and over the last third."""
     t0 = time.perf_counter()
+    _check_out(out_dir, name)
     spec = robot_spec(robot)
     arm = robot_from_spec(spec)
     cfg = _config(spec, arm, radius, config)
@@ -332,6 +342,7 @@ def many_joints(
     each: ours per target in the paper's mode (``marl_ik``, SolverConfig.for_robot) and
     in the precise pipeline (``marl_ik_precise``), ours in sequence, and the peers."""
     t0 = time.perf_counter()
+    _check_out(out_dir, name)
     rows: list[dict] = []
     for k in joints:
         spec = robot_spec(f"planar:{int(k)}:1.0")

@@ -181,6 +181,7 @@ class _Execution:
             return
         self._out = OutputDir(opts.out_dir).__enter__()
         try:
+            self._out.check(["timings.json"])  # a user's timings.json is refused before anything runs
             extra = {"fields": self.fields} if self.fields is not None else {}
             self._file = ResultFile(self._out, self.name, self.kind, self.tasks, self.history, opts.resume, take,
                                     **extra)
