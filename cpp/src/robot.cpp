@@ -94,6 +94,9 @@ Robot Robot::from_model(std::shared_ptr<const ForwardModel> model, ArmDescriptio
   if (arm.reach && !(std::isfinite(*arm.reach) && *arm.reach >= 0.0 && *arm.reach <= kMaxReach)) {
     fail("reach must be finite and in [0, ", kMaxReach, "] m (Robot::kMaxReach), got ", *arm.reach);
   }
+  if (arm.reach && *arm.reach == 0.0) {
+    fail("reach must be > 0 m: it bounds |tip - origin|, and 0 would put every target out of reach untried");
+  }
 
   Robot robot;
   robot.model_ = std::move(model);

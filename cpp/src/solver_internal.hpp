@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "marl_ik/experience.hpp"
@@ -23,6 +25,18 @@ inline SarsaTeam make_learner(const Solver& solver) {
                    solver.tile_coder().tilings(), c.trace_mode, sarsa_params(c));
 }
 
+
+/// Throws std::invalid_argument if `tip` [m], observed at the rest pose, is farther from the
+/// origin than a proven reach bound (a from_function arm given a reach smaller than its
+/// arm): such a bound would make targets out_of_reach untried.
+inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3d& tip) {
+  const double d = (tip - robot.origin()).norm();
+  if (!robot.reach_estimated() && d > robot.reach() * (1.0 + 1e-9) + 1e-12) {
+    throw std::invalid_argument("the tip of robot '" + robot.name() + "' at its rest pose is " + std::to_string(d) +
+                                " m from its origin, beyond its reach of " + std::to_string(robot.reach()) +
+                                " m: reach must bound |tip - origin| for every pose");
+  }
+}
 
 /// The learner state one thread reuses from solve to solve: its FK workspace
 /// and the team of agents. Agents are reset between solves, which costs only

@@ -41,6 +41,31 @@ std::string callable_name(const py::handle& fn) {
   return py::str(py::type::of(fn).attr("__name__"));
 }
 
+/// fk's return as a float64 array in `a`; false if it is not an array of real numbers:
+/// strings ("0.1"), bools and complex numbers are refused rather than cast.
+bool real_array(const py::object& out, Array& a) {
+  py::array raw;
+  try {
+    raw = py::array::ensure(out);
+  } catch (const py::error_already_set&) {
+  }
+  if (!raw) return false;
+  const char kind = raw.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u') return false;
+  a = Array::ensure(raw);
+  return static_cast<bool>(a);
+}
+
+std::string returned(const py::object& out) {
+  py::array raw;
+  try {
+    raw = py::array::ensure(out);
+  } catch (const py::error_already_set&) {
+  }
+  const std::string dtype = raw ? " (dtype " + std::string(py::str(raw.dtype())) + ")" : "";
+  return std::string(py::str(py::repr(out))) + dtype;
+}
+
 /// The C++ side of Robot.from_function's fk: takes the GIL around the call only
 /// (the solve runs without it), passes q as a fresh float64 array, and turns the
 /// return into a vector; FunctionModel checks its size and values.
@@ -54,13 +79,9 @@ struct PythonFk {
     std::copy(q.data(), q.data() + q.size(), qa.mutable_data());
     const py::object out = holder->fn(qa);  // a Python exception propagates as error_already_set
     Array a;
-    try {
-      a = Array::ensure(out);
-    } catch (const py::error_already_set&) {
-    }
-    if (!a || a.ndim() != 1) {
+    if (!real_array(out, a) || a.ndim() != 1) {
       throw std::invalid_argument("fk function '" + name + "' must return an array of 2 or 3 numbers (the tip "
-                                  "position [m]), got " + std::string(py::str(py::repr(out))));
+                                  "position [m], real: no strings, bools or complex numbers), got " + returned(out));
     }
     return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
   }
@@ -78,13 +99,9 @@ struct PythonPoseFk {
     std::copy(q.data(), q.data() + q.size(), qa.mutable_data());
     const py::object out = holder->fn(qa);
     Array a;
-    try {
-      a = Array::ensure(out);
-    } catch (const py::error_already_set&) {
-    }
-    if (!a || a.ndim() != 2) {
+    if (!real_array(out, a) || a.ndim() != 2) {
       throw std::invalid_argument("fk function '" + name + "' of robot '" + robot + "' must return the 4 x 4 tip "
-                                  "frame (returns='pose'), got " + std::string(py::str(py::repr(out))));
+                                  "frame (returns='pose'), real numbers, got " + returned(out));
     }
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     return Eigen::Map<const RowMajor>(a.data(), a.shape(0), a.shape(1));
@@ -157,7 +174,8 @@ void bind_robot(py::module_& m) {
       .def_static(
           "from_function",
           [](const py::object& fk, const py::object& lower, const py::object& upper, const py::object& rest,
-             const std::optional<std::vector<std::string>>& names, int dims, const py::object& origin,
+             const std::optional<std::vector<std::string>>& names, std::optional<int> dims_given,
+             const py::object& origin,
              const std::optional<double>& reach, const std::optional<std::string>& name,
              const std::optional<int>& dim, const std::string& returns) {
             const FunctionReturns kind = parse_function_returns(returns);
@@ -182,11 +200,11 @@ void bind_robot(py::module_& m) {
               for (int i = 0; i < n; ++i) arm.joint_names.push_back("q" + std::to_string(i));
             }
             const std::string fn_name = callable_name(fk);
-            if (dim && dims != 3 && *dim != dims) {
+            if (dim && dims_given && *dim != *dims_given) {
               throw py::value_error("dim and dims name the same setting; got dim = " + std::to_string(*dim) +
-                                    " and dims = " + std::to_string(dims));
+                                    " and dims = " + std::to_string(*dims_given));
             }
-            dims = dim.value_or(dims);
+            const int dims = dims_given ? *dims_given : dim.value_or(3);
             arm.dims = dims;
             arm.name = name.value_or(fn_name);
             if (kind == FunctionReturns::Pose) {
@@ -203,11 +221,12 @@ void bind_robot(py::module_& m) {
             return Robot::from_model(std::move(model), std::move(arm));
           },
           py::arg("fk"), py::arg("lower"), py::arg("upper"), py::kw_only(), py::arg("rest") = py::none(),
-          py::arg("names") = py::none(), py::arg("dims") = 3, py::arg("origin") = py::none(),
+          py::arg("names") = py::none(), py::arg("dims") = py::none(), py::arg("origin") = py::none(),
           py::arg("reach") = py::none(), py::arg("name") = py::none(), py::arg("dim") = py::none(),
           py::arg("returns") = "position",
           "An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when\n"
-          "dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with\n"
+          "dims = 2; default 3; dim is another name for dims, and both must agree); fk must return real numbers\n"
+          "(strings, bools and complex numbers are refused), each within 1e6 m; q is a float64 array of shape (n_joints,) with\n"
           "n_joints = len(lower). fk may run a simulator or move real hardware. Solves call it with the\n"
           "GIL held only around the call; its exceptions end the solve and reach the caller. Solves on it\n"
           "run one at a time (concurrent is False), also in solve_many. Without origin / reach they are\n"

@@ -19,7 +19,7 @@ def _function_arm(n: int) -> mik.Robot:
 
 def test_a_function_arm_of_more_than_1024_joints_is_refused_naming_n_joints():
     # 5,000 joints were a MemoryError (std::bad_alloc) naming nothing.
-    with pytest.raises(ValueError, match=r"^n_joints \(the size of lower and upper\) must be in \[1, 1024\].* got 5000$"):
+    with pytest.raises(ValueError, match=r"^n_joints \(the size of lower and upper\) must be <= 1024 \(FunctionModel::kMaxJoints\), got 5000$"):
         _function_arm(5000)
 
 
@@ -49,3 +49,14 @@ def test_experiment_trajectory_spacings_error_names_the_flag_and_exits_2(tmp_pat
     assert r.returncode == 2, r.stdout + r.stderr
     assert "error: spacings" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_solve_sequence_keeps_the_last_memory_capacity_solved_targets_only():
+    # The solved-targets list grew by one entry per target reached, without bound.
+    arm = mik.Robot.planar(n_joints=3)
+    solver = mik.Solver(arm, mik.SolverConfig.for_robot(arm).replace(target_radius=0.001, memory_capacity=3))
+    targets = [[0.5, 0.3], [0.4, 0.4], [0.3, 0.5], [0.2, 0.6], [0.5, -0.3], [0.6, 0.1]]
+    rows = solver.solve_sequence(targets, seed=0)
+    reached = [t for t, r in zip(targets, rows) if r.reached]
+    assert len(reached) > 3
+    assert solver.solved_targets[:, :2].tolist() == reached[-3:]

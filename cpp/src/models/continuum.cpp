@@ -104,6 +104,12 @@ void ContinuumParams::validate() const {
   } else {
     detail::require_finite("tendon_radius", tendon_radius);
     if (tendon_radius <= 0.0) fail("tendon_radius must be > 0, got ", tendon_radius);
+    const double longest = lengths.empty() ? section_length : *std::max_element(lengths.begin(), lengths.end());
+    if (tendon_radius > longest) {  // its bends (tendon length differences / radius) would be ~ 0
+      std::ostringstream m;
+      m << "tendon_radius must be at most the longest section (" << longest << " m), got " << tendon_radius;
+      throw std::invalid_argument(m.str());
+    }
     detail::require_finite("stretch", stretch);
     if (stretch <= 0.0 || stretch >= 1.0) fail("stretch must be in (0, 1), got ", stretch);
   }

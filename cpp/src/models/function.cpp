@@ -53,8 +53,9 @@ FunctionReturns parse_function_returns(const std::string& text) {
 
 FunctionModel::FunctionModel(int n_joints, Fk fk, int dims, std::string name, bool concurrent)
     : n_joints_(n_joints), fk_(std::move(fk)), dims_(dims), name_(std::move(name)), concurrent_(concurrent) {
-  if (n_joints < 1 || n_joints > kMaxJoints) {
-    fail("n_joints (the size of lower and upper) must be in [1, ", kMaxJoints, "] (FunctionModel::kMaxJoints), got ",
+  if (n_joints < 1) fail("n_joints (the size of lower and upper) must be >= 1, got ", n_joints);
+  if (n_joints > kMaxJoints) {
+    fail("n_joints (the size of lower and upper) must be <= ", kMaxJoints, " (FunctionModel::kMaxJoints), got ",
          n_joints);
   }
   if (!fk_) fail("fk must be a callable, got an empty function");
@@ -102,6 +103,10 @@ Eigen::Vector3d FunctionModel::tip(const Eigen::VectorXd& q) const {
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!std::isfinite(p[i])) fail("fk function '", name_, "' returned a non-finite value ", p[i], " at index ", i);
+    if (std::abs(p[i]) > Robot::kMaxReach) {  // no arm's tip: a lost or invalid measurement
+      fail("fk function '", name_, "' returned ", p[i], " at index ", i, " for q = ", joint_values(q),
+           ": a tip farther than ", Robot::kMaxReach, " m (Robot::kMaxReach) is no measurement of an arm");
+    }
   }
   if (n == 2) return {p[0], p[1], 0.0};
   if (dims_ == 2 && std::abs(p[2]) > 1e-9) {

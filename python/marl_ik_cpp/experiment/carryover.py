@@ -272,8 +272,8 @@ def trajectory(
     be finite, > 0 and give at most MAX_PATH_TARGETS targets (ValueError naming `spacings`,
     before anything runs)."""
     t0 = time.perf_counter()
-    _check_out(out_dir, name)
     counts = [_path_targets_count(spacing) for spacing in spacings]  # every spacing checked before any solve
+    _check_out(out_dir, name)
     spec = robot_spec(robot)
     arm = robot_from_spec(spec)
     cfg = _config(spec, arm, radius, config)

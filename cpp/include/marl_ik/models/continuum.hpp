@@ -34,7 +34,7 @@ struct ContinuumParams {
   std::vector<double> lengths;      ///< [m] per-section lengths, size sections; empty: all section_length
   ContinuumActuation actuation = ContinuumActuation::Bend;
   double bend_max = M_PI / 2;       ///< [rad] bend: theta in [0, bend_max], bend_max in (0, 2 pi]
-  double tendon_radius = 0.01;      ///< d [m] tendons: distance of the tendons from the backbone, > 0
+  double tendon_radius = 0.01;      ///< d [m] tendons: distance of the tendons from the backbone, in (0, the longest section]
   double stretch = 0.2;             ///< tendons: lengths in rest (1 -/+ stretch) [m / m], in (0, 1)
   /// Per-section scale of the arc the actuators set [m / m], size sections, each > 0;
   /// empty: none. Section i keeps its bend angle and plane and is length_scale[i] times
