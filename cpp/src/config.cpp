@@ -9,6 +9,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "marl_ik/log.hpp"
 #include "marl_ik/robot.hpp"
 #include "validation.hpp"
 
@@ -49,6 +50,8 @@ namespace {
 constexpr double kBaxterSteps[] = {-1.0, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 1.0};
 /// The largest increment of fitted_to(), relative to the narrowest actuator range.
 constexpr double kContinuumStepFraction = 0.175 / M_PI;
+/// An actuator range below this fraction of the widest one is degenerate (fitted_to).
+constexpr double kDegenerateFraction = 0.01;
 
 /// The 3-D preset for an arm that is not a KDL chain (continuum arms, functions):
 /// Table 3's learner, tiles and asymmetric offsets, with the action set scaled to the
@@ -57,9 +60,27 @@ constexpr double kContinuumStepFraction = 0.175 / M_PI;
 SolverConfig fitted_to(const Robot& robot) {
   SolverConfig c = SolverConfig::paper_baxter();
   // The increments scale with the narrowest actuator range: Table 3's largest step is
-  // 0.175 rad, 5.6 % of pi; a tendon arm's actuators are lengths in metres.
+  // 0.175 rad, 5.6 % of pi; a tendon arm's actuators are lengths in metres. A degenerate
+  // range (below kDegenerateFraction of the widest) is left out, with a warning: that
+  // joint's steps are clamped at its limits, so it is nearly locked, and the others keep
+  // steps of their own size (it used to shrink every joint's steps to its own range).
+  double widest = 0.0;
+  for (const int j : robot.active_joints()) widest = std::max(widest, robot.upper()[j] - robot.lower()[j]);
   double span = INFINITY;
-  for (const int j : robot.active_joints()) span = std::min(span, robot.upper()[j] - robot.lower()[j]);
+  for (const int j : robot.active_joints()) {
+    const double range = robot.upper()[j] - robot.lower()[j];
+    if (range < kDegenerateFraction * widest) {
+      std::ostringstream message;
+      message.precision(6);
+      message << "robot '" << robot.name() << "': joint '" << robot.joint_names()[j] << "' has a range of " << range
+              << ", less than " << 100 * kDegenerateFraction << " % of the widest (" << widest
+              << "): SolverConfig::for_robot sizes the actions by the other joints, and this one moves only between "
+                 "its limits (nearly locked); lock it if it should not move";
+      log_message(LogLevel::Warning, message.str());
+      continue;
+    }
+    span = std::min(span, range);
+  }
   if (!(span > 0.0) || !std::isfinite(span)) span = M_PI;
   const double largest = kContinuumStepFraction * span;
   c.actions.clear();
@@ -126,6 +147,16 @@ void check(const char* name, double value, const Interval& r) {
 void check(const char* name, double value, const Positive&) {
   detail::require_finite(name, value);
   if (value <= 0.0) fail(name, " must be > 0, got ", value);
+}
+
+void check(const char* name, double value, const AtLeastNumber& r) {
+  detail::require_finite(name, value);
+  if (value <= 0.0) fail(name, " must be > 0, got ", value);
+  if (value < r.min) {
+    std::ostringstream min;
+    min << r.min;  // "1e-12", not 17 digits
+    fail(name, " must be >= ", min.str(), " (", r.why, "), got ", value);
+  }
 }
 
 void check(const char* name, double value, const NonNegative& r) {

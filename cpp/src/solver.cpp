@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <sstream>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -108,6 +109,17 @@ Solver::Solver(Robot robot, SolverConfig config)
   const int64_t weights = int64_t{coder_.n_features()} * static_cast<int64_t>(config_.actions.size());
   if (weights > int64_t{std::numeric_limits<int32_t>::max()}) {
     detail::fail("tilings x tiles x actions = ", weights, " weights per agent, more than an int32 index holds");
+  }
+  // Rewards are -ceil(distance / reward_quantum): over the reach they must stay within the
+  // divergence limit, else every learning solve ends diverged at once.
+  if (robot_.reach() / config_.reward_quantum > config_.divergence_limit) {
+    std::ostringstream m;  // 6 digits: the numbers are orders of magnitude
+    m << "reward_quantum = " << config_.reward_quantum << " m gives rewards down to -"
+      << robot_.reach() / config_.reward_quantum << " over the reach of robot '" << robot_.name() << "' ("
+      << robot_.reach() << " m), beyond divergence_limit (" << config_.divergence_limit
+      << "): every learning solve would diverge; use reward_quantum >= " << robot_.reach() / config_.divergence_limit
+      << " m";
+    throw std::invalid_argument(m.str());
   }
   // One solve's learners: a weight and a trace slot per weight and agent (JointAgent).
   const int64_t bytes = int64_t{robot_.n_active()} * weights * int64_t{sizeof(double) + sizeof(int32_t)};
@@ -276,6 +288,7 @@ SolveResult Solver::run(const Eigen::Vector3d& target, uint64_t seed, Workspace&
       const long long fk_before = ws.fk.evaluations();
       out.position = ws.fk.position(out.q);
       out.fk_evaluations = ws.fk.evaluations() - fk_before;
+      check_rest_tip_within_reach(robot_, out.position);
     }
     out.target = target;
     out.error = (out.position - target).stableNorm();
@@ -357,6 +370,7 @@ SolveResult Solver::run_attempt(const Eigen::Vector3d& target, uint64_t seed, Wo
   } else {  // the arm starts at rest; observing its tip is the first sample
     arm.q = robot_.rest();
     arm.p = ws.fk.position(arm.q);
+    check_rest_tip_within_reach(robot_, arm.p);
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};

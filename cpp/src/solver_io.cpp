@@ -216,6 +216,19 @@ std::string Solver::experience_json() const {
 
 namespace {
 
+/// `q` (what names it) as a pose of `robot`: every joint within its limits (1e-9 of slack for
+/// rounding), since a solve would start from it.
+Eigen::VectorXd within_limits(const json::Reader& in, const Robot& robot, Eigen::VectorXd q, const std::string& what) {
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const double lo = robot.lower()[j], hi = robot.upper()[j], slack = 1e-9 * std::max(1.0, hi - lo);
+    if (q[j] < lo - slack || q[j] > hi + slack) {
+      in.fail(what + "[" + std::to_string(j) + "] = " + json::number(q[j]) + " is outside the limits [" +
+              json::number(lo) + ", " + json::number(hi) + "] of joint '" + robot.joint_names()[j] + "'");
+    }
+  }
+  return q;
+}
+
 /// The learners' weights of experience_json() into `agents` (reset first).
 void read_learners(const json::Value& ex, const json::Reader& in, std::vector<JointAgent>& agents) {
   const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
@@ -245,7 +258,8 @@ void read_memory(const json::Value& ex, const json::Reader& in, const Robot& rob
       in.fail("experience.memory[] must have " + std::to_string(plain) + " or " + std::to_string(with_jacobian) +
               " numbers, got " + std::to_string(v.size()));
     }
-    e.memory.add(v.head(n), v.segment<3>(n));
+    e.memory.add(within_limits(in, robot, v.head(n), "experience.memory[" + std::to_string(e.memory.added()) + "].q"),
+                 v.segment<3>(n));
     if (v.size() == with_jacobian) {
       e.memory.annotate_newest(Eigen::Map<const Eigen::MatrixXd>(v.data() + n + 3, n_active, dims).transpose());
     }
@@ -291,7 +305,7 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
   const int saved_rows = version == 1 ? 3 : dims;
   e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
   if (e.arm_known) {
-    e.q = read_vector(in, in.field(ex, "q"), "experience.q", n);
+    e.q = within_limits(in, robot, read_vector(in, in.field(ex, "q"), "experience.q", n), "experience.q");
     e.tip = read_vector(in, in.field(ex, "tip"), "experience.tip", 3);
   }
   if (const json::Value* t = ex.find("rest_tip")) {
@@ -304,7 +318,8 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
   for (const json::Value& s : in.list(in.field(ex, "solved"), "experience.solved")) {
     SolvedTarget st;
     st.target = read_vector(in, in.field(s, "target"), "experience.solved[].target", 3);
-    st.q = read_vector(in, in.field(s, "q"), "experience.solved[].q", n);
+    st.q = within_limits(in, robot, read_vector(in, in.field(s, "q"), "experience.solved[].q", n),
+                         "experience.solved[" + std::to_string(e.solved.size()) + "].q");
     st.tip = read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3);
     if (version == 1) {
       e.memory.add(st.q, st.tip);
@@ -314,6 +329,7 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
       }
     }
     e.solved.push_back(std::move(st));
+    if (e.solved.size() > e.memory.capacity()) e.solved.pop_front();  // the last memory_capacity, as solve_sequence keeps
   }
   if (version >= 2) {
     read_memory(ex, in, robot, e);

@@ -378,3 +378,28 @@ def test_memory_capacity_has_a_documented_cap_named_in_its_error():
     with pytest.raises(ValueError, match=r"^memory_capacity must be <= 500000, got 500001$"):
         mik.SolverConfig(memory_capacity=500_001)
     assert mik.SolverConfig(memory_capacity=500_000).memory_capacity == 500_000
+
+
+def test_for_robot_sizes_actions_by_the_joints_whose_range_is_not_degenerate_and_warns(caplog):
+    # Issue 21, item 7: one joint of a function Baxter restricted to +-0.01 rad gave every
+    # joint a largest action of 0.0011 rad (median samples 55 -> 8,440, 2 of 10 targets missed).
+    import logging
+
+    baxter = mik.Robot.baxter_left_arm()
+    lower, upper = baxter.lower.copy(), baxter.upper.copy()
+
+    def baxter_fk(q):
+        return baxter.fk(q)
+
+    def arm(lo, hi):
+        return mik.Robot.from_function(baxter_fk, lo, hi, names=baxter.joint_names, origin=baxter.origin,
+                                       reach=baxter.reach, name="function-baxter")
+
+    wide = mik.SolverConfig.for_robot(arm(lower, upper))
+    j = baxter.joint_names.index("left_e0")
+    lower[j], upper[j] = -0.01, 0.01
+    with caplog.at_level(logging.WARNING, logger="marl_ik_cpp"):
+        narrow = mik.SolverConfig.for_robot(arm(lower, upper))
+    assert narrow.actions == wide.actions
+    assert max(narrow.actions) > 0.1
+    assert "robot 'function-baxter': joint 'left_e0' has a range of 0.02, less than 1 % of the widest" in caplog.text

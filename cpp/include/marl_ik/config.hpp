@@ -43,6 +43,7 @@ struct Interval {                              ///< a finite number in an interv
   bool lo_open, hi_open;
 };
 struct Positive {};                            ///< a finite number > 0
+struct AtLeastNumber { double min; const char* why; };  ///< a finite number > 0 and >= min; why: the reason
 struct NonNegative { const char* zero_means; };  ///< a finite number >= 0; zero_means: e.g. "no limit"
 struct Increments {};                          ///< a non-empty list of finite, distinct numbers
 }  // namespace rule
@@ -114,6 +115,10 @@ struct SolverConfig {
   bool memory = true;                 ///< solve_sequence starts from the remembered observation nearest the target
   bool surrogate = true;              ///< solve_sequence fits a forward model to its observations (arm classes, surrogate.hpp)
   int memory_capacity = 200000;       ///< observations solve_sequence remembers at most (the oldest are forgotten)
+  /// The smallest target_radius [m]: 1e-12 (a picometre; double-precision FK of an arm of
+  /// metres resolves about 1e-15 m, and a radius of 1e-200 used to end every solve diverged).
+  static constexpr double kMinTargetRadius = 1e-12;
+  static constexpr const char* kMinTargetRadiusWhy = "a smaller radius is below what FK in double precision resolves";
   /// The largest memory_capacity: 500,000 observations (about 175 MB of memory for Baxter,
   /// 500 bytes each in a solver file: 250 MB, within Solver::kMaxFileBytes).
   static constexpr int kMaxMemoryCapacity = 500000;
@@ -152,8 +157,11 @@ struct SolverConfig {
                                              "Joint increments [rad or m]: non-empty, finite, distinct."});
     v(Field<int, AtLeast>{"episodes", &C::episodes, {1}, "Episodes per target (>= 1)."});
     v(Field<int, AtLeast>{"steps", &C::steps, {1}, "Actions per episode (>= 1)."});
-    v(Field<double, Positive>{"target_radius", &C::target_radius, {}, "[m] goal radius (> 0)."});
-    v(Field<double, Positive>{"reward_quantum", &C::reward_quantum, {}, "[m] distance per reward level (> 0)."});
+    v(Field<double, AtLeastNumber>{"target_radius", &C::target_radius, {kMinTargetRadius, kMinTargetRadiusWhy},
+                                   "[m] goal radius (>= 1e-12)."});
+    v(Field<double, Positive>{"reward_quantum", &C::reward_quantum, {},
+                              "[m] distance per reward level (> 0; the Solver refuses one for which the reach "
+                              "spans more than divergence_limit levels)."});
     v(Field<bool, Any>{"reward_guided", &C::reward_guided, {},
                        "Start episodes from the best pose and halve epsilon on each improvement."});
     v(Field<int, AtLeast>{"greedy_after", &C::greedy_after, {1}, "K: epsilon = 0 after K goal hits (>= 1)."});
@@ -214,7 +222,9 @@ struct SolverConfig {
   /// The default config for any robot: paper_planar() for planar arms (r_max = the
   /// arm's reach), paper_baxter() for 3-D KDL chains, and for other 3-D arms (continuum,
   /// function) paper_baxter() with the increments scaled to the narrowest actuator range
-  /// (largest = 0.175 / pi of it; function arms also take given ranges R in [0, reach],
+  /// (largest = 0.175 / pi of it; a range below 1 % of the widest is degenerate: left out of
+  /// the narrowest, with a warning through log.hpp, that joint's steps then clamped at its
+  /// limits, so it is nearly locked; function arms also take given ranges R in [0, reach],
   /// theta in [0, pi] so that no fk call is spent on an estimate; docs/arms.md).
   /// Every surface uses it when no preset is named.
   static SolverConfig for_robot(const Robot& robot);
@@ -247,6 +257,7 @@ void check(const char* name, int value, const AtLeast& r);
 void check(const char* name, const std::array<int, 3>& value, const EachAtLeast& r);
 void check(const char* name, double value, const Interval& r);
 void check(const char* name, double value, const Positive& r);
+void check(const char* name, double value, const AtLeastNumber& r);
 void check(const char* name, double value, const NonNegative& r);
 void check(const char* name, const std::vector<double>& value, const Increments& r);
 template <typename T>
