@@ -45,6 +45,7 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
       arm.p = ws.fk.position(arm.q);
+      check_rest_tip_within_reach(robot_, arm.p);
       ex.memory.add(arm.q, arm.p);
       if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;
@@ -65,6 +66,7 @@ std::vector<SolveResult> Solver::solve_sequence(const Eigen::MatrixXd& targets, 
     ex.q = r.q;
     ex.tip = r.position;
     if (r.reached) ex.solved.push_back({target, r.q, r.position});
+    if (ex.solved.size() > static_cast<std::size_t>(config_.memory_capacity)) ex.solved.pop_front();  // bounded
     results[i] = std::move(r);
   }
   return results;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -24,7 +25,7 @@ struct SolvedTarget {
 
 /// The state solve_sequence carries between targets (and save/load persist).
 struct Experience {
-  std::vector<SolvedTarget> solved;  ///< every target reached so far, in order
+  std::deque<SolvedTarget> solved;   ///< the targets reached, in order: the last memory_capacity of them
   bool arm_known = false;            ///< q and tip below are where the arm is now
   Eigen::VectorXd q;                 ///< the arm's pose [rad or m], size n_joints
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();       ///< its tip, as last observed [m]
