@@ -2,6 +2,7 @@
 # libFuzzer runs of the fuzz targets in tests/fuzz (docs/reliability.md):
 #   fuzz_urdf  Robot::from_urdf_string on arbitrary URDF text
 #   fuzz_cli   the marl_ik argument parser, robot specs and the target-file reader
+#   fuzz_solver  the solver-file loader (Solver::from_json, what Solver::load parses)
 # Built by Debian's clang in build/fuzz, the core included (a clang-built copy
 # of marl_ik_core), with -fsanitize=fuzzer,address,undefined. Each target runs
 # for FUZZ_SECONDS (default and CI maximum 60) from the seed corpus in
@@ -49,14 +50,14 @@ bounded 300 cmake -S . -B "$dir" "${generator[@]}" \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link $san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DMARL_IK_BUILD_TESTS=OFF -DMARL_IK_BUILD_PYTHON=OFF -DMARL_IK_BUILD_APPS=OFF \
   -DMARL_IK_BUILD_FUZZERS=ON "${extra_cmake[@]}"
-bounded 900 cmake --build "$dir" -j "$jobs" --target fuzz_urdf fuzz_cli
+bounded 900 cmake --build "$dir" -j "$jobs" --target fuzz_urdf fuzz_cli fuzz_solver
 echo "fuzz.sh: built in $((SECONDS - start))s"
 
 # --- run -----------------------------------------------------------------------
 export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 failed=()
-for target in urdf cli; do
+for target in urdf cli solver; do
   work="$dir/work/$target"
   findings="$dir/findings"
   mkdir -p "$work" "$findings"
