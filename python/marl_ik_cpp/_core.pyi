@@ -242,10 +242,11 @@ class Robot:
         A named continuum arm: 'stiff_flop' (3 x 50 mm, 9 chamber lengths), '2x40' or '3x40' (40 mm sections, theta in [0, pi/2]).
         """
     @staticmethod
-    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex = 3, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None, dim: typing.SupportsInt | typing.SupportsIndex | None = None, returns: str = 'position') -> Robot:
+    def from_function(fk: typing.Any, lower: typing.Any, upper: typing.Any, *, rest: typing.Any = None, names: collections.abc.Sequence[str] | None = None, dims: typing.SupportsInt | typing.SupportsIndex | None = None, origin: typing.Any = None, reach: typing.SupportsFloat | typing.SupportsIndex | None = None, name: str | None = None, dim: typing.SupportsInt | typing.SupportsIndex | None = None, returns: str = 'position') -> Robot:
         """
         An arm whose forward kinematics is a Python callable fk(q) -> tip [m], shape (3,) (or (2,) when
-        dims = 2; dim is another name for dims); q is a float64 array of shape (n_joints,) with
+        dims = 2; default 3; dim is another name for dims, and both must agree); fk must return real numbers
+        (strings, bools and complex numbers are refused), each within 1e6 m; q is a float64 array of shape (n_joints,) with
         n_joints = len(lower). fk may run a simulator or move real hardware. Solves call it with the
         GIL held only around the call; its exceptions end the solve and reach the caller. Solves on it
         run one at a time (concurrent is False), also in solve_many. Without origin / reach they are
@@ -709,7 +710,7 @@ class SolverConfig:
     @property
     def memory_capacity(self) -> int:
         """
-        Observations solve_sequence remembers at most; beyond it the oldest are forgotten.
+        Observations solve_sequence remembers at most, in [1, 500000]; beyond it the oldest are forgotten.
         """
     @memory_capacity.setter
     def memory_capacity(self, arg1: typing.Any) -> None:
@@ -781,7 +782,7 @@ class SolverConfig:
     @property
     def reward_quantum(self) -> float:
         """
-        [m] distance per reward level (> 0).
+        [m] distance per reward level (> 0; the Solver refuses one for which the reach spans more than divergence_limit levels).
         """
     @reward_quantum.setter
     def reward_quantum(self, arg1: typing.Any) -> None:
@@ -813,7 +814,7 @@ class SolverConfig:
     @property
     def target_radius(self) -> float:
         """
-        [m] goal radius (> 0).
+        [m] goal radius (>= 1e-12).
         """
     @target_radius.setter
     def target_radius(self, arg1: typing.Any) -> None:
@@ -1022,10 +1023,11 @@ class Solver:
     Multi-agent Sarsa(lambda) IK solver for one robot and config.
     """
     cores: typing.ClassVar[int] = 2
+    max_file_bytes: typing.ClassVar[int] = 536870912
     @staticmethod
     def load(path: os.PathLike | str | bytes) -> Solver:
         """
-        The solver save() wrote; solve_sequence carries on exactly as it would have.
+        The solver save() wrote; solve_sequence carries on exactly as it would have. Reads at most max_file_bytes; ValueError names the file and the field that is wrong.
         """
     def __copy__(self) -> Solver:
         ...
@@ -1045,7 +1047,7 @@ class Solver:
         """
     def save(self, path: os.PathLike | str | bytes) -> None:
         """
-        Write the solver to a JSON file: its robot by content, its config and what solve_sequence has learnt (a robot from a Python function cannot be saved).
+        Write the solver to a JSON file: its robot by content, its config and what solve_sequence has learnt (a robot from a Python function cannot be saved). An existing file is replaced at once (keeping its permissions), a symlink's target replaced, a device or FIFO written through; OSError (FileNotFoundError, PermissionError, ...) gives the system's reason.
         """
     def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> SolveResult:
         """
