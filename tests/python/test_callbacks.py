@@ -9,6 +9,7 @@ import sys
 import textwrap
 
 import pytest
+from conftest import interrupt_child
 
 # The child: a 3-joint planar arm behind a Python fk that, at its 5th call inside the
 # sequence, runs CALL on its own solver and prints what happened; then the sequence ends.
@@ -105,3 +106,35 @@ def test_another_thread_reading_the_solver_while_a_sequence_runs_waits_for_it() 
         pytest.fail("a thread reading solved_targets deadlocked the sequence")
     assert out.returncode == 0, out.stdout + out.stderr
     assert "finished 3 reads True True" in out.stdout, out.stdout
+
+
+_SEQUENCE_CTRL_C = textwrap.dedent(
+    """
+    import signal, sys, threading, time
+    import marl_ik_cpp as mik
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    planar = mik.Robot.planar(n_joints=3)
+    solver = None
+    def fk(q):
+        try:
+            solver.solved_targets  # re-enters its solver at every call: the hang of issue 21
+        except RuntimeError:
+            pass
+        time.sleep(0.002)
+        return planar.fk(q)
+    arm = mik.Robot.from_function(fk, planar.lower, planar.upper, dims=2, origin=[0, 0, 0], reach=1.0)
+    solver = mik.Solver(arm, mik.SolverConfig.for_robot(arm).replace(target_radius=1e-9, max_evaluations=0))
+    print("solving", flush=True)
+    try:
+        solver.solve_sequence([[0.31, -0.52]] * 1000, seed=0)
+    except KeyboardInterrupt:
+        print(f"interrupted {time.perf_counter():.6f} threads {threading.active_count()}", flush=True)
+        sys.exit(0)
+    sys.exit(1)
+    """
+)
+
+
+def test_ctrl_c_stops_a_sequence_whose_fk_re_enters_its_solver():
+    # The re-entering fk used to deadlock the sequence: only SIGKILL ended it.
+    assert interrupt_child(_SEQUENCE_CTRL_C, "", after=0.3) < 0.5
