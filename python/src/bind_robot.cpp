@@ -101,7 +101,7 @@ struct PythonPoseFk {
     Array a;
     if (!real_array(out, a) || a.ndim() != 2) {
       throw std::invalid_argument("fk function '" + name + "' of robot '" + robot + "' must return the 4 x 4 tip "
-                                  "frame (returns='pose'), real numbers, got " + returned(out));
+                                  "frame (returns='pose'), got " + returned(out) + "; its entries real numbers");
     }
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     return Eigen::Map<const RowMajor>(a.data(), a.shape(0), a.shape(1));
