@@ -12,6 +12,7 @@
 #include <cstring>
 #include <mutex>
 #include <sstream>
+#include <typeinfo>
 
 #include "marl_ik/errors.hpp"
 #include "marl_ik/output_file.hpp"
@@ -381,6 +382,9 @@ Solver Solver::from_json(const std::string& text, const std::string& source) {
     return from_document(text, source);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(json::printable(e.what()));  // a message quoting the file stays valid UTF-8
+  } catch (const std::runtime_error& e) {  // the robot's URDF errors quote the parser
+    if (typeid(e) != typeid(std::runtime_error)) throw;
+    throw std::runtime_error(json::printable(e.what()));
   }
 }
 
