@@ -33,7 +33,9 @@ ObservationMemory::ObservationMemory(double cell, std::size_t capacity) : cell_(
 }
 
 ObservationMemory::Key ObservationMemory::key(const Eigen::Vector3d& p) const {
-  auto c = [&](double v) { return static_cast<long long>(std::floor(v / cell_)); };
+  // Clamped so that the cast is defined for any finite tip (callers keep tips within
+  // Robot::kMaxReach; the cells beyond 2^62 are one cell each way).
+  auto c = [&](double v) { return static_cast<long long>(std::clamp(std::floor(v / cell_), -0x1p62, 0x1p62)); };
   return {c(p.x()), c(p.y()), c(p.z())};
 }
 

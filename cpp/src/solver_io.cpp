@@ -230,6 +230,18 @@ Eigen::VectorXd within_limits(const json::Reader& in, const Robot& robot, Eigen:
   return q;
 }
 
+/// `p` (what names it), an observed tip [m]: within Robot::kMaxReach of the origin in every
+/// coordinate, as FunctionModel checks fk returns (the memory's grid would overflow beyond).
+Eigen::Vector3d observed_tip(const json::Reader& in, const Eigen::Vector3d& p, const std::string& what) {
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(p[i]) <= Robot::kMaxReach)) {
+      in.fail(what + "[" + std::to_string(i) + "] = " + json::number(p[i]) + " is beyond " +
+              json::number(Robot::kMaxReach) + " m (Robot::kMaxReach): no arm's tip");
+    }
+  }
+  return p;
+}
+
 /// The learners' weights of experience_json() into `agents` (reset first).
 void read_learners(const json::Value& ex, const json::Reader& in, std::vector<JointAgent>& agents) {
   const auto& learners = in.list(in.field(ex, "learners"), "experience.learners");
@@ -259,8 +271,8 @@ void read_memory(const json::Value& ex, const json::Reader& in, const Robot& rob
       in.fail("experience.memory[] must have " + std::to_string(plain) + " or " + std::to_string(with_jacobian) +
               " numbers, got " + std::to_string(v.size()));
     }
-    e.memory.add(within_limits(in, robot, v.head(n), "experience.memory[" + std::to_string(e.memory.added()) + "].q"),
-                 v.segment<3>(n));
+    const std::string entry = "experience.memory[" + std::to_string(e.memory.added()) + "]";
+    e.memory.add(within_limits(in, robot, v.head(n), entry + ".q"), observed_tip(in, v.segment<3>(n), entry + ".tip"));
     if (v.size() == with_jacobian) {
       e.memory.annotate_newest(Eigen::Map<const Eigen::MatrixXd>(v.data() + n + 3, n_active, dims).transpose());
     }
@@ -307,10 +319,10 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
   e.arm_known = in.boolean(in.field(ex, "arm_known"), "experience.arm_known");
   if (e.arm_known) {
     e.q = within_limits(in, robot, read_vector(in, in.field(ex, "q"), "experience.q", n), "experience.q");
-    e.tip = read_vector(in, in.field(ex, "tip"), "experience.tip", 3);
+    e.tip = observed_tip(in, read_vector(in, in.field(ex, "tip"), "experience.tip", 3), "experience.tip");
   }
   if (const json::Value* t = ex.find("rest_tip")) {
-    e.rest_tip = read_vector(in, *t, "experience.rest_tip", 3);
+    e.rest_tip = observed_tip(in, read_vector(in, *t, "experience.rest_tip", 3), "experience.rest_tip");
     e.rest_tip_known = true;
   }
   if (const json::Value* j = ex.find("jacobian")) {
@@ -321,7 +333,8 @@ void read_experience(const json::Value& ex, const json::Reader& in, const Robot&
     st.target = read_vector(in, in.field(s, "target"), "experience.solved[].target", 3);
     st.q = within_limits(in, robot, read_vector(in, in.field(s, "q"), "experience.solved[].q", n),
                          "experience.solved[" + std::to_string(e.solved.size()) + "].q");
-    st.tip = read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3);
+    st.tip = observed_tip(in, read_vector(in, in.field(s, "tip"), "experience.solved[].tip", 3),
+                          "experience.solved[" + std::to_string(e.solved.size()) + "].tip");
     if (version == 1) {
       e.memory.add(st.q, st.tip);
       if (e.surrogate) e.surrogate->add(st.q, st.tip);

@@ -99,7 +99,7 @@ def test_a_loaded_experience_with_q_outside_the_limits_is_refused_naming_the_ent
     arm = mik.Robot.planar(n_joints=3)
     solver = mik.Solver(arm, mik.SolverConfig.for_robot(arm).replace(target_radius=0.001))
     solver.solve_sequence([[0.5, 0.3]], seed=0)
-    doc = json.loads(solver.to_json() if hasattr(solver, "to_json") else _saved(solver, tmp_path))
+    doc = json.loads(_saved(solver, tmp_path))
     doc["experience"]["memory"][1][2] = 100.0
     path = tmp_path / "far.solver"
     path.write_text(json.dumps(doc))
@@ -117,3 +117,18 @@ def _saved(solver: mik.Solver, tmp_path) -> str:
     path = tmp_path / "saved.solver"
     solver.save(path)
     return path.read_text()
+
+
+def test_a_loaded_tip_beyond_a_million_metres_is_refused_naming_the_entry(tmp_path):
+    # Found by fuzz_solver (UBSan): a remembered tip of 1e19 m overflowed the memory grid's
+    # cell index (tests/fuzz/regressions/solver/ub_memory_tip_beyond_long_long.solver).
+    arm = mik.Robot.planar(n_joints=3)
+    solver = mik.Solver(arm, mik.SolverConfig.for_robot(arm).replace(target_radius=0.001))
+    solver.solve_sequence([[0.5, 0.3]], seed=0)
+    doc = json.loads(_saved(solver, tmp_path))
+    doc["experience"]["memory"][1][3] = 1e19  # q0..q2, then the tip
+    path = tmp_path / "far_tip.solver"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match=r"experience\.memory\[1\]\.tip\[0\] = 1e\+19 is beyond 1e\+06 m "
+                                         r"\(Robot::kMaxReach\): no arm's tip"):
+        mik.Solver.load(path)
