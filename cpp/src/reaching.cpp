@@ -21,6 +21,11 @@ constexpr int kModelTries = 3;
 constexpr double kModelTolerance = 1e-2;
 /// Uniform seeds tried on the model when the arm's and the memory's do not lead to the target.
 constexpr int kModelRestarts = 64;
+/// Drift check (sensor noise): a re-observed tip this many sensor_noise plus kDriftFloor [m]
+/// from the remembered one means the arm has drifted (about 1 in 2000 false alarms for
+/// two single observations, whose difference has sigma sqrt(2) per coordinate).
+constexpr double kDriftSigmas = 6.0;
+constexpr double kDriftFloor = 1e-5;
 
 Eigen::VectorXd uniform_pose(const Robot& robot, Rng& rng) {
   Eigen::VectorXd q = robot.rest();
@@ -109,6 +114,7 @@ ControllerSettings controller_settings(const SolverConfig& c) {
   s.trust_radius = c.trust_radius;
   s.patience = c.controller_patience;
   s.restarts = c.controller_restarts;
+  s.sensor_noise = c.sensor_noise;
   return s;
 }
 
@@ -156,20 +162,21 @@ bool start_from_model(const ReachingInputs& in, SurrogateModel& model, Observati
                       ArmSession& session, const Eigen::VectorXd& unit, ControllerStart& start) {
   if (fit_due(model)) model.fit();
   Eigen::VectorXd q;
-  if (!model.ready() || !answer_on_model(in.robot, model, memory, in.target, session.arm().q, unit,
-                                         kModelTolerance * in.config.target_radius, in.rng, q)) {
+  const Eigen::Vector3d& target = in.task.target().position;
+  if (!model.ready() || !answer_on_model(in.robot, model, memory, target, session.arm().q, unit,
+                                         kModelTolerance * in.task.radius(), in.rng, q)) {
     return false;
   }
   Eigen::MatrixXd jac;
   double miss = std::numeric_limits<double>::infinity();
   for (int k = 0; k < kModelTries && !session.done(); ++k) {
-    const Eigen::Vector3d p = session.observe(q);
+    const Eigen::Vector3d p = session.observe(q).p;
     model.predict(q, jac);
     session.annotate(jac);
-    const double m = (p - in.target).norm();
+    const double m = (p - target).norm();
     if (session.done() || !(m < 0.5 * miss)) break;
     miss = m;
-    const Eigen::Vector3d aim = in.target - (p - model.predict(q));
+    const Eigen::Vector3d aim = target - (p - model.predict(q));
     double distance = 0.0;
     q = solve_on_model(in.robot, model, aim, q, unit, distance);
   }
@@ -178,13 +185,37 @@ bool start_from_model(const ReachingInputs& in, SurrogateModel& model, Observati
   return true;
 }
 
+/// Observes the arm's remembered tip again; if it moved by more than the drift threshold
+/// (drift_check, or a few sigma of the sensor noise), what the sequence remembered is stale:
+/// the memory, the learnt model, the solved targets and the Jacobian estimates are forgotten.
+void check_drift(const SolverConfig& c, Experience& ex, ArmSession& session, const ArmState& arm,
+                 ControllerStart& start) {
+  const Eigen::Vector3d remembered = arm.p;
+  const double threshold = c.drift_check > 0.0 ? c.drift_check : kDriftSigmas * c.sensor_noise + kDriftFloor;
+  const TipObservation o = session.observe(arm.q);
+  if ((o.p - remembered).head(session.dims()).norm() > threshold) {
+    ex.memory.clear();
+    if (ex.surrogate) ex.surrogate->clear();
+    ex.jacobian.resize(0, 0);
+    ex.solved.clear();
+    start.jacobian.resize(0, 0);
+    ex.memory.add(arm.q, o.p);
+  } else if (start.jacobian.cols() > 0) {
+    session.annotate(start.jacobian);
+  }
+}
+
 }  // namespace
 
 ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   const Robot& robot = in.robot;
   const SolverConfig& c = in.config;
   Experience* ex = in.experience;
-  ArmSession session(robot, in.fk, arm, best, in.target, c.target_radius, c.max_evaluations, in.must_stop);
+  ArmSession session(robot, in.fk, arm, best, in.task, c.max_evaluations, in.must_stop);
+  session.set_sensing(Sensing(c, in.task.rows() == 2 ? 2 : 3));
+  const Eigen::Vector3d& target = in.task.target().position;
+  // The memory and the learnt model are of positions: oriented targets use neither.
+  if (in.task.oriented()) ex = nullptr;
   if (ex) {
     session.on_observation = [ex](const Eigen::VectorXd& q, const Eigen::Vector3d& p) {
       ex->memory.add(q, p);
@@ -192,9 +223,11 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     };
     session.on_jacobian = [ex](const Eigen::MatrixXd& jac) { ex->memory.annotate_newest(jac); };
   }
-  Controller controller(robot, controller_settings(c));
+  ControllerSettings settings = controller_settings(c);
+  settings.reach = robot.reach();
+  Controller controller(robot, settings);
   const int dims = session.dims();
-  ControllerStart start{arm.q, arm.p, Eigen::MatrixXd()};
+  ControllerStart start{arm.q, arm.p, Eigen::MatrixXd(), arm.R};
   if (ex && ex->jacobian.rows() == dims && ex->jacobian.cols() == robot.n_active()) start.jacobian = ex->jacobian;
   std::vector<ControllerStart> restarts;
   const auto finish = [&]() {
@@ -202,8 +235,16 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     return session.stopped() ? ReachingEnd::Stopped : ReachingEnd::Budget;
   };
   if (session.done()) return finish();
+  // Drift: under sensor noise (or with drift_check set) the arm's remembered tip is
+  // observed again; one that moved by more than the threshold makes what the sequence has
+  // remembered stale: the memory, the learnt model and the Jacobian estimate are forgotten.
+  if (ex && !std::isfinite(best.score) && (c.sensor_noise > 0.0 || c.drift_check > 0.0)) {
+    check_drift(c, *ex, session, arm, start);
+    if (session.done()) return finish();
+  }
   // A remembered tip within the radius is confirmed by observing it (never reached from memory alone).
-  if (!std::isfinite(best.distance) && (arm.p - in.target).norm() <= c.target_radius) {
+  // An oriented target needs the tip frame where the arm stands, observed, before any step.
+  if (!std::isfinite(best.score) && (in.task.oriented() || in.task.reached(TipObservation{arm.p, arm.R}))) {
     session.observe(arm.q);
     if (start.jacobian.cols() > 0) session.annotate(start.jacobian);
     if (session.done()) return finish();
@@ -220,15 +261,15 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
     // nearest (with its own Jacobian estimate), if it is nearer than where the arm is.
     // Far apart ones become the restarts.
     ControllerStart remembered;
-    if (start_from_memory(robot, ex->memory, in.target, controller.unit(), dims, remembered, restarts) &&
-        !from_model && ((remembered.p - in.target).norm() < (arm.p - in.target).norm() || start.jacobian.cols() == 0)) {
+    if (start_from_memory(robot, ex->memory, target, controller.unit(), dims, remembered, restarts) &&
+        !from_model && ((remembered.p - target).norm() < (arm.p - target).norm() || start.jacobian.cols() == 0)) {
       start = remembered;
       from_memory = true;
     }
   }
   if (!from_model && !from_memory && in.approach) {  // the learners first, then the controller from their best
     if (!in.approach(arm, best) || session.done()) return finish();
-    start = {best.q, best.p, Eigen::MatrixXd()};
+    start = {best.q, best.p, Eigen::MatrixXd(), best.R};
   }
   if (ex) restarts.push_back({robot.rest(), ex->rest_tip, Eigen::MatrixXd()});  // then the rest pose, probed
   controller.run(session, start, std::move(restarts), in.rng);

@@ -42,9 +42,15 @@ inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3
 /// and the team of agents. Agents are reset between solves, which costs only
 /// the features the last solve visited.
 struct Solver::Workspace {
-  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) {}
+  explicit Workspace(const Solver& solver) : fk(solver.robot()), learner(make_learner(solver)) { sense(solver); }
   /// A copy of other's learners with a workspace of its own for FK.
-  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {}
+  Workspace(const Solver& solver, const Workspace& other) : fk(solver.robot()), learner(other.learner) {
+    sense(solver);
+  }
+  /// Under sensor noise a lost measurement (NaN from fk) is retried, not an error.
+  void sense(const Solver& solver) {
+    if (solver.config().sensor_noise > 0.0) fk.set_lost_retries(ForwardKinematics::kLostRetries);
+  }
   ForwardKinematics fk;
   SarsaTeam learner;
 };
@@ -71,5 +77,16 @@ struct Solver::Sequence {
   Workspace ws;
 };
 
+
+struct Sensing;
+class Task;
+
+namespace detail {
+/// The result's pose fields from the best pose: q, position, errors, reached (under sensor
+/// noise: confirmed, with the estimate's standard error, observations, `lost`
+/// measurements and the reason of an unconfirmed end). solve_result.cpp.
+void write_best(SolveResult& res, const Task& task, const BestPose& best, const SolverConfig& c,
+                const Sensing& sensing, long long lost);
+}  // namespace detail
 
 }  // namespace marl_ik

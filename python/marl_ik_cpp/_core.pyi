@@ -8,7 +8,11 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['CorrectionSettings', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
+__all__: list[str] = ['CorrectionSettings', 'LostMeasurement', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
+class LostMeasurement(ValueError):
+    """
+    A non-finite tip (NaN) from an arm's fk: the tracker lost the marker. A ValueError; with SolverConfig.sensor_noise > 0 solves retry it and count it (lost_measurements).
+    """
 class Status:
     """
     Outcome of a solve.
@@ -596,6 +600,14 @@ class SolverConfig:
     def attempts(self, arg1: typing.Any) -> None:
         ...
     @property
+    def confidence(self) -> float:
+        """
+        sensor_noise > 0: the confidence at which a reached tip is truly within the radius, in (0.5, 1).
+        """
+    @confidence.setter
+    def confidence(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def controller_patience(self) -> int:
         """
         Controller steps without a 0.1 % gain before it re-probes, then restarts (>= 1).
@@ -626,6 +638,14 @@ class SolverConfig:
         """
     @divergence_limit.setter
     def divergence_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drift_check(self) -> float:
+        """
+        [m] solve_sequence: a remembered tip that far from the tip observed again at its pose means the arm has drifted: the memory, the learnt model and the Jacobian estimate are forgotten (0 = 6 x sensor_noise + 10 um).
+        """
+    @drift_check.setter
+    def drift_check(self, arg1: typing.Any) -> None:
         ...
     @property
     def episodes(self) -> int:
@@ -684,6 +704,14 @@ class SolverConfig:
     def lambda_(self, arg1: typing.Any) -> None:
         ...
     @property
+    def max_confirmations(self) -> int:
+        """
+        sensor_noise > 0: observations of one pose at most to confirm or refute that it is within the radius (>= 2).
+        """
+    @max_confirmations.setter
+    def max_confirmations(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def max_evaluations(self) -> int:
         """
         FK evaluations of one precise solve at most (0 = no limit); then not_reached.
@@ -730,6 +758,22 @@ class SolverConfig:
         """
     @offsets.setter
     def offsets(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def orientation_scale(self) -> float:
+        """
+        [m/rad] pose and direction targets: the length a radian of orientation error weighs as in the controller's error and the learners' reward.
+        """
+    @orientation_scale.setter
+    def orientation_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def orientation_tolerance(self) -> float:
+        """
+        [rad] pose and direction targets: the largest orientation error reached, in (0, pi] (default 0.5 degree).
+        """
+    @orientation_tolerance.setter
+    def orientation_tolerance(self, arg1: typing.Any) -> None:
         ...
     @property
     def precise_learners(self) -> bool:
@@ -786,6 +830,14 @@ class SolverConfig:
         """
     @reward_quantum.setter
     def reward_quantum(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sensor_noise(self) -> float:
+        """
+        [m] standard deviation of the tip measurement per coordinate (0 = exact, the default). Above 0: reached means confirmed at `confidence` by repeated observations of the final pose; NaN from fk is a lost measurement, retried.
+        """
+    @sensor_noise.setter
+    def sensor_noise(self, arg1: typing.Any) -> None:
         ...
     @property
     def steps(self) -> int:
@@ -903,6 +955,11 @@ class SolveResult:
         Actions taken over all episodes.
         """
     @property
+    def angle_error(self) -> float:
+        """
+        Pose and direction targets: the orientation error at q [rad]; 0 for positions.
+        """
+    @property
     def attempts(self) -> int:
         """
         Attempts made (config.attempts is the most).
@@ -915,7 +972,12 @@ class SolveResult:
     @property
     def error(self) -> float:
         """
-        |position - target| [m].
+        |position - target| [m]; under sensor noise the estimate from the observations of q (their mean, bias-corrected; docs/sensing.md).
+        """
+    @property
+    def error_sd(self) -> float:
+        """
+        Standard error of error [m]: sensor_noise / sqrt(observations_of_final); 0 if exact.
         """
     @property
     def fk_evaluations(self) -> int:
@@ -936,6 +998,21 @@ class SolveResult:
         Sum over every motion of |dq|_1 [rad or m]: learning steps, returns to the best pose, probes and finish steps.
         """
     @property
+    def lost_measurements(self) -> int:
+        """
+        Sensor noise: fk calls that returned NaN and were retried (counted in fk_evaluations).
+        """
+    @property
+    def observations_of_final(self) -> int:
+        """
+        Observations of q behind position and error (1 when measurements are exact).
+        """
+    @property
+    def oriented(self) -> bool:
+        """
+        True if the target was a pose or a direction.
+        """
+    @property
     def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Tip position at q [m], shape (3,).
@@ -953,7 +1030,17 @@ class SolveResult:
     @property
     def reached(self) -> bool:
         """
-        error <= target_radius.
+        error <= target_radius (and, for poses and directions, angle_error <= orientation_tolerance); under sensor noise: confirmed by repeated observations at config.confidence.
+        """
+    @property
+    def reason(self) -> str:
+        """
+        Why a noisy solve is not reached although it got close (empty otherwise).
+        """
+    @property
+    def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose and direction targets: the tip's rotation at q, shape (3, 3); the identity for positions.
         """
     @property
     def seconds(self) -> float:
@@ -1049,16 +1136,19 @@ class Solver:
         """
         Write the solver to a JSON file: its robot by content, its config and what solve_sequence has learnt (a robot from a Python function cannot be saved). An existing file is replaced at once (keeping its permissions), a symlink's target replaced, a device or FIFO written through; OSError (FileNotFoundError, PermissionError, ...) gives the system's reason.
         """
-    def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> SolveResult:
+    def solve(self, target: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, direction: typing.Any = None) -> SolveResult:
         """
-        Solve for target [m], shape (3,) or (2,) for planar arms. The same seed gives the same result.
-        The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.
+        Solve for target: a position [m], shape (3,) or (2,) for planar arms; a pose, shape (4, 4) (a
+        homogeneous transform: reached within target_radius and orientation_tolerance); or a position
+        with direction, shape (3,), a vector the robot's tool axis must point along (it may spin about
+        it). Oriented targets need an arm with frames (Robot.has_orientation). The same seed gives the
+        same result. The GIL is released; Ctrl-C stops the solve within 0.5 s and raises KeyboardInterrupt.
         """
-    def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
+    def solve_many(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, directions: typing.Any = None) -> list[SolveResult]:
         """
-        Solve each row of targets, shape (N, 3) or (N, 2), with seed + i, on workers(threads, N) threads (threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. RuntimeError if a thread cannot be started.
+        Solve each target, shape (N, 3) or (N, 2), poses (N, 4, 4), or positions (N, 3) with directions (N, 3), with seed + i, on workers(threads, N) threads (threads = 0: all cores; more than the cores are capped). Equal to solving them one by one. RuntimeError if a thread cannot be started.
         """
-    def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> list[SolveResult]:
+    def solve_sequence(self, targets: typing.Any, *, seed: typing.SupportsInt | typing.SupportsIndex = 0, directions: typing.Any = None) -> list[SolveResult]:
         """
         Solve the targets, shape (N, 3) or (N, 2), in order as one arm would, carrying what was learnt from one target to the next (the pose, a memory of solved targets with their poses and Jacobian estimates, the learners). Target i uses seed + i. The experience persists across calls.
         """
@@ -1180,9 +1270,9 @@ class ReachTask:
     step of Solver.solve does. marl_ik_cpp.envs builds the Gymnasium and PettingZoo
     environments on it.
     """
-    def __init__(self, robot: Robot, config: SolverConfig | None = None) -> None:
+    def __init__(self, robot: Robot, config: SolverConfig | None = None, *, poses: bool = False) -> None:
         """
-        config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: SolverConfig.for_robot(robot).
+        config: actions, target_radius, reward_quantum and steps (the step limit) are used; None: SolverConfig.for_robot(robot). poses=True: a pose task (targets of shape (4, 4), reached within target_radius and orientation_tolerance; the observation adds orientation_scale x the rotation vector to the target's orientation); needs an arm with tip frames.
         """
     def __repr__(self) -> str:
         ...
@@ -1192,11 +1282,11 @@ class ReachTask:
         """
     def observation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        [tip (3) [m], target (3) [m], q (n_joints) [rad or m]].
+        [tip (3) [m], target (3) [m], q (n_joints) [rad or m]]; pose tasks [tip, target, orientation error (3) [m], q].
         """
     def reset(self, target: typing.Any, q: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        Starts an episode for target [m] at q (None: the rest pose). Returns the observation.
+        Starts an episode for target at q (None: the rest pose): a position [m], or for a pose task a pose, shape (4, 4) (checked as check_pose). Returns the observation.
         """
     def step(self, actions: typing.Any) -> tuple:
         """
@@ -1210,6 +1300,11 @@ class ReachTask:
     def actions(self) -> list[float]:
         """
         Joint increments [rad or m] an action index picks.
+        """
+    @property
+    def angle(self) -> float:
+        """
+        Pose tasks: the angle [rad] from the tip's orientation to the target's; else 0.
         """
     @property
     def distance(self) -> float:
@@ -1249,7 +1344,17 @@ class ReachTask:
     @property
     def observation_size(self) -> int:
         """
-        6 + n_joints.
+        6 + n_joints (pose tasks: 9 + n_joints).
+        """
+    @property
+    def orientation_bound(self) -> float:
+        """
+        Pose tasks: half-width [m] of the orientation error in the observation, pi x orientation_scale; 0 otherwise.
+        """
+    @property
+    def poses(self) -> bool:
+        """
+        True for a pose task.
         """
     @property
     def position_bound(self) -> float:
@@ -1287,9 +1392,19 @@ class ReachTask:
         Target [m], shape (3,).
         """
     @property
+    def target_rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose tasks: the target's rotation, shape (3, 3); else the identity.
+        """
+    @property
     def tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         Tip [m], shape (3,).
+        """
+    @property
+    def tip_rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        Pose tasks: the tip's rotation, shape (3, 3); else the identity.
         """
 class ReachBatch:
     """
@@ -1578,7 +1693,7 @@ def model_ik_solve(model: Robot, target: typing.Any, settings: ModelIkSettings =
     """
 def parse_targets(text: str, *, format: str = 'text', source: str = '<text>') -> numpy.typing.NDArray[numpy.float64]:
     """
-    Targets [m] of file content; format 'text', 'json' or 'npy'.
+    Targets of file content (as read_targets: shape (N, 2), (N, 3) or (N, 7)); format 'text', 'json' or 'npy'.
     """
 def perturbed_robot(nominal: Robot, perturbation: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> Robot:
     """
@@ -1594,7 +1709,8 @@ def quaternion_from_rotation(rotation: typing.Any) -> typing.Annotated[numpy.typ
     """
 def read_targets(path: os.PathLike | str | bytes) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).
+    Targets of a .csv/.txt, .json or .npy file (targets_file.hpp): positions [m], shape (N, 2) or (N, 3),
+    or poses x, y, z [m], qw, qx, qy, qz, shape (N, 7), each quaternion of norm within 1e-3 of 1.
     """
 def rotation_error(current: typing.Any, target: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """

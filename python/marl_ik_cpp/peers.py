@@ -10,9 +10,26 @@ poses, from the start), wall time.
 - :func:`cmaes_solve`: PyPI ``cmaes`` (``CMA``, sigma 0.3 rad by default, bounded by
   the limits, seeded).
 - :func:`nelder_mead_solve`: ``scipy.optimize.minimize(method="Nelder-Mead")`` with
-  bounds (xatol = fatol = 1e-7).
+  bounds (xatol = fatol = 1e-7). With ``stop_within_radius=False`` it runs to scipy's
+  own convergence instead, the rule of the benchmark ``bench/compare.py``
+  (xatol = fatol = 1e-6, maxiter = 200 x active joints, no budget).
 
-They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
+Every peer also takes pose and direction targets, like ``Solver.solve``: a (4, 4) target
+(position and orientation) or a position with ``direction=`` (the tool axis must point
+along it). Their residual is then the solver's: the position difference, then
+``orientation_scale`` [m/rad] times the rotation vector to the target's orientation (or
+times ``direction - tool axis``); they observe ``robot.fk_pose`` and stop when the
+position is within the radius and the angle within ``orientation_tolerance`` [rad].
+
+Under sensor noise (``sensor_noise`` [m] > 0, with ``confidence`` and ``max_confirmations``,
+the solver's fields) every peer stops by the solver's rule (docs/sensing.md): an
+observation within the radius + 3 sigma is observed again until the one-sided bound
+``|mean - target| + z sigma / sqrt(n)`` is within the radius (reached), the mean is clearly
+outside, or ``max_confirmations`` observations; glitches beyond 5 sigma of the median are
+dropped, and a NaN from fk (``LostMeasurement``) is retried and counted.
+
+This module is the one home of the peers: the experiments and the benchmarks (bench/)
+import them from here. They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
 """
 
 from __future__ import annotations
@@ -22,71 +39,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .peer_goal import (ORIENTATION_SCALE, ORIENTATION_TOLERANCE, PeerResult, Sensing, _confirm, _Goal,  # noqa: F401
+                        _Objective, _Reached, _sensing, _start)
+
 __all__ = ["PeerResult", "cmaes_solve", "nelder_mead_solve", "PEERS"]
 
 
-@dataclass
-class PeerResult:
-    """What a peer returns: the best pose found and what it cost."""
-
-    reached: bool
-    error: float  #: [m] best distance found
-    q: np.ndarray  #: [rad or m] the best pose, shape (n_joints,)
-    fk_evaluations: int
-    joint_travel: float  #: [rad or m]
-    seconds: float
-
-
-class _Reached(Exception):
-    pass
-
-
-class _Objective:
-    """Counts evaluations and travel; raises _Reached at the first one within the radius."""
-
-    def __init__(self, robot, target, radius, start, max_evaluations):
-        self.robot, self.target, self.radius = robot, np.asarray(target, dtype=float), float(radius)
-        self.active = np.asarray(robot.active_joints, dtype=int)
-        self.q = np.array(start, dtype=float)
-        self.prev = self.q[self.active].copy()
-        self.evaluations, self.travel = 0, 0.0
-        self.best_d, self.best_q = np.inf, self.q.copy()
-        self.max_evaluations = max_evaluations
-
-    def __call__(self, x) -> float:
-        if self.evaluations >= self.max_evaluations:
-            raise _Reached  # out of budget: stop the optimiser the same way
-        x = np.clip(np.asarray(x, dtype=float), self.robot.lower[self.active], self.robot.upper[self.active])
-        self.q[self.active] = x
-        d = float(np.linalg.norm(self.robot.fk(self.q) - self.target))
-        self.evaluations += 1
-        self.travel += float(np.abs(x - self.prev).sum())
-        self.prev = x
-        if d < self.best_d:
-            self.best_d, self.best_q = d, self.q.copy()
-        if d <= self.radius:
-            raise _Reached
-        return d
-
-    def result(self, t0: float) -> PeerResult:
-        return PeerResult(bool(self.best_d <= self.radius), self.best_d, self.best_q, self.evaluations, self.travel,
-                          time.perf_counter() - t0)
-
-
-def _start(robot, start):
-    return np.array(robot.rest if start is None else start, dtype=float)
-
-
 def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0.3, start=None,
-                max_evaluations: int = 20000) -> PeerResult:
+                max_evaluations: int = 20000, sensor_noise: float = 0.0, confidence: float = 0.95,
+                max_confirmations: int = 64, **orientation) -> PeerResult:
     """CMA-ES (PyPI ``cmaes``) from the rest pose (or `start`) with step size `sigma`
-    [rad or m], bounded by the joint limits; stops within `radius` [m] or after
-    `max_evaluations`."""
+    [rad or m], bounded by the joint limits; stops within `radius` [m] (under
+    `sensor_noise`: confirmed, see the module's doc) or after `max_evaluations`."""
     from cmaes import CMA
 
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, target, radius, q0, max_evaluations)
+    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations,
+                   sensing=_sensing(sensor_noise, confidence, max_confirmations, robot))
     lo, hi = robot.lower[f.active], robot.upper[f.active]
     span = hi - lo
     mean = np.clip(q0[f.active], lo + 1e-9 * span, hi - 1e-9 * span)
@@ -103,21 +73,31 @@ def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0
     return f.result(t0)
 
 
-def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluations: int = 20000,
-                      seed: int = 0) -> PeerResult:
+def nelder_mead_solve(robot, target, radius: float, *, start=None, max_evaluations: int | None = 20000,
+                      seed: int = 0, stop_within_radius: bool = True, tolerance: float = 1e-7,
+                      max_iterations: int | None = None, **orientation) -> PeerResult:
     """scipy's Nelder-Mead on the tip distance from the rest pose (or `start`), bounded
-    by the joint limits; stops within `radius` [m], at convergence (xatol = fatol =
-    1e-7) or after `max_evaluations`. `seed` is unused (it is deterministic)."""
+    by the joint limits; stops within `radius` [m] (unless stop_within_radius=False), at
+    convergence (xatol = fatol = `tolerance`), after `max_evaluations` (None: no budget) or
+    after `max_iterations` simplex iterations (None: max_evaluations). The result is the
+    best pose evaluated (with stop_within_radius=False that is scipy's answer). `seed` is
+    unused (it is deterministic).
+
+    The benchmark's rule (bench/compare.py): ``stop_within_radius=False, tolerance=1e-6,
+    max_evaluations=None, max_iterations=200 * robot.n_active``."""
     from scipy.optimize import minimize
 
     del seed
     t0 = time.perf_counter()
     q0 = _start(robot, start)
-    f = _Objective(robot, target, radius, q0, max_evaluations)
+    f = _Objective(robot, _Goal(robot, target, radius, **orientation), q0, max_evaluations, stop_within_radius)
     lo, hi = robot.lower[f.active], robot.upper[f.active]
+    options = {"xatol": tolerance, "fatol": tolerance,
+               "maxiter": max_evaluations if max_iterations is None else max_iterations}
+    if max_evaluations is not None:
+        options["maxfev"] = max_evaluations
     try:
-        minimize(f, q0[f.active], method="Nelder-Mead", bounds=list(zip(lo, hi)),
-                 options={"xatol": 1e-7, "fatol": 1e-7, "maxfev": max_evaluations, "maxiter": max_evaluations})
+        minimize(f, q0[f.active], method="Nelder-Mead", bounds=list(zip(lo, hi)), options=options)
     except _Reached:
         pass
     return f.result(t0)
@@ -132,22 +112,32 @@ PEERS = {"cmaes": cmaes_solve, "nelder_mead": nelder_mead_solve}
 class _Arm:
     """An arm driven by a peer: every evaluation is counted, every motion adds |dq|_1 to
     the travel (returns to a pose whose tip is known too), the best pose is kept, and the
-    run ends at the first evaluation within the radius or when the budget is spent."""
+    run ends at the first evaluation that reaches the goal or when the budget is spent.
+    Observations are residual points y (the tip position, for positions): the goal is
+    `target`, the error target - y."""
 
-    def __init__(self, robot, target, radius, start, max_evaluations):
-        self.robot = robot
+    def __init__(self, robot, goal: _Goal, start, max_evaluations, sensing: Sensing | None = None):
+        self.robot, self.goal = robot, goal
+        self.sensing = sensing if sensing is not None else Sensing()
+        goal.lost_ok, goal.lost = self.sensing.noisy, 0
+        self.best_n = 1
         self.active = np.asarray(robot.active_joints, dtype=int)
         self.lo, self.hi = robot.lower[self.active], robot.upper[self.active]
-        self.dims = 2 if robot.dims == 2 else 3
-        self.target = np.asarray(target, dtype=float)[: self.dims]
-        self.radius = float(radius)
+        self.dims = len(goal.y)
+        self.target = goal.y
+        self.radius = goal.radius
         self.q = np.array(start, dtype=float)
         self.x = self.q[self.active].copy()
         self.evaluations, self.travel, self.max_evaluations = 0, 0.0, int(max_evaluations)
-        self.best_d, self.best_q, self.best_p = np.inf, self.q.copy(), None
+        self.best_key, self.best_d, self.best_angle = (True, np.inf), np.inf, np.inf
+        self.best_q, self.best_p = self.q.copy(), None
 
     def done(self) -> bool:
-        return self.best_d <= self.radius or self.evaluations >= self.max_evaluations
+        return not self.best_key[0] or self.evaluations >= self.max_evaluations
+
+    def score(self, y) -> float:
+        """|target - y|: what the descent lowers."""
+        return float(np.linalg.norm(self.target - y))
 
     def move(self, x) -> None:
         x = np.clip(np.asarray(x, dtype=float), self.lo, self.hi)
@@ -157,19 +147,32 @@ class _Arm:
     def observe(self, x) -> np.ndarray:
         self.move(x)
         self.q[self.active] = self.x
-        p = np.asarray(self.robot.fk(self.q), dtype=float)[: self.dims]
-        self.evaluations += 1
-        d = float(np.linalg.norm(p - self.target))
-        if d < self.best_d:
-            self.best_d, self.best_q, self.best_p = d, self.q.copy(), p
-        return p
+        lost = self.goal.lost
+        y, d, angle = self.goal.observe(self.q)
+        self.evaluations += 1 + self.goal.lost - lost
+        if self.sensing.noisy:
+            n, confirmed = 1, False
+            if d <= self.goal.radius + self.sensing.trigger:
+                left = np.inf if self.max_evaluations is None else self.max_evaluations - self.evaluations
+                y, d, angle, n, confirmed, extra = _confirm(self.goal, self.sensing, self.q, (y, d, angle), left)
+                self.evaluations += extra
+            key = (not confirmed, self.goal.score(y, d))
+            if key < self.best_key:
+                self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
+                self.best_n = n
+            return y
+        key = self.goal.key(y, d, angle)
+        if key < self.best_key:
+            self.best_key, self.best_d, self.best_angle, self.best_q, self.best_p = key, d, angle, self.q.copy(), y
+        return y
 
     def random_pose(self, rng) -> np.ndarray:
         return rng.uniform(self.lo, self.hi)
 
     def result(self, t0: float) -> PeerResult:
-        return PeerResult(bool(self.best_d <= self.radius), self.best_d, self.best_q, self.evaluations, self.travel,
-                          time.perf_counter() - t0)
+        return PeerResult(not self.best_key[0], self.best_d, self.best_q, self.evaluations, self.travel,
+                          time.perf_counter() - t0, self.best_angle,
+                          self.sensing.sigma / np.sqrt(self.best_n) if self.sensing.noisy else 0.0, self.best_n)
 
 
 def _units(arm: _Arm) -> np.ndarray:
@@ -214,7 +217,7 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
     the error. Returns the best pose, its tip and the final Jacobian."""
     mu = mu0
     best_x, best_p = x, p
-    best_d = float(np.linalg.norm(arm.target - p))
+    best_d = arm.score(p)
     stall = 0
     while not arm.done() and stall < patience:
         dq = _damped_step(jac, arm.target - best_p, mu, best_x, arm.lo, arm.hi)
@@ -228,7 +231,7 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
             break
         pn = arm.observe(xn)
         jac = jac + np.outer(pn - best_p - jac @ dq, dq) / moved
-        dn = float(np.linalg.norm(arm.target - pn))
+        dn = arm.score(pn)
         if dn < best_d:
             stall = 0 if dn < best_d * (1.0 - min_gain) else stall + 1
             best_x, best_p, best_d = xn, pn, dn
@@ -241,8 +244,9 @@ def _broyden_descent(arm: _Arm, x, p, jac, *, max_step, patience, min_gain, mu0=
 
 
 def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, max_evaluations: int = 3000,
-                  probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3
-                  ) -> PeerResult:
+                  probe: float = 1e-3, max_step: float = 0.1, patience: int = 8, min_gain: float = 1e-3,
+                  sensor_noise: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64,
+                  **orientation) -> PeerResult:
     """The model-less Broyden controller with restarts, as a roboticist writes it in 60 lines.
 
     From the rest pose (or `start`): a forward-difference Jacobian (one probe of `probe`
@@ -253,12 +257,17 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
     step, joints pushed against a limit left out of the step; after `patience` steps
     without an error drop of `min_gain` (0.1 %), a restart from a uniform random in-limit
     pose (seeded by `seed`) with a new forward-difference Jacobian. Stops at the first
-    evaluation within `radius` [m] or after `max_evaluations`.
+    evaluation within `radius` [m] (under `sensor_noise` [m]: confirmed by repeated observations,
+    see the module's doc; the probe is then the one the solver uses, enough to move a tip at the
+    reach by 30 sigma) or after `max_evaluations`.
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    sensing = _sensing(sensor_noise, confidence, max_confirmations, robot)
+    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations, sensing)
     unit = _units(arm)
+    if sensing.noisy:
+        probe = min(max(probe, 30.0 * sensing.sigma / max(robot.reach, 1e-9)), 0.1)
     x = arm.x.copy()
     while not arm.done():
         p = arm.observe(x)
@@ -271,7 +280,7 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
 
 
 def least_squares_solve(robot, target, radius: float, *, seed: int = 0, start=None,
-                        max_evaluations: int = 3000) -> PeerResult:
+                        max_evaluations: int = 3000, **orientation) -> PeerResult:
     """scipy's ``least_squares`` (trust-region reflective, bounded by the limits, a
     2-point finite-difference Jacobian) on the tip residual, from the rest pose (or
     `start`), restarted from a uniform random in-limit pose (seeded by `seed`) whenever it
@@ -282,7 +291,7 @@ def least_squares_solve(robot, target, radius: float, *, seed: int = 0, start=No
 
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    arm = _Arm(robot, target, radius, _start(robot, start), max_evaluations)
+    arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations)
     span = arm.hi - arm.lo
     x0 = np.clip(arm.x, arm.lo + 1e-9 * span, arm.hi - 1e-9 * span)
     fixed = span <= 0.0
@@ -328,7 +337,7 @@ def broyden_sequence(robot, targets, radius: float, *, seed: int = 0, max_evalua
         t0 = time.perf_counter()
         rng = np.random.default_rng(seed + i)
         q0 = robot.rest.copy() if x is None else out[-1].q
-        arm = _Arm(robot, t, radius, q0, max_evaluations)
+        arm = _Arm(robot, _Goal(robot, t, radius), q0, max_evaluations)
         unit = _units(arm)
         if x is None:
             x = arm.x.copy()

@@ -119,11 +119,16 @@ py::tuple result_getstate(const SolveResult& r) {
   std::copy(r.history.begin(), r.history.end(), history.mutable_data());
   return py::make_tuple(r.status, r.q, r.position, r.target, r.error, r.reached, r.episodes, r.actions,
                         r.fk_evaluations, r.goal_hits, r.attempts, r.target_distance, r.reach, r.seconds, history,
-                        r.joint_travel, r.stages);
+                        r.joint_travel, r.stages, r.angle_error, r.rotation, r.oriented, r.error_sd,
+                        r.observations_of_final, r.lost_measurements, r.reason);
 }
 
 SolveResult result_setstate(const py::tuple& t) {
-  if (t.size() != 17) throw std::invalid_argument("SolveResult state must have 17 items, got " + std::to_string(t.size()));
+  // 17 items before oriented targets, 20 with the angle error, the rotation and the flag,
+  // 24 with the sensing fields (error_sd, observations_of_final, lost_measurements, reason).
+  if (t.size() != 17 && t.size() != 20 && t.size() != 24) {
+    throw std::invalid_argument("SolveResult state must have 17, 20 or 24 items, got " + std::to_string(t.size()));
+  }
   SolveResult r;
   r.status = t[0].cast<Status>();
   r.q = to_vector(t[1], "q");
@@ -141,6 +146,17 @@ SolveResult result_setstate(const py::tuple& t) {
   r.seconds = t[13].cast<double>();
   r.joint_travel = t[15].cast<double>();
   r.stages = t[16].cast<int>();
+  if (t.size() >= 20) {
+    r.angle_error = t[17].cast<double>();
+    r.rotation = t[18].cast<Eigen::Matrix3d>();
+    r.oriented = t[19].cast<bool>();
+  }
+  if (t.size() == 24) {
+    r.error_sd = t[20].cast<double>();
+    r.observations_of_final = t[21].cast<int>();
+    r.lost_measurements = t[22].cast<long long>();
+    r.reason = t[23].cast<std::string>();
+  }
   const auto history = py::array_t<EpisodeRecord, py::array::c_style | py::array::forcecast>::ensure(t[14]);
   if (!history) throw std::invalid_argument("SolveResult state: history must be a record array");
   r.history.assign(history.data(), history.data() + history.size());
@@ -197,14 +213,15 @@ void bind_io(py::module_& m) {
   m.def(
       "read_targets", [](const std::filesystem::path& path) { return targets_array(read_targets(path.string())); },
       py::arg("path"),
-      "Targets [m] of a .csv/.txt, .json or .npy file, shape (N, 2) or (N, 3) (targets_file.hpp).");
+      "Targets of a .csv/.txt, .json or .npy file (targets_file.hpp): positions [m], shape (N, 2) or (N, 3),\n"
+      "or poses x, y, z [m], qw, qx, qy, qz, shape (N, 7), each quaternion of norm within 1e-3 of 1.");
   m.def(
       "parse_targets",
       [](const std::string& text, const std::string& format, const std::string& source) {
         return targets_array(parse_targets(text, format_named(format), source));
       },
       py::arg("text"), py::kw_only(), py::arg("format") = "text", py::arg("source") = "<text>",
-      "Targets [m] of file content; format 'text', 'json' or 'npy'.");
+      "Targets of file content (as read_targets: shape (N, 2), (N, 3) or (N, 7)); format 'text', 'json' or 'npy'.");
 
   // --- results: the core's formats, pickle and copies
   auto result = py::reinterpret_borrow<py::class_<SolveResult>>(m.attr("SolveResult"));

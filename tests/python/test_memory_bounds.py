@@ -10,7 +10,7 @@ import pytest
 from _cli import cli
 
 import marl_ik_cpp as mik
-from marl_ik_cpp.experiment import carryover as co
+from marl_ik_cpp import experiment as co
 
 
 def _function_arm(n: int) -> mik.Robot:

@@ -45,4 +45,12 @@ class FileError : public std::runtime_error {
   int errno_;
 };
 
+/// A tip measurement that came back non-finite (NaN or infinite) from an arm's fk: the
+/// tracker lost the marker. An std::invalid_argument (its message as before); with
+/// SolverConfig::sensor_noise > 0 solves retry it as a lost measurement (ForwardKinematics).
+class LostMeasurement : public std::invalid_argument {
+ public:
+  explicit LostMeasurement(const std::string& what) : std::invalid_argument(what) {}
+};
+
 }  // namespace marl_ik

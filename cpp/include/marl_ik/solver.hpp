@@ -16,6 +16,7 @@
 #include "marl_ik/config.hpp"
 #include "marl_ik/experience.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/task.hpp"
 #include "marl_ik/tile_coder.hpp"
 
 namespace marl_ik {
@@ -52,8 +53,17 @@ struct SolveResult {
   Eigen::VectorXd q;                                     ///< [rad], size n_joints
   Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< tip at q [m]
   Eigen::Vector3d target = Eigen::Vector3d::Zero();     ///< [m]
-  double error = 0.0;          ///< |position - target| [m]
-  bool reached = false;        ///< error <= target_radius
+  double error = 0.0;          ///< |position - target| [m]; under sensor noise the estimate from the
+                               ///< observations of q (their mean, bias-corrected; docs/sensing.md)
+  double error_sd = 0.0;       ///< [m] standard error of `error`: sensor_noise / sqrt(observations_of_final); 0 if exact
+  int observations_of_final = 1;  ///< observations of q behind position and error (1 when measurements are exact)
+  long long lost_measurements = 0;  ///< sensor noise: fk calls that returned NaN, retried (counted in fk_evaluations)
+  std::string reason;          ///< why a noisy solve is not reached although it got close (empty otherwise)
+  bool reached = false;        ///< error <= target_radius (and angle_error <= orientation_tolerance); under
+                               ///< sensor noise: repeated observations confirmed it at config.confidence
+  bool oriented = false;       ///< the target was a pose or a direction (angle_error and rotation hold)
+  double angle_error = 0.0;    ///< oriented targets: the orientation error at q [rad]; 0 for positions
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< oriented targets: the tip's rotation at q
   int episodes = 0;            ///< episodes run over all attempts: with one attempt and
                                ///< stop_on_convergence, the episodes to convergence when Converged
   long long actions = 0;       ///< actions taken over all episodes
@@ -93,6 +103,11 @@ class Solver {
   /// few hundred steps with status Interrupted.
   SolveResult solve(const Eigen::VectorXd& target, uint64_t seed = 0,
                     const std::atomic<bool>* stop = nullptr) const;
+  /// Solves for a target of any kind: a position, a pose (target.rotation) or a position
+  /// with a tool direction (target.direction), checked as check_target does. Oriented
+  /// targets need an arm with frames (Robot::has_orientation) and are reached within
+  /// target_radius and orientation_tolerance.
+  SolveResult solve(const Target& target, uint64_t seed = 0, const std::atomic<bool>* stop = nullptr) const;
   /// Solves row i of targets (shape N x 3, or N x 2 for planar arms) with seed + i
   /// on workers(threads, N) threads. Equal to solving them one by one.
   /// A set `stop` flag ends the running solves and skips the rest (Interrupted).
@@ -100,6 +115,9 @@ class Solver {
   /// started (the started ones finish their current target and are joined first).
   std::vector<SolveResult> solve_many(const Eigen::MatrixXd& targets, uint64_t seed = 0,
                                       int threads = 0,
+                                      const std::atomic<bool>* stop = nullptr) const;
+  /// The same for targets of any kind; errors name "targets[i]".
+  std::vector<SolveResult> solve_many(const std::vector<Target>& targets, uint64_t seed = 0, int threads = 0,
                                       const std::atomic<bool>* stop = nullptr) const;
   /// The worker threads solve_many uses for n_targets targets when asked for `threads`:
   /// `threads` (0: cores()) capped at cores(), since solves are CPU-bound and each worker
@@ -127,6 +145,10 @@ class Solver {
   /// std::runtime_error naming the busy solver (check_not_inside_sequence) instead of a
   /// deadlock; other threads wait for the sequence to end.
   std::vector<SolveResult> solve_sequence(const Eigen::MatrixXd& targets, uint64_t seed = 0,
+                                          const std::atomic<bool>* stop = nullptr);
+  /// The same for targets of any kind. The memory and the learnt model hold positions:
+  /// oriented targets start where the arm is and use neither.
+  std::vector<SolveResult> solve_sequence(const std::vector<Target>& targets, uint64_t seed = 0,
                                           const std::atomic<bool>* stop = nullptr);
   /// Throws std::runtime_error "the Solver of robot 'NAME' is busy: its solve_sequence is
   /// running, and this call (CALL) came from inside it" if the calling thread is running this
@@ -169,6 +191,11 @@ class Solver {
   /// The target as a 3-vector [m]: checks that it is finite, of size 3 (or 2 for a
   /// planar arm, whose z must be 0). Errors name `name`, e.g. "targets[4]".
   Eigen::Vector3d check_target(const Eigen::VectorXd& target, const std::string& name) const;
+  /// A target of any kind, checked: its position as above, a rotation as check_rotation,
+  /// a direction as check_direction (normalised), not both; errors name `name`.
+  Target check_target(const Target& target, const std::string& name) const;
+  /// The task of one solve of `target` (checked) with this config's radius and tolerances.
+  Task task(const Target& target) const;
 
   const Robot& robot() const { return robot_; }
   const SolverConfig& config() const { return config_; }
@@ -192,12 +219,17 @@ class Solver {
   static Solver from_document(const std::string& text, const std::string& source);
   /// An empty experience for this robot and config (memory, surrogate).
   Experience fresh_experience() const;
-  SolveResult run(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                  const std::atomic<bool>* stop, const Begin& begin) const;
+  SolveResult run(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                  const Begin& begin) const;
+  /// Solves the checked rows of a matrix or list of targets (solve_many's work).
+  std::vector<SolveResult> solve_checked(const std::vector<Task>& tasks, uint64_t seed, int threads,
+                                         const std::atomic<bool>* stop) const;
+  /// solve_sequence's work on checked targets.
+  std::vector<SolveResult> sequence_of(const std::vector<Task>& tasks, uint64_t seed, const std::atomic<bool>* stop);
   /// One attempt seeded `seed`: the paper's single stage or the precise pipeline (as
   /// config.mode chooses; cpp/src/precise.hpp); `start` is when the solve began.
-  SolveResult run_attempt(const Eigen::Vector3d& target, uint64_t seed, Workspace& ws,
-                          const std::atomic<bool>* stop, Clock::time_point start, const Begin& begin) const;
+  SolveResult run_attempt(const Task& task, uint64_t seed, Workspace& ws, const std::atomic<bool>* stop,
+                          Clock::time_point start, const Begin& begin) const;
 
   Robot robot_;
   SolverConfig config_;

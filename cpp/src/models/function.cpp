@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "marl_ik/errors.hpp"
 #include "marl_ik/pose.hpp"
 #include "../validation.hpp"
 
@@ -88,8 +89,12 @@ Eigen::Isometry3d FunctionModel::frame(const Eigen::VectorXd& q) const {
   try {
     return check_pose(m, "frame");
   } catch (const std::invalid_argument& e) {
-    fail("fk function '", name_, "' of robot '", robot_, "' returned a bad tip frame for q = ", joint_values(q), ": ",
-         e.what());
+    std::ostringstream out;
+    out.precision(17);
+    out << "fk function '" << name_ << "' of robot '" << robot_ << "' returned a bad tip frame for q = "
+        << joint_values(q) << ": " << e.what();
+    if (!m.allFinite()) throw LostMeasurement(out.str());  // a lost measurement under sensor noise
+    throw std::invalid_argument(out.str());
   }
 }
 
@@ -102,7 +107,12 @@ Eigen::Vector3d FunctionModel::tip(const Eigen::VectorXd& q) const {
          dims_ == 2 ? " or (x, y)" : "");
   }
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (!std::isfinite(p[i])) fail("fk function '", name_, "' returned a non-finite value ", p[i], " at index ", i);
+    if (!std::isfinite(p[i])) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "fk function '" << name_ << "' returned a non-finite value " << p[i] << " at index " << i;
+      throw LostMeasurement(m.str());
+    }
     if (std::abs(p[i]) > Robot::kMaxReach) {  // no arm's tip: a lost or invalid measurement
       fail("fk function '", name_, "' returned ", p[i], " at index ", i, " for q = ", joint_values(q),
            ": a tip farther than ", Robot::kMaxReach, " m (Robot::kMaxReach) is no measurement of an arm");
