@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "marl_ik/log.hpp"
+#include "marl_ik/output_file.hpp"
 #include "marl_ik/pose.hpp"
 #include "marl_ik/targets_file.hpp"
 
@@ -89,7 +90,7 @@ void run_solve(const Options& o, std::ostream& out) {
 
 void run_sweep(const Options& o, std::ostream& out) {
   TargetFileReader reader(o.targets_path);
-  OutputFile::check(o.out_path, o.targets_path);
+  check_out(o.out_path, o.targets_path);
   const Robot robot = parse_robot_spec(o.robot).build();
   const Solver solver(robot, make_config(robot, o.settings));
   TargetRows rows;
@@ -101,12 +102,12 @@ void run_sweep(const Options& o, std::ostream& out) {
     TargetFileReader check(o.targets_path);
     while (check.next(kSweepBlock, rows)) check_rows_fit_robot(rows, solver);
   }
-  OutputFile file(o.out_path, o.targets_path);
+  OutputFile file(o.out_path, "--out", o.targets_path, "--targets");
   bool header = false;
   SweepSummary summary;
   while (reader.next(kSweepBlock, rows)) {
     if (!header) {  // the reader knows the columns once it has read a row
-      file.stream() << sweep_csv_header(robot.n_joints(), rows.poses());
+      file.write(sweep_csv_header(robot.n_joints(), rows.poses()));
       header = true;
     }
     const std::vector<Target> poses = rows.poses() ? targets_of_rows(rows) : std::vector<Target>{};
@@ -114,14 +115,15 @@ void run_sweep(const Options& o, std::ostream& out) {
     const uint64_t first_seed = o.seed + static_cast<uint64_t>(summary.targets);
     const std::vector<SolveResult> results = rows.poses() ? solver.solve_many(poses, first_seed, o.threads)
                                                           : solver.solve_many(rows.targets, first_seed, o.threads);
-    std::ostream& csv = file.stream();
+    std::string csv;
     for (std::size_t i = 0; i < results.size(); ++i) {
       const Eigen::Index row = static_cast<Eigen::Index>(i);
-      csv << (rows.poses() ? sweep_csv_row(summary.targets, first_seed + i, results[i],
-                                           rows.targets.row(row).segment<4>(3).transpose())
-                           : sweep_csv_row(summary.targets, first_seed + i, results[i]));
+      csv += rows.poses() ? sweep_csv_row(summary.targets, first_seed + i, results[i],
+                                          rows.targets.row(row).segment<4>(3).transpose())
+                          : sweep_csv_row(summary.targets, first_seed + i, results[i]);
       summary.add(results[i]);
     }
+    file.write(csv);
   }
   file.commit();
   out << summary.text(o.out_path);

@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cstdint>
 #include <mutex>
+#include <stdexcept>
+#include <thread>
 
 #include "solver_internal.hpp"
 
@@ -33,8 +35,14 @@ std::vector<SolveResult> Solver::solve_sequence(const std::vector<Target>& targe
 std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uint64_t seed,
                                              const std::atomic<bool>* stop) {
   const int n = static_cast<int>(tasks.size());
+  check_not_inside_sequence("runs solve_sequence");
   if (!sequence_) sequence_ = std::make_unique<Sequence>(*this);
   std::lock_guard<std::mutex> lock(sequence_->mutex);
+  struct Running {  // marks this thread as the sequence's while it runs
+    std::atomic<std::thread::id>& runner;
+    explicit Running(std::atomic<std::thread::id>& r) : runner(r) { runner = std::this_thread::get_id(); }
+    ~Running() { runner = std::thread::id(); }
+  } running(sequence_->runner);
   Experience& ex = sequence_->experience;
   Workspace& ws = sequence_->ws;
   std::vector<SolveResult> results(n);
@@ -54,6 +62,7 @@ std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uin
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
       arm.p = ws.fk.position(arm.q);
+      check_rest_tip_within_reach(robot_, arm.p);
       ex.memory.add(arm.q, arm.p);
       if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;
@@ -74,19 +83,29 @@ std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uin
     ex.q = r.q;
     ex.tip = r.position;
     if (r.reached) ex.solved.push_back({target, r.q, r.position});
+    if (ex.solved.size() > static_cast<std::size_t>(config_.memory_capacity)) ex.solved.pop_front();  // bounded
     results[i] = std::move(r);
   }
   return results;
 }
 
+void Solver::check_not_inside_sequence(const std::string& call) const {
+  if (sequence_ && sequence_->runner.load() == std::this_thread::get_id()) {
+    throw std::runtime_error("the Solver of robot '" + robot_.name() + "' is busy: its solve_sequence is running, " +
+                             "and this call (" + call + ") came from inside it");
+  }
+}
+
 Experience Solver::experience() const {
   if (!sequence_) return fresh_experience();
+  check_not_inside_sequence("reads its experience");
   std::lock_guard<std::mutex> lock(sequence_->mutex);
   return sequence_->experience;
 }
 
 void Solver::forget() {
   if (sequence_) {
+    check_not_inside_sequence("forgets its experience");
     std::lock_guard<std::mutex> lock(sequence_->mutex);
     sequence_->experience = fresh_experience();
     sequence_->ws.learner.reset();

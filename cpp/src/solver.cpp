@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <sstream>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -113,6 +114,25 @@ Solver::Solver(Robot robot, SolverConfig config)
   if (weights > int64_t{std::numeric_limits<int32_t>::max()}) {
     detail::fail("tilings x tiles x actions = ", weights, " weights per agent, more than an int32 index holds");
   }
+  // Rewards are -ceil(distance / reward_quantum): over the reach they must stay within the
+  // divergence limit, else every learning solve ends diverged at once.
+  if (robot_.reach() / config_.reward_quantum > config_.divergence_limit) {
+    std::ostringstream m;  // 6 digits: the numbers are orders of magnitude
+    m << "reward_quantum = " << config_.reward_quantum << " m gives rewards down to -"
+      << robot_.reach() / config_.reward_quantum << " over the reach of robot '" << robot_.name() << "' ("
+      << robot_.reach() << " m), beyond divergence_limit (" << config_.divergence_limit
+      << "): every learning solve would diverge; use reward_quantum >= " << robot_.reach() / config_.divergence_limit
+      << " m";
+    throw std::invalid_argument(m.str());
+  }
+  // One solve's learners: a weight and a trace slot per weight and agent (JointAgent).
+  const int64_t bytes = int64_t{robot_.n_active()} * weights * int64_t{sizeof(double) + sizeof(int32_t)};
+  if (bytes > int64_t{kMaxLearnerBytes}) {
+    detail::fail("the learners of robot '", robot_.name(), "' would take ", bytes, " bytes per solve (",
+                 robot_.n_active(), " unlocked joints x ", coder_.n_features(), " features (tilings x tiles) x ",
+                 config_.actions.size(), " actions x 12 bytes), more than the ", kMaxLearnerBytes,
+                 " allowed (Solver::kMaxLearnerBytes): lock joints, or use fewer tilings, tiles or actions");
+  }
 }
 
 Solver::Solver(const Solver& other)
@@ -122,6 +142,7 @@ Solver::Solver(const Solver& other)
       coder_(other.coder_),
       pool_(other.pool_) {
   if (other.sequence_) {
+    other.check_not_inside_sequence("copies it");
     std::lock_guard<std::mutex> lock(other.sequence_->mutex);
     sequence_ = std::make_unique<Sequence>(*this, *other.sequence_);
   }
@@ -312,6 +333,7 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
       out.position = o.p;
       out.rotation = o.R;
       out.fk_evaluations = ws.fk.evaluations() - fk_before;
+      check_rest_tip_within_reach(robot_, out.position);
     }
     out.oriented = task.oriented();
     out.angle_error = task.angle(TipObservation{out.position, out.rotation});
@@ -393,7 +415,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   const long long lost_before = ws.fk.lost();
   const bool noisy = config_.sensor_noise > 0.0;
   Rng rng(seed);
-  detail::StopCheck must_stop(stop, start, config_.max_seconds);
+  detail::StopCheck must_stop(stop, start, config_.max_seconds, !robot_.concurrent());
   ArmState arm;
   std::optional<Eigen::Vector3d> rest_tip;
   if (begin.rest_tip) rest_tip = *begin.rest_tip;
@@ -405,6 +427,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
     const TipObservation o = task.observe(ws.fk, arm.q);
     arm.p = o.p;
     arm.R = o.R;
+    check_rest_tip_within_reach(robot_, arm.p);
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};

@@ -32,6 +32,19 @@ class IsADirectoryError : public std::runtime_error {
   std::string path_;
 };
 
+/// The system refused an operation on a file named by the caller (open, write, rename,
+/// a missing folder, a directory where a file was meant): the message names the file and
+/// gives the reason; error_number() is the errno. Python sees the OSError subclass of
+/// that errno (FileNotFoundError, IsADirectoryError, PermissionError, InterruptedError, ...).
+class FileError : public std::runtime_error {
+ public:
+  FileError(int error_number, const std::string& message) : std::runtime_error(message), errno_(error_number) {}
+  int error_number() const { return errno_; }
+
+ private:
+  int errno_;
+};
+
 /// A tip measurement that came back non-finite (NaN or infinite) from an arm's fk: the
 /// tracker lost the marker. An std::invalid_argument (its message as before); with
 /// SolverConfig::sensor_noise > 0 solves retry it as a lost measurement (ForwardKinematics).

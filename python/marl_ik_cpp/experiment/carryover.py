@@ -37,13 +37,16 @@ from .registry import Plan
 from .run import Execution, ExperimentResult, RunOptions, resumed_note
 from .tasks import TaskBlock, TaskList
 
-__all__ = ["CarryOverResult", "PATH_LENGTH", "ROWS", "SHAPES", "path_targets", "peer_blocks", "per_target_block",
-           "sequence_block"]
+__all__ = ["CarryOverResult", "MAX_PATH_TARGETS", "PATH_LENGTH", "ROWS", "SHAPES", "path_targets", "peer_blocks", "per_target_block",
+           "path_targets_count", "sequence_block"]
 
 #: The path shapes of :func:`~.trajectory.trajectory`.
 SHAPES = ("line", "circle", "figure8")
 #: The length of every path [m] (100 targets 5 mm apart; 25 targets 2 cm apart).
 PATH_LENGTH = 0.495
+#: The most targets of one path of :func:`~.trajectory.trajectory` (a spacing of 4.95 um at
+#: the least): each is a solve with its rows, kept in memory until the experiment's files are written.
+MAX_PATH_TARGETS = 100_000
 #: The pose whose tip is the centre of the paths, per robot kind.
 _CENTRE_POSE = {"baxter_left_arm": [0.0, -0.3, 0.0, 1.2, 0.0, 0.8, 0.0]}
 _PEER_BUDGET = 20000  # FK evaluations a peer may spend on one target
@@ -71,6 +74,23 @@ def _resample(curve: np.ndarray, spacing: float, n: int) -> np.ndarray:
     if want[-1] > s[-1] * (1 + 1e-6):
         raise ValueError(f"a path of {n} targets {spacing} m apart is longer than the curve ({s[-1]:.3f} m)")
     return np.stack([np.interp(want, s, curve[:, k]) for k in range(3)], axis=1)
+
+
+def path_targets_count(spacing) -> int:
+    """The targets of a path `spacing` [m] apart: PATH_LENGTH / spacing + 1, at most
+    MAX_PATH_TARGETS. ValueError naming `spacings` otherwise."""
+    try:
+        value = float(spacing)
+    except (TypeError, ValueError):
+        raise ValueError(f"spacings must be numbers [m], got {spacing!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"spacings must be finite and > 0 [m], got {spacing!r}")
+    n = PATH_LENGTH / value + 1
+    if n > MAX_PATH_TARGETS:
+        raise ValueError(f"spacings: {value:g} m gives {n:.4g} targets on a {PATH_LENGTH} m path, more than the "
+                         f"{MAX_PATH_TARGETS} allowed (MAX_PATH_TARGETS); use a spacing >= "
+                         f"{PATH_LENGTH / (MAX_PATH_TARGETS - 1):.3g} m")
+    return int(np.floor(PATH_LENGTH / value + 1e-9)) + 1
 
 
 def path_targets(shape: str, centre, spacing: float, n: int, *, planar: bool = False) -> np.ndarray:

@@ -127,6 +127,7 @@ class Execution:
             return
         self._out = OutputDir(opts.out_dir).__enter__()
         try:
+            self._out.check(["timings.json"])  # a user's timings.json is refused before anything runs
             self._file = ResultFile(self._out, self.name, self.kind, self.tasks, self.history, opts.resume, take)
             self.resumed = self._file.done
             if self.resumed < len(self.tasks):

@@ -11,8 +11,8 @@ import numpy as np
 
 from ..specs import config_dict, robot_from_spec, robot_spec, solver_config
 from .arguments import float_list
-from .carryover import (PATH_LENGTH, ROWS, SHAPES, Cases, CarryOverResult, add_arguments, path_centre, path_targets,
-                        run_carryover, say_solves, sequence_block)
+from .carryover import (ROWS, SHAPES, Cases, CarryOverResult, add_arguments, path_centre, path_targets,
+                        path_targets_count, run_carryover, say_solves, sequence_block)
 from .registry import Command, Experiment, Figure, Plan, Step, register
 from .run import RunOptions, wrote_line
 
@@ -35,8 +35,11 @@ def trajectory(
     """Each shape at each spacing: one :meth:`~marl_ik_cpp.Solver.solve_sequence` along
     ``path_targets(shape, centre, spacing, n)`` with n = PATH_LENGTH / spacing + 1
     (100 targets 5 mm apart, 25 targets 2 cm apart), a fresh solver each, goal radius
-    `radius` [m]. The summary gives the medians from the 11th target on. `say` gets a line
-    per path as it is done; `run`: the fields of :class:`RunOptions`, or `options`."""
+    `radius` [m]. The summary gives the medians from the 11th target on. Every spacing must
+    be finite, > 0 and give at most MAX_PATH_TARGETS targets (ValueError naming `spacings`,
+    before anything runs). `say` gets a line per path as it is done; `run`: the fields of
+    :class:`RunOptions`, or `options`."""
+    counts = [path_targets_count(spacing) for spacing in spacings]  # every spacing checked before any solve
     opts = RunOptions.build(options, run, "trajectory")
     spec = robot_spec(robot)
     arm = robot_from_spec(spec)
@@ -45,8 +48,7 @@ def trajectory(
     centre = path_centre(spec, arm)
     blocks, sizes = [], {}
     for shape in shapes:
-        for spacing in spacings:
-            n = int(np.floor(PATH_LENGTH / spacing + 1e-9)) + 1
+        for spacing, n in zip(spacings, counts):
             targets = path_targets(shape, centre, spacing, n, planar=arm.is_planar)
             blocks.append(sequence_block(name, {"shape": shape, "spacing": float(spacing)}, spec, c, targets, seed))
             sizes[(shape, float(spacing))] = n
