@@ -23,13 +23,10 @@ struct ReachStepOutcome {
   bool reached = false;                           ///< reward.reached(distance): the goal, which is terminal
 };
 
-/// One step: q[j] = clamp(q[j] + increment(i), lower[j], upper[j]) for the i-th unlocked
-/// joint j (the other joints keep their values), then one FK of q, the distance to
-/// `target` [m] and its reward. increment(i) [rad or m] for i in [0, n_active). q is
-/// changed before the FK: a caller that must stay as it was when the FK throws steps a copy.
+/// q[j] = clamp(q[j] + increment(i), lower[j], upper[j]) for the i-th unlocked joint j; the
+/// other joints keep their values. increment(i) [rad or m] for i in [0, n_active).
 template <typename Increment>
-ReachStepOutcome reach_step(const Robot& robot, ForwardKinematics& fk, const Reward& reward,
-                            const Eigen::Vector3d& target, Eigen::VectorXd& q, Increment&& increment) {
+void step_joints(const Robot& robot, Eigen::VectorXd& q, Increment&& increment) {
   const std::vector<int>& joints = robot.active_joints();
   const Eigen::VectorXd& lower = robot.lower();
   const Eigen::VectorXd& upper = robot.upper();
@@ -37,6 +34,16 @@ ReachStepOutcome reach_step(const Robot& robot, ForwardKinematics& fk, const Rew
     const int j = joints[i];
     q[j] = std::clamp(q[j] + increment(i), lower[j], upper[j]);
   }
+}
+
+/// One step: q[j] = clamp(q[j] + increment(i), lower[j], upper[j]) for the i-th unlocked
+/// joint j (the other joints keep their values), then one FK of q, the distance to
+/// `target` [m] and its reward. increment(i) [rad or m] for i in [0, n_active). q is
+/// changed before the FK: a caller that must stay as it was when the FK throws steps a copy.
+template <typename Increment>
+ReachStepOutcome reach_step(const Robot& robot, ForwardKinematics& fk, const Reward& reward,
+                            const Eigen::Vector3d& target, Eigen::VectorXd& q, Increment&& increment) {
+  step_joints(robot, q, increment);
   ReachStepOutcome out;
   out.tip = fk.position(q);
   out.distance = (out.tip - target).norm();
@@ -62,13 +69,7 @@ struct TaskStepOutcome {
 template <typename Increment>
 TaskStepOutcome task_step(const Robot& robot, ForwardKinematics& fk, const Reward& reward, const Task& task,
                           bool orientation, Eigen::VectorXd& q, Increment&& increment) {
-  const std::vector<int>& joints = robot.active_joints();
-  const Eigen::VectorXd& lower = robot.lower();
-  const Eigen::VectorXd& upper = robot.upper();
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    const int j = joints[i];
-    q[j] = std::clamp(q[j] + increment(i), lower[j], upper[j]);
-  }
+  step_joints(robot, q, increment);
   TaskStepOutcome out;
   out.tip = task.observe(fk, q);
   out.distance = task.distance(out.tip);
