@@ -6,9 +6,13 @@ ResultFile.append before it runs the command line or a script."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
+
+import pytest
 
 # Run in the child first: SIGKILL once sys.argv[1] rows of a result file have been
 # written and fsync'ed by this process (the argument is removed from sys.argv).
@@ -47,3 +51,16 @@ def script(code: str, *args, crash_after: int | None = None, timeout: float = 12
 def files(d: Path) -> dict[str, bytes]:
     """The files of a directory and their bytes."""
     return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file()}
+
+
+def marl_ik_executable() -> str:
+    """The marl_ik executable installed with this interpreter's package (its scripts directory), else
+    the one on PATH; skips the test when there is none. A PATH that finds another installation first
+    (a pyenv shim of an older install) must not be what is tested."""
+    beside = Path(sysconfig.get_path("scripts")) / "marl_ik"
+    if beside.is_file():
+        return str(beside)
+    exe = shutil.which("marl_ik")
+    if exe is None:
+        pytest.skip("the marl_ik executable is neither beside the interpreter nor on PATH")
+    return exe

@@ -10,6 +10,8 @@ import pytest
 
 import marl_ik_cpp as mik
 
+from _cli import marl_ik_executable
+
 FAST = ["--set", "episodes=40", "--quiet", "--threads", "2"]
 
 
@@ -218,11 +220,7 @@ def test_resume_is_an_option_of_reproduce_and_experiment():
 
 
 def _marl_ik(*args, cwd=None):
-    import shutil
-
-    exe = shutil.which("marl_ik")
-    if exe is None:
-        pytest.skip("the marl_ik executable is not on PATH")
+    exe = marl_ik_executable()
     return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=120)
 
 

@@ -4,7 +4,6 @@ docstrings, the typing stub and the marl_ik executable."""
 from __future__ import annotations
 
 import inspect
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +11,8 @@ from pathlib import Path
 import pytest
 
 import marl_ik_cpp as mik
+
+from _cli import marl_ik_executable
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -32,9 +33,7 @@ def test_version_equals_pyproject() -> None:
 
 
 def test_marl_ik_executable_reports_the_same_version() -> None:
-    exe = shutil.which("marl_ik")
-    if exe is None:
-        pytest.skip("the marl_ik executable is not on PATH")
+    exe = marl_ik_executable()
     out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=30, check=True)
     assert out.stdout.strip() == f"marl_ik {mik.__version__}"
 

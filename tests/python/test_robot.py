@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ import pytest
 
 import marl_ik_cpp as mik
 
+from _cli import marl_ik_executable
 from conftest import BAXTER_NEUTRAL, SPIN_SLIDE_URDF
 
 FK_TOLERANCE = 1e-6  # [m] per coordinate, the reference file's precision
@@ -549,9 +549,7 @@ def test_chain_deeper_than_1024_links_is_refused_before_kdl_parser() -> None:
 
 
 def test_marl_ik_solve_on_a_deep_urdf_exits_two_with_the_message(tmp_path: Path) -> None:
-    exe = shutil.which("marl_ik")
-    if exe is None:
-        pytest.skip("the marl_ik executable is not on PATH")
+    exe = marl_ik_executable()
     path = tmp_path / "deep.urdf"
     path.write_text(_deep(50_000))
     out = subprocess.run([exe, "solve", "--robot", str(path), "--base", "base", "--tip", "tip", "--target", "0.1", "0.1",
