@@ -58,6 +58,7 @@ add_library(marl_ik_core STATIC
   cpp/src/learner.cpp
   cpp/src/controller.cpp
   cpp/src/sensing.cpp
+  cpp/src/noise_estimate.cpp
   cpp/src/solve_result.cpp
   cpp/src/task.cpp
   cpp/src/surrogate.cpp
@@ -135,7 +136,7 @@ if(MARL_IK_BUILD_PYTHON)
   python_add_library(_core MODULE WITH_SOABI
     python/src/module.cpp python/src/bind_robot.cpp python/src/bind_config.cpp python/src/bind_solver.cpp
     python/src/bind_io.cpp
-    python/src/bind_envs.cpp python/src/bind_model_ik.cpp python/src/bind_pose.cpp)
+    python/src/bind_envs.cpp python/src/bind_model_ik.cpp python/src/bind_pose.cpp python/src/bind_noise.cpp)
   target_link_libraries(_core PRIVATE marl_ik::core pybind11::headers)
   install(TARGETS _core DESTINATION marl_ik_cpp)
   install(FILES "${MARL_IK_URDF}" DESTINATION marl_ik_cpp/data)

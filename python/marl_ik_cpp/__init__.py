@@ -50,6 +50,7 @@ from ._core import (  # poses and orientations (pose.hpp)
     rotation_error,
     rotation_from_quaternion,
 )
+from ._core import NoiseEstimate, estimate_sensor_noise  # measuring the sensor noise (noise_estimate.hpp)
 from . import targets
 
 # The core's library messages (URDF loading warnings) go to this logger; they are
@@ -61,6 +62,7 @@ __all__ = [
     "ModelIkResult",
     "ModelIkSettings",
     "ModelIkStatus",
+    "NoiseEstimate",
     "OffsetMode",
     "RangeMode",
     "ReachBatch",
@@ -82,6 +84,7 @@ __all__ = [
     "check_rotation",
     "direction_error",
     "dls_solve",
+    "estimate_sensor_noise",
     "kdl_lma_solve",
     "model_ik_corrected",
     "model_ik_solve",

@@ -3,7 +3,7 @@ that the report, the figures, the command line and the benchmarks print.
 
 - :func:`fmt` and :func:`pm`: a number that may be missing (None) in a format spec, and a
   mean ± sd.
-- :data:`CARRYOVER_SOLVERS` and :data:`MISCALIBRATION_SOLVERS`: the solvers of the rows
+- :data:`CARRYOVER_SOLVERS`, :data:`MISCALIBRATION_SOLVERS` and :data:`NOISE_SOLVERS`: the solvers of the rows
   (by their ``solver`` label) with their names in tables and legends and their colours.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["CARRYOVER_SOLVERS", "MISCALIBRATION_SOLVERS", "SolverLabel", "fmt", "pm", "solver_order"]
+__all__ = ["CARRYOVER_SOLVERS", "MISCALIBRATION_SOLVERS", "NOISE_SOLVERS", "SolverLabel", "fmt", "pm", "solver_order"]
 
 
 def fmt(value, spec: str = ".2f", none: str = "-") -> str:
@@ -58,6 +58,13 @@ MISCALIBRATION_SOLVERS = {
     "broyden": SolverLabel("Broyden", "Broyden controller (model-free)", "#7b3294", "v"),
     "least_squares": SolverLabel("least squares", "scipy least_squares (model-free)", "#666666", "P"),
     "cmaes": SolverLabel("CMA-ES", "CMA-ES (model-free)", "#4575b4", "D"),
+}
+
+#: The solvers of the noise experiment.
+NOISE_SOLVERS = {
+    "ours": SolverLabel("ours", "ours", "#1a9850", "o"),
+    "broyden": SolverLabel("Broyden", "Broyden controller with restarts", "#7b3294", "v"),
+    "cmaes": SolverLabel("CMA-ES", "CMA-ES", "#4575b4", "D"),
 }
 
 

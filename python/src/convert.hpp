@@ -99,5 +99,6 @@ void bind_io(py::module_& m);
 void bind_envs(py::module_& m);
 void bind_model_ik(py::module_& m);
 void bind_pose(py::module_& m);
+void bind_noise(py::module_& m);
 
 }  // namespace marl_ik::bindings

@@ -2,7 +2,7 @@
 // these files convert NumPy arrays (checking their shape by argument name),
 // release the GIL around solves, and add docstrings and __repr__. One file per
 // area: bind_robot.cpp, bind_config.cpp, bind_solver.cpp, bind_io.cpp, bind_model_ik.cpp,
-// bind_pose.cpp.
+// bind_pose.cpp, bind_noise.cpp.
 
 #include <pybind11/pybind11.h>
 
@@ -63,6 +63,7 @@ PYBIND11_MODULE(_core, m) {
   bindings::bind_envs(m);
   bindings::bind_model_ik(m);
   bindings::bind_pose(m);
+  bindings::bind_noise(m);
 
   m.def("status_name", [](Status s) { return to_string(s); }, py::arg("status"));
 }

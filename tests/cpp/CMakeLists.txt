@@ -10,7 +10,7 @@ set(MARL_IK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Default of the optional shared reference folder (MARL_IK_SHARED overrides it at run time)")
 
 foreach(_concept IN ITEMS robot tile_coder agent solver solver_file config controller surrogate continuum io reach_task
-                         model_ik perturbation pose task sensing)
+                         model_ik perturbation pose task sensing noise_estimate)
   set(_target test_${_concept})
   add_executable(${_target} test_${_concept}.cpp)
   target_link_libraries(${_target} PRIVATE marl_ik::core GTest::gtest_main)

@@ -21,6 +21,8 @@ figure                      paper counterpart
 ``*_heatmap.png``           Table 1: the T x alpha grid search
 ``*_error.png``             (ours, miscalibration) the tip error on the true arm and the
                             samples against the model's relative error e
+``*_error.png``             (ours, noise) the true error and the samples against the
+                            sensor noise sigma, ours beside the peers
 ``<name>.png``              (ours, carry-over) samples along a path, a learning curve,
                             samples against the number of joints
 ==========================  =====================================================
@@ -45,6 +47,7 @@ from .ablation import plot_ablation_accumulated, plot_ablation_budget, plot_abla
 from .arm import PER_SECTION, arm_points, plot_arm  # noqa: E402
 from .carryover import plot_many_joints, plot_many_targets, plot_trajectory  # noqa: E402
 from .miscalibration import plot_miscalibration  # noqa: E402
+from .noise import plot_noise  # noqa: E402
 from .paper import (plot_accumulated_reward, plot_best_reward, plot_error_histogram, plot_example,  # noqa: E402
                     plot_grid_heatmap, plot_repeat_workspace, plot_shapes, plot_workspace)
 
@@ -66,6 +69,7 @@ __all__ = [
     "plot_many_joints",
     "plot_many_targets",
     "plot_miscalibration",
+    "plot_noise",
     "plot_repeat_workspace",
     "plot_shapes",
     "plot_trajectory",
@@ -98,6 +102,7 @@ DRAWINGS: dict[str, Callable[[Mapping, Path, Mapping], str]] = {
     "ablation_budget": lambda doc, path, timings: plot_ablation_budget(doc, path),
     "ablation_error_histogram": _variant_histogram,
     "miscalibration": lambda doc, path, timings: plot_miscalibration(doc, path),
+    "noise": lambda doc, path, timings: plot_noise(doc, path),
     "trajectory": lambda doc, path, timings: plot_trajectory(doc, path),
     "many_targets": lambda doc, path, timings: plot_many_targets(doc, path),
     "many_joints": lambda doc, path, timings: plot_many_joints(doc, path),

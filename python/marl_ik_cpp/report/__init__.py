@@ -9,7 +9,7 @@ its text and tables (report/data/paper.json).
 
 The report is a frame (a header, the summary table, the run times) around sections. Each
 registered experiment names its section (:class:`~marl_ik_cpp.experiment.registry.Experiment`):
-one of :data:`SECTIONS`, in their order ("paper", "arms", "carry-over", "miscalibration"),
+one of :data:`SECTIONS`, in their order ("paper", "arms", "carry-over", "miscalibration", "noise"),
 or a function of its own, which comes after them. A section module has ``lines(src)`` and
 may have ``summary_rows(src)`` (rows of the summary table) and ``differences(src)`` (items
 of "What differs, and why").
@@ -23,7 +23,7 @@ from typing import Callable, Union
 
 from .. import __version__
 from ..experiment import registry
-from . import arms, carryover, miscalibration, paper
+from . import arms, carryover, miscalibration, noise, paper
 from .arms import continuum_section, continuum_summary_rows
 from .carryover import carryover_section
 from .miscalibration import miscalibration_section
@@ -35,7 +35,7 @@ __all__ = ["PAPER", "SECTIONS", "Source", "build_report", "carryover_section", "
 
 #: The sections of the report by the names experiments give them, in the report's order.
 SECTIONS: dict[str, ModuleType] = {"paper": paper, "arms": arms, "carry-over": carryover,
-                                   "miscalibration": miscalibration}
+                                   "miscalibration": miscalibration, "noise": noise}
 
 Section = Union[ModuleType, Callable[[Source], list]]
 
