@@ -107,7 +107,9 @@ NoiseEstimate estimate_sensor_noise(const Robot& robot, const Eigen::VectorXd& q
   const double limit = 5.0 * 1.4826 * median(deviations);
   std::vector<Eigen::Vector3d> kept;
   for (const auto& x : seen) {
-    if ((x.head(k) - med.head(k)).cwiseAbs().maxCoeff() > limit) {
+    double worst = 0.0;
+    for (int j = 0; j < k; ++j) worst = std::max(worst, std::abs(x(j) - med(j)));
+    if (worst > limit) {
       ++out.outliers;
     } else {
       kept.push_back(x);
@@ -121,7 +123,9 @@ NoiseEstimate estimate_sensor_noise(const Robot& robot, const Eigen::VectorXd& q
   for (const auto& x : kept) out.mean += x;
   out.mean /= static_cast<double>(kept.size());
   double squares = 0.0;
-  for (const auto& x : kept) squares += (x.head(k) - out.mean.head(k)).squaredNorm();
+  for (const auto& x : kept) {
+    for (int j = 0; j < k; ++j) squares += (x(j) - out.mean(j)) * (x(j) - out.mean(j));
+  }
   const int df = k * (out.observations - 1);
   out.sigma = std::sqrt(squares / df);
   const double alpha = 1.0 - confidence;

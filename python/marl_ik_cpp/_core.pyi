@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['CorrectionSettings', 'LostMeasurement', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
+__all__: list[str] = ['CorrectionSettings', 'LostMeasurement', 'ModelIkResult', 'ModelIkSettings', 'ModelIkStatus', 'NoiseEstimate', 'OffsetMode', 'RangeMode', 'ReachBatch', 'ReachTask', 'Reward', 'Robot', 'RobotSpec', 'SolveResult', 'Solver', 'SolverConfig', 'Status', 'TileCoder', 'TraceMode', 'angle_between', 'check_direction', 'check_pose', 'check_rotation', 'direction_error', 'dls_solve', 'estimate_sensor_noise', 'kdl_lma_solve', 'model_ik_corrected', 'model_ik_solve', 'parse_targets', 'perturbed_robot', 'pose_from_quaternion', 'quaternion_from_rotation', 'read_targets', 'rotation_error', 'rotation_from_quaternion', 'status_name']
 class LostMeasurement(ValueError):
     """
     A non-finite tip (NaN) from an arm's fk: the tracker lost the marker. A ValueError; with SolverConfig.sensor_noise > 0 solves retry it and count it (lost_measurements).
@@ -1650,6 +1650,57 @@ class ModelIkResult:
     @property
     def status(self) -> ModelIkStatus:
         ...
+class NoiseEstimate:
+    """
+    The noise of a tip sensor measured at one pose (estimate_sensor_noise).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def confidence(self) -> float:
+        """
+        of [sigma_low, sigma_high]
+        """
+    @property
+    def dims(self) -> int:
+        """
+        coordinates measured: 2 for a planar arm, else 3
+        """
+    @property
+    def lost(self) -> int:
+        """
+        observations lost: fk gave a non-finite tip
+        """
+    @property
+    def mean(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m] mean tip of the kept observations, shape (3,)
+        """
+    @property
+    def observations(self) -> int:
+        """
+        observations kept (finite, not outliers)
+        """
+    @property
+    def outliers(self) -> int:
+        """
+        finite observations dropped: beyond 5 robust sigmas of the median (glitches)
+        """
+    @property
+    def sigma(self) -> float:
+        """
+        [m] pooled per-coordinate standard deviation: what SolverConfig.sensor_noise takes
+        """
+    @property
+    def sigma_high(self) -> float:
+        """
+        [m] upper end of its confidence interval
+        """
+    @property
+    def sigma_low(self) -> float:
+        """
+        [m] lower end of its confidence interval (chi-square)
+        """
 def angle_between(a: typing.Any, b: typing.Any) -> float:
     """
     The angle [rad] in [0, pi] between two directions, shape (3,), not of length 0 (e.g. a tool axis and a
@@ -1678,6 +1729,17 @@ def direction_error(current: typing.Any, target: typing.Any) -> typing.Annotated
 def dls_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
     """
     Damped least squares within the limits, with a central-difference Jacobian of the model (any model; the continuum arm's solver); target [m], shape (3,) (or (2,) for a planar arm); start: shape (n_joints,), default rest.
+    """
+def estimate_sensor_noise(robot: Robot, q: typing.Any = None, n: typing.SupportsInt | typing.SupportsIndex = 30, confidence: typing.SupportsFloat | typing.SupportsIndex = 0.95) -> NoiseEstimate:
+    """
+    Measures the tip sensor's noise: n >= 2 observations of the tip at joint values q, shape (n_joints,)
+    (None: the rest pose), the arm held still (n fk calls). Observations farther than 5 robust sigmas
+    (1.4826 x the median absolute deviation) from the componentwise median are dropped as outliers,
+    non-finite ones counted as lost; sigma [m] is the pooled per-coordinate standard deviation of the
+    rest, with its chi-square interval at `confidence`. Use it as
+    SolverConfig.for_robot(robot).replace(sensor_noise=estimate_sensor_noise(robot).sigma).
+    ValueError naming the argument: n < 2, q of the wrong shape or outside the limits, or the robot
+    when its fk gives fewer than 2 finite tips (docs/sensing.md).
     """
 def kdl_lma_solve(model: Robot, target: typing.Any, settings: ModelIkSettings = ..., *, start: typing.Any = None) -> ModelIkResult:
     """

@@ -56,6 +56,18 @@ def _finite_float(v: Any) -> bool:
     return type(v) is float and math.isfinite(v)
 
 
+def _field_value(column: str, text: str) -> Any:
+    """A result field's value from its CSV cell: "status" and any cell that is not JSON (a
+    text field such as a reason) as the text, else its JSON value. A row whose cells would
+    not be written back the same, or that its journal does not confirm, is not resumed."""
+    if column == "status":
+        return text
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
 def csv_value(v: Any) -> str:
     """A CSV cell: strings as they are, anything else as JSON (floats in full precision)."""
     if isinstance(v, str):
@@ -372,10 +384,7 @@ class ResultFile:
                 raise self._refuse(f"it holds more rows than the {len(self.tasks)} of this experiment")
             cells = dict(zip(self.columns, rec))
             self._check_identity(k, cells)
-            try:
-                fields = {c: cells[c] if c == "status" else json.loads(cells[c]) for c in self.fields}
-            except json.JSONDecodeError:
-                return
+            fields = {c: _field_value(c, cells[c]) for c in self.fields}
             row = self.schema.row(self.tasks[k], fields)
             if self._cells.csv_line(row).encode("utf-8", "surrogateescape") != line:
                 return  # would not be written back the same
