@@ -88,33 +88,29 @@ class NoisyArm:
     is a glitch (half +GLITCH on one coordinate, half NaN); ``shift`` [m], shape (3,): a
     drift added to every measurement (change it with :attr:`shift` between calls).
     :meth:`reseed` restarts the noise; ``calls`` and ``lost`` count fk calls and NaNs given.
-    The wrapped arm's reach is the real arm's plus ``margin`` [m] (default 6 sigma, plus
-    GLITCH with glitches, plus |shift|): a bound on the measured tip, which the solver checks
-    against the tip it observes at the rest pose."""
+    The wrapped arm's reach is the real arm's plus ``margin`` [m] (the experiment gives 6 sigma,
+    plus GLITCH with glitches, plus the drift): a bound on the measured tip, which the solver
+    checks against the tip it observes at the rest pose."""
 
     def __init__(self, robot: Robot, sigma: float, *, seed: int = 0, glitch: float = 0.0, shift=None,
-                 margin: float | None = None):
+                 margin: float = 0.0):
         if not (np.isfinite(sigma) and sigma >= 0.0):
             raise ValueError(f"sigma must be a finite number >= 0, got {sigma}")
         if not 0.0 <= glitch < 1.0:
             raise ValueError(f"glitch must be in [0, 1), got {glitch}")
+        if not (np.isfinite(margin) and margin >= 0.0):
+            raise ValueError(f"margin must be a finite number >= 0, got {margin}")
         self.true = robot
-        self.sigma, self.glitch = 0.0, 0.0  # exact while from_function checks the rest pose against the reach
-        self.shift = np.zeros(3)
+        self.sigma, self.glitch = float(sigma), float(glitch)
+        self.reseed(seed)
+        self.shift = np.zeros(3) if shift is None else np.asarray(shift, dtype=float)
         self.dims = 2 if robot.is_planar else 3
-        self.rng = np.random.default_rng(seed)
-        if margin is None:
-            margin = 6.0 * sigma + (GLITCH if glitch > 0.0 else 0.0) + float(np.linalg.norm(shift if shift is not None
-                                                                                                else 0.0))
         self.robot = Robot.from_function(self._fk, robot.lower, robot.upper, rest=robot.rest,
                                          names=robot.joint_names, origin=robot.origin, reach=robot.reach + margin,
                                          dims=self.dims, name=f"noisy {robot.name}")
         locked = [robot.joint_names[j] for j in range(robot.n_joints) if j not in set(robot.active_joints)]
         if locked:  # the real arm's locks (the Baxter's left_w2)
             self.robot = self.robot.with_locked(locked)
-        self.sigma, self.glitch = float(sigma), float(glitch)
-        self.shift = np.zeros(3) if shift is None else np.asarray(shift, dtype=float)
-        self.reseed(seed)
 
     def reseed(self, seed) -> None:
         """Restarts the noise from `seed` (an int or a sequence of ints) and the counters at 0."""

@@ -40,7 +40,7 @@ def plot_noise(doc: Mapping, path) -> str:
         ax_e.axhline(1.0, color="k", ls=":", lw=1)
         ax_e.set_title(f"{arm}: true error", fontsize=10)
         ax_e.set_ylabel("true error [mm] (median, 10-90 % band)")
-        ax_e.set_ylim(bottom=0)
+        ax_e.set_yscale("log")  # a peer's miss (CMA-ES on the continuum arm: tens of mm) beside sub-mm errors
         ax_s.set_yscale("log")
         ax_s.set_xlabel("sensor noise sigma [mm] per coordinate")
         ax_s.set_ylabel("samples per target (median)")
