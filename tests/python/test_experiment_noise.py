@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import csv
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from _cli import cli
 
 from marl_ik_cpp.__main__ import main
 from marl_ik_cpp.experiment import MANIFEST_NAME, noise, registry
@@ -90,6 +92,17 @@ def test_a_finished_run_resumes_without_solving_again(tmp_path):
     first = noise.noise_experiment(("baxter",), **kw)
     again = noise.noise_experiment(("baxter",), resume=True, **kw)
     assert again.resumed == again.solves == 2 and again.summary == first.summary
+
+
+def test_a_run_killed_within_a_drift_sequence_resumes_to_the_same_files(tmp_path):
+    args = ["experiment", "noise", "--quick", "--arms", "planar", "--solvers", "ours", "--cases", "sigma_0.5,drift",
+            "--quiet"]
+    assert cli(*args, "--out", tmp_path / "ref").returncode == 0
+    killed = cli(*args, "--out", tmp_path / "out", crash_after=4)  # 3 of sigma_0.5, 1 of the drift sequence
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    assert cli(*args, "--out", tmp_path / "out", "--resume").returncode == 0
+    for suffix in (".csv", ".json"):
+        assert (tmp_path / "out" / f"noise{suffix}").read_bytes() == (tmp_path / "ref" / f"noise{suffix}").read_bytes()
 
 
 def test_the_report_section_and_the_figure_render_from_the_files(run_dir):
