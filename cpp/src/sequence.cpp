@@ -61,8 +61,8 @@ std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uin
     ArmState arm;
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
-      arm.p = ws.fk.position(arm.q);
-      check_rest_tip_within_reach(robot_, arm.p);
+      const auto look = [&] { return TipObservation{ws.fk.position(arm.q), Eigen::Matrix3d::Identity()}; };
+      arm.p = checked_rest_observation(robot_, look(), config_.sensor_noise, look).p;
       ex.memory.add(arm.q, arm.p);
       if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;

@@ -329,11 +329,11 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
     } else {
       out.q = robot_.rest();
       const long long fk_before = ws.fk.evaluations();
-      const TipObservation o = task.observe(ws.fk, out.q);
+      const TipObservation o = checked_rest_observation(robot_, task.observe(ws.fk, out.q), config_.sensor_noise,
+                                                        [&] { return task.observe(ws.fk, out.q); });
       out.position = o.p;
       out.rotation = o.R;
       out.fk_evaluations = ws.fk.evaluations() - fk_before;
-      check_rest_tip_within_reach(robot_, out.position);
     }
     out.oriented = task.oriented();
     out.angle_error = task.angle(TipObservation{out.position, out.rotation});
@@ -424,10 +424,10 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
     arm.travel = 0.0;
   } else {  // the arm starts at rest; observing its tip is the first sample
     arm.q = robot_.rest();
-    const TipObservation o = task.observe(ws.fk, arm.q);
+    const TipObservation o = checked_rest_observation(robot_, task.observe(ws.fk, arm.q), config_.sensor_noise,
+                                                      [&] { return task.observe(ws.fk, arm.q); });
     arm.p = o.p;
     arm.R = o.R;
-    check_rest_tip_within_reach(robot_, arm.p);
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};

@@ -3,6 +3,7 @@
 // mutable state of solves, which solver.hpp only declares.
 
 #include <atomic>
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -27,15 +28,42 @@ inline SarsaTeam make_learner(const Solver& solver) {
 
 
 /// Throws std::invalid_argument if `tip` [m], observed at the rest pose, is farther from the
-/// origin than a proven reach bound (a from_function arm given a reach smaller than its
-/// arm): such a bound would make targets out_of_reach untried.
-inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3d& tip) {
+/// origin than a proven reach bound by more than `margin` [m] (a from_function arm given a
+/// reach smaller than its arm): such a bound would make targets out_of_reach untried.
+inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3d& tip, double margin = 0.0) {
   const double d = (tip - robot.origin()).norm();
-  if (!robot.reach_estimated() && d > robot.reach() * (1.0 + 1e-9) + 1e-12) {
+  if (!robot.reach_estimated() && d > robot.reach() * (1.0 + 1e-9) + 1e-12 + margin) {
     throw std::invalid_argument("the tip of robot '" + robot.name() + "' at its rest pose is " + std::to_string(d) +
                                 " m from its origin, beyond its reach of " + std::to_string(robot.reach()) +
                                 " m: reach must bound |tip - origin| for every pose");
   }
+}
+
+/// The rest pose's observation `first`, checked against the reach. Exact measurements
+/// (sigma = 0): check_rest_tip_within_reach. Under sensor noise sigma [m] a measured tip lies
+/// up to a few sigma beyond a true bound, and a glitch anywhere: the margin is 6 sigma, and a
+/// tip beyond it is observed twice more with `observe()`; the observation nearest the other
+/// two (the medoid of the three) is checked with the margin, and returned.
+template <typename Observe>
+TipObservation checked_rest_observation(const Robot& robot, const TipObservation& first, double sigma,
+                                        Observe&& observe) {
+  if (!(sigma > 0.0)) {
+    check_rest_tip_within_reach(robot, first.p);
+    return first;
+  }
+  const double margin = 6.0 * sigma;
+  if (robot.reach_estimated() || (first.p - robot.origin()).norm() <= robot.reach() * (1.0 + 1e-9) + 1e-12 + margin)
+    return first;
+  const TipObservation looks[3] = {first, observe(), observe()};
+  int medoid = 0;
+  double best = INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j < 3; ++j) sum += (looks[i].p - looks[j].p).norm();
+    if (sum < best) best = sum, medoid = i;
+  }
+  check_rest_tip_within_reach(robot, looks[medoid].p, margin);
+  return looks[medoid];
 }
 
 /// The learner state one thread reuses from solve to solve: its FK workspace

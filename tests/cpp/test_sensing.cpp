@@ -39,6 +39,30 @@ Robot noisy_baxter(double sigma, int nan_every = 0, unsigned seed = 1) {
   return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(7, fk, 3, "noisy_fk"), arm).with_locked({"left_w2"});
 }
 
+/// The planar 6-DOF arm's fk with seeded noise `sigma` [m] per coordinate, its reach the
+/// true one (1 m, the rest tip's distance); the first `glitches` calls are +20 mm in x.
+Robot noisy_planar(double sigma, unsigned seed, int glitches = 0, double reach = 1.0) {
+  const Robot planar = Robot::planar(6, 1.0);
+  auto rng = std::make_shared<std::mt19937_64>(seed);
+  auto calls = std::make_shared<int>(0);
+  auto fk = [planar, rng, calls, sigma, glitches](const Eigen::VectorXd& q) -> Eigen::VectorXd {
+    std::normal_distribution<double> noise(0.0, sigma);
+    Eigen::VectorXd p = planar.fk(q).head(2);
+    for (int i = 0; i < 2; ++i) p[i] += noise(*rng);
+    if (++*calls <= glitches) p[0] += 0.02;
+    return p;
+  };
+  marl_ik::ArmDescription arm;
+  arm.joint_names = planar.joint_names();
+  arm.lower = planar.lower();
+  arm.upper = planar.upper();
+  arm.rest = planar.rest();
+  arm.dims = 2;
+  arm.origin = Eigen::Vector3d::Zero();
+  arm.reach = reach;
+  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(6, fk, 2, "noisy_planar"), arm);
+}
+
 SolverConfig noisy_config(const Robot& robot, double sigma) {
   SolverConfig c = SolverConfig::for_robot(robot);
   c.target_radius = 1e-3;
@@ -122,5 +146,34 @@ TEST(Sensing, BadSensingFieldsNameTheField) {
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
+  }
+}
+
+TEST(Sensing, ANoisyRestTipBeyondATrueReachIsNoiseNotAWrongReach) {
+  // The planar arm's rest tip is at its reach: half its noisy observations lie beyond it.
+  const Eigen::Vector2d target(0.5, 0.3);
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    const Robot arm = noisy_planar(1e-4, seed);
+    marl_ik::Solver solver(arm, noisy_config(arm, 1e-4));
+    EXPECT_NO_THROW(solver.solve(Eigen::Vector3d(target[0], target[1], 0.0), seed)) << seed;
+    Eigen::MatrixXd targets(1, 2);
+    targets.row(0) = target.transpose();
+    EXPECT_NO_THROW(solver.solve_sequence(targets, seed)) << seed;
+  }
+}
+
+TEST(Sensing, AGlitchedRestObservationIsLookedAtAgainNotRefused) {
+  const Robot arm = noisy_planar(1e-4, 3, 1);  // the first observation, the rest pose's, is +20 mm
+  const marl_ik::SolveResult r = marl_ik::Solver(arm, noisy_config(arm, 1e-4)).solve(Eigen::Vector3d(0.5, 0.3, 0.0), 1);
+  EXPECT_TRUE(r.reached) << r.reason;  // it used to throw: 1.02 m from the origin, beyond the reach of 1 m
+}
+
+TEST(Sensing, AReachTooSmallIsStillRefusedUnderNoise) {
+  const Robot arm = noisy_planar(1e-4, 3, 0, 0.5);  // the rest tip is 1 m out
+  try {
+    marl_ik::Solver(arm, noisy_config(arm, 1e-4)).solve(Eigen::Vector3d(0.3, 0.2, 0.0), 1);
+    FAIL() << "a reach of 0.5 m below a rest tip at 1 m was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("beyond its reach"), std::string::npos) << e.what();
   }
 }

@@ -88,9 +88,10 @@ class NoisyArm:
     is a glitch (half +GLITCH on one coordinate, half NaN); ``shift`` [m], shape (3,): a
     drift added to every measurement (change it with :attr:`shift` between calls).
     :meth:`reseed` restarts the noise; ``calls`` and ``lost`` count fk calls and NaNs given.
-    The wrapped arm's reach is the real arm's plus ``margin`` [m] (the experiment gives 6 sigma,
-    plus GLITCH with glitches, plus the drift): a bound on the measured tip, which the solver
-    checks against the tip it observes at the rest pose."""
+    The wrapped arm's reach is the real arm's plus ``margin`` [m] (the experiment gives the
+    drift: a drifted arm's tips move by it). The noise needs no margin: under sensor_noise the
+    solver allows 6 sigma beyond the reach at the rest pose, and looks again at a tip beyond
+    that (a glitch)."""
 
     def __init__(self, robot: Robot, sigma: float, *, seed: int = 0, glitch: float = 0.0, shift=None,
                  margin: float = 0.0):
@@ -148,7 +149,7 @@ def _setup(robot: dict, config: dict) -> tuple[NoisyArm, Solver | None]:
         if len(_ARMS) > 64:
             _ARMS.clear()
         arm = NoisyArm(robot_from_spec(robot), config["sigma"], glitch=config["glitch"],
-                       margin=6.0 * config["sigma"] + (GLITCH if config["glitch"] > 0 else 0.0) + config["shift"])
+                       margin=config["shift"])
         solver = Solver(arm.robot, config_from_dict(config["settings"])) if config["solver"] == "ours" else None
         _ARMS[key] = (arm, solver)
     return _ARMS[key]
