@@ -3,9 +3,12 @@
 #  1. build/asan: every C++ test (GoogleTest suites, the marl_ik command-line
 #     tests, the fuzz corpus replays) built by gcc with AddressSanitizer (with
 #     LeakSanitizer) and UndefinedBehaviorSanitizer, any report fatal, run by ctest;
-#  2. build/tsan: a ThreadSanitizer build of the same tests, run once: first
-#     the threaded solver tests by name (solve_many, stop flag set from another
-#     thread), then the whole suite, then an 8-thread `marl_ik sweep`.
+#  2. build/tsan: a ThreadSanitizer build of the suites that start threads
+#     (TSAN_TESTS: solve_many, solve_sequence, reach batches, the busy-solver
+#     checks, the command line), run once: first the threaded solver tests by
+#     name (solve_many, stop flag set from another thread), then those suites
+#     whole, then an 8-thread `marl_ik sweep`. The other suites start no thread:
+#     TSan has nothing to see there, and building them took as long again.
 # Every step is bounded by `timeout`. Environment: JOBS (default 2),
 # MARL_IK_CMAKE_ARGS (extra CMake arguments, split at spaces).
 set -euo pipefail
@@ -51,19 +54,24 @@ unset ASAN_OPTIONS UBSAN_OPTIONS
 # --- 2. ThreadSanitizer: the C++ tests once, and an 8-thread sweep -----------
 echo "== TSan: build/tsan"
 configure build/tsan "-fsanitize=thread" -DMARL_IK_BUILD_TESTS=ON
-bounded 900 cmake --build build/tsan -j "$jobs"
+# The test suites whose code or tests start threads (grep -l 'std::thread\|solve_many\|threads'
+# tests/cpp/*.cpp; cpp/src: solver.cpp, sequence.cpp, reach_task.cpp).
+TSAN_TESTS=(test_solver test_solver_file test_reach_task test_task test_continuum test_cli)
+bounded 900 cmake --build build/tsan -j "$jobs" --target marl_ik "${TSAN_TESTS[@]}"
 # KDL, urdfdom and console_bridge are Debian's uninstrumented builds. Every
 # suppression in .ci/tsan.supp must be documented there and in docs/reliability.md.
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:report_signal_unsafe=1:suppressions=$root/.ci/tsan.supp"
 # First the tests that start threads (solve_many on 1, 2 and 0 = all cores,
 # a stop flag set from another thread), by name so that the log shows them;
-# then the whole suite, which includes the 2-thread `marl_ik sweep` test (not
-# the fuzz corpus replays: one thread, and ASan + UBSan above ran them).
+# then the TSAN_TESTS suites whole and the command-line checks (cli_*: the
+# 2-thread `marl_ik sweep` among them).
 tsan_ok=1
 bounded 600 build/tsan/tests/cpp/test_solver --gtest_filter='*SolveMany*:*Thread*:*thread*:*StopFlag*' ||
   tsan_ok=0
-bounded 900 ctest --test-dir build/tsan --output-on-failure -j "$jobs" --timeout 300 -E '^fuzz_replay_' ||
-  tsan_ok=0
+for suite in "${TSAN_TESTS[@]}"; do
+  (cd build/tsan/tests/cpp && bounded 600 "./$suite" --gtest_brief=1) || tsan_ok=0  # where ctest runs it
+done
+bounded 300 ctest --test-dir build/tsan --output-on-failure -j "$jobs" --timeout 300 -R '^cli_' || tsan_ok=0
 # solve_many through the executable: 8 workers sharing one Robot and Solver.
 targets=build/tsan/tsan_targets.csv
 {
