@@ -20,19 +20,19 @@ constexpr double kMinRadius = 1e-6;
 /// Re-probing must have gained this fraction since the last re-probe to be tried again.
 constexpr double kRefreshGain = 1e-2;
 /// Sensor noise: probes move a tip at the arm's reach by this many sigma at least ...
-constexpr double kProbeSigmas = 30.0;
+constexpr double kProbeSigmas = 40.0;
 /// ... and a probe that moves the tip by less than kWeakProbe sigma is made again, further ...
 constexpr double kWeakProbe = 10.0;
 /// ... but never by more than this fraction of the joint's unit.
 constexpr double kMaxNoisyProbe = 0.1;
-/// Sensor noise: the forgetting factor of the recursive least squares over secants.
+/// Sensor noise: the forgetting factor of the recursive least squares over secants ...
 constexpr double kForgetting = 0.9;
+/// ... which pool the secants whose motion is below this many sigma (the others: Broyden).
+constexpr double kBroydenSigmas = 20.0;
 /// Sensor noise: a step's observation off the estimate's prediction by more than this many
 /// sigma (and kSurpriseShare of the predicted motion) is observed again (a glitch?).
 constexpr double kSurpriseSigmas = 8.0;
 constexpr double kSurpriseShare = 0.5;
-/// A confirmation gives up on a pose it cannot confirm after this many observations.
-constexpr int kFutileAfter = 6;
 /// Two observations of one pose further apart than this many sigma: one is a glitch.
 constexpr double kDisagreeSigmas = 6.0;
 
@@ -127,22 +127,21 @@ TipObservation ArmSession::confirmed_from(const Eigen::VectorXd& q, const TipObs
   std::vector<Eigen::Vector3d> tips{first.p};
   PoseEstimate e;
   bool confirmed = false, undecided = false;
-  for (int look = sensing_.next_look(0);; look = sensing_.next_look(look)) {
+  const double radius = task_.radius();
+  for (int look = sensing_.next_look(0), i = 0;; look = sensing_.next_look(look), ++i) {
     while (static_cast<int>(tips.size()) < look && !(budget_ > 0 && evaluations() >= budget_)) {
       tips.push_back(task_.observe(fk_, q).p);  // the arm stays: no motion
       if (on_observation) on_observation(q, tips.back());
     }
     e = estimate_pose(sensing_, tips, target);
-    if (e.n > 0 && e.upper <= task_.radius() && angle_ok) {
+    if (confirms(sensing_, e, i, radius) && angle_ok) {
       confirmed = true;
       break;
     }
-    if (e.n > 0 && e.lower > task_.radius()) break;  // refuted: clearly outside
-    // Futile: even max_confirmations observations would not bring the bound below the
-    // radius from here (the estimate less a standard error, plus the best bound); a step
-    // towards the target from the mean does better. Only once the mean is good enough to
-    // step from (kFutileAfter observations).
-    if (e.n >= kFutileAfter && e.distance - e.sd + sensing_.best_bound() > task_.radius()) {
+    if (e.n > 0 && e.lower > radius) break;  // refuted: clearly outside
+    // Stepping on from the mean is expected to cost fewer observations than confirming
+    // here (or no pose can be confirmed at all): the controller steps from the mean.
+    if (e.n > 0 && (sensing_.step_on(e.distance, e.n, radius) || !sensing_.can_confirm(radius))) {
       undecided = true;
       break;
     }
@@ -170,7 +169,8 @@ TipObservation ArmSession::confirmed_from(const Eigen::VectorXd& q, const TipObs
     best_.observations = e.n;
     best_.confirmed = confirmed;
   }
-  if (undecided && sensing_.best_bound() >= task_.radius()) hopeless_ = true;
+  if (undecided && !sensing_.can_confirm(radius)) hopeless_ = true;
+  ++sensing_.attempt;
   return mean;
 }
 
@@ -292,8 +292,11 @@ void Controller::reset_information(const Eigen::VectorXd& h) {
 }
 
 void Controller::update(Eigen::MatrixXd& jac, const Eigen::VectorXd& dq, const Eigen::VectorXd& dy) {
-  if (!(settings_.sensor_noise > 0.0)) {
-    jac += (dy - jac * dq) * dq.transpose() / dq.squaredNorm();  // Broyden
+  // Broyden's rank-one update without noise, and under noise for a secant whose motion
+  // dwarfs the noise (the arm's own nonlinearity is then the larger error; the pooled
+  // estimate would lag it over a long descent).
+  if (!(settings_.sensor_noise > 0.0) || dy.norm() > kBroydenSigmas * settings_.sensor_noise) {
+    jac += (dy - jac * dq) * dq.transpose() / dq.squaredNorm();
     return;
   }
   if (P_.rows() != dq.size()) reset_information(Eigen::VectorXd::Zero(dq.size()));

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 namespace marl_ik {
 
@@ -9,9 +11,45 @@ namespace {
 /// An observation farther than this many sigma from the median (in any coordinate) is a glitch.
 constexpr double kOutlierSigmas = 5.0;
 /// A single observation within radius + kTriggerSigmas x sigma starts a confirmation.
-constexpr double kTriggerSigmas = 3.0;
+constexpr double kTriggerSigmas = 2.0;
+/// The first kFullAttempts confirmations of a session spend 1 - confidence each; the j-th
+/// after them (kFullAttempts / j)^2 of it.
+constexpr double kFullAttempts = 2.0;
 /// The first look of a confirmation.
 constexpr int kFirstLook = 3;
+/// Above this noncentrality the test is the projection bound D + z sigma / sqrt(n) <= radius
+/// (valid for every d, slightly conservative; the Poisson mixture would need many terms).
+constexpr double kExactBelow = 2000.0;
+
+/// The regularized lower incomplete gamma function P(a, x), a > 0 (series below a + 1, else
+/// Lentz's continued fraction for its complement).
+double gamma_p(double a, double x) {
+  if (!(x > 0.0)) return 0.0;
+  const double front = std::exp(-x + a * std::log(x) - std::lgamma(a));
+  if (x < a + 1.0) {
+    double term = 1.0 / a, sum = term;
+    for (int i = 1; i < 10000 && term > sum * 1e-17; ++i) {
+      term *= x / (a + i);
+      sum += term;
+    }
+    return std::min(1.0, sum * front);
+  }
+  const double tiny = 1e-300;
+  double b = x + 1.0 - a, cf = 1.0 / tiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    cf = b + an / cf;
+    if (std::abs(cf) < tiny) cf = tiny;
+    d = 1.0 / d;
+    const double del = d * cf;
+    h *= del;
+    if (std::abs(del - 1.0) < 1e-16) break;
+  }
+  return std::max(0.0, 1.0 - front * h);
+}
 }  // namespace
 
 double normal_quantile(double p) {
@@ -51,20 +89,94 @@ double chi_quantile(int k, double p) {
   return std::sqrt(k * w * w * w);
 }
 
+double noncentral_chi2_cdf(int k, double lambda, double x) {
+  if (!(x > 0.0)) return 0.0;
+  const double half = 0.5 * std::max(lambda, 0.0);
+  if (half == 0.0) return gamma_p(0.5 * k, 0.5 * x);
+  // Poisson(half) weights over j, each times P(k / 2 + j, x / 2); the terms beyond
+  // half + 12 sqrt(half) + 30 weigh less than 1e-30.
+  const int last = static_cast<int>(half + 12.0 * std::sqrt(half) + 30.0);
+  double sum = 0.0;
+  for (int j = 0; j <= last; ++j) {
+    const double w = std::exp(-half + j * std::log(half) - std::lgamma(j + 1.0));
+    sum += w * gamma_p(0.5 * k + j, 0.5 * x);
+  }
+  return std::min(1.0, sum);
+}
+
+double noncentral_chi2_quantile(int k, double lambda, double p) {
+  double lo = 0.0, hi = k + lambda + 20.0 * std::sqrt(2.0 * (k + 2.0 * lambda)) + 20.0;
+  while (noncentral_chi2_cdf(k, lambda, hi) < p) hi *= 2.0;
+  while (hi - lo > 1e-12 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (noncentral_chi2_cdf(k, lambda, mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 Sensing::Sensing(const SolverConfig& config, int dims_) : sigma(config.sensor_noise), dims(dims_),
                                                           max_n(config.max_confirmations) {
   if (!noisy()) return;
   int looks = 0;
   for (int n = 0; n < max_n; n = next_look(n)) ++looks;
-  const double p = 1.0 - (1.0 - config.confidence) / std::max(looks, 1);
-  z = normal_quantile(p);
-  c = chi_quantile(dims, p);
+  looks = std::max(looks, 1);
+  const double spend = 1.0 - config.confidence;
+  c = chi_quantile(dims, 1.0 - spend / looks);
+  alpha.assign(static_cast<std::size_t>(looks), spend / looks);
   trigger = kTriggerSigmas * sigma;
 }
 
-double Sensing::best_bound() const { return z * sigma / std::sqrt(static_cast<double>(max_n)); }
-
 int Sensing::next_look(int n) const { return std::min(max_n, n < kFirstLook ? kFirstLook : 2 * n); }
+
+double Sensing::accept_below(int look, int n, double radius) const {
+  if (n <= 0 || alpha.empty()) return -1.0;
+  const double share = std::min(1.0, std::pow(kFullAttempts / std::max(attempt, 1), 2.0));
+  const double a = share * alpha[static_cast<std::size_t>(std::clamp(look, 0, static_cast<int>(alpha.size()) - 1))];
+  const double sd = sigma / std::sqrt(static_cast<double>(n));
+  const double lambda = n * radius * radius / (sigma * sigma);
+  if (lambda > kExactBelow) return radius - normal_quantile(1.0 - a) * sd;
+  // The quantiles of a solve repeat (the same looks and radius): remembered per thread.
+  thread_local std::map<std::tuple<int, double, double>, double> cache;
+  const auto key = std::make_tuple(dims, lambda, a);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    if (cache.size() > 4096) cache.clear();
+    it = cache.emplace(key, noncentral_chi2_quantile(dims, lambda, a)).first;
+  }
+  return sd * std::sqrt(it->second);
+}
+
+int Sensing::looks_to_confirm(double d, double radius) const {
+  int look = 0;
+  for (int n = next_look(0);; n = next_look(n), ++look) {
+    const double below = accept_below(look, n, radius);
+    if (below > 0.0 && d * d + dims * sigma * sigma / n <= below * below) return n;
+    if (n >= max_n) return 2 * max_n;
+  }
+}
+
+bool Sensing::can_confirm(double radius) const {
+  Sensing first = *this;
+  first.attempt = 1;
+  return first.looks_to_confirm(0.0, radius) <= max_n;
+}
+
+double Sensing::best_bound() const {
+  double lo = 0.0, hi = sigma;
+  while (!can_confirm(hi)) hi *= 2.0;
+  while (hi - lo > 1e-2 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (can_confirm(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+bool Sensing::step_on(double distance, int n, double radius) const {
+  const double stay = looks_to_confirm(distance, radius) - n;
+  const double lands = sigma * std::sqrt(static_cast<double>(dims) / std::max(n, 1));
+  const double move = 1 + looks_to_confirm(lands, radius);
+  return stay > move;
+}
 
 PoseEstimate estimate_pose(const Sensing& s, const std::vector<Eigen::Vector3d>& tips, const Eigen::Vector3d& target) {
   PoseEstimate e;
@@ -96,7 +208,6 @@ PoseEstimate estimate_pose(const Sensing& s, const std::vector<Eigen::Vector3d>&
   e.raw = (e.mean - target).head(s.dims).norm();
   e.sd = s.sigma / std::sqrt(n);
   e.distance = std::sqrt(std::max(0.0, e.raw * e.raw - s.dims * s.sigma * s.sigma / n));
-  e.upper = e.raw + s.z * e.sd;
   e.lower = e.raw - s.c * e.sd;
   return e;
 }

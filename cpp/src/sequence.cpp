@@ -62,7 +62,7 @@ std::vector<SolveResult> Solver::sequence_of(const std::vector<Task>& tasks, uin
     if (!ex.arm_known) {  // the first target: the arm is at rest; observe its tip
       arm.q = robot_.rest();
       arm.p = ws.fk.position(arm.q);
-      check_rest_tip_within_reach(robot_, arm.p);
+      check_rest_tip_within_reach(robot_, arm.p, config_.sensor_noise);
       ex.memory.add(arm.q, arm.p);
       if (ex.surrogate) ex.surrogate->add(arm.q, arm.p);
       ex.rest_tip = arm.p;

@@ -19,10 +19,10 @@ namespace {
 std::string unconfirmed_reason(const SolverConfig& c, const Sensing& s, const BestPose& best) {
   std::ostringstream out;
   out.precision(3);
-  if (s.best_bound() >= c.target_radius) {
+  if (!s.can_confirm(c.target_radius)) {
     out << "sensor_noise = " << c.sensor_noise << " m cannot confirm target_radius = " << c.target_radius
         << " m at confidence " << c.confidence << ": even at the target, max_confirmations = " << c.max_confirmations
-        << " observations bound the distance by " << s.best_bound() << " m at best";
+        << " observations confirm no radius below about " << s.best_bound() << " m";
     return out.str();
   }
   if (best.observations > 1) {

@@ -333,7 +333,7 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
       out.position = o.p;
       out.rotation = o.R;
       out.fk_evaluations = ws.fk.evaluations() - fk_before;
-      check_rest_tip_within_reach(robot_, out.position);
+      check_rest_tip_within_reach(robot_, out.position, config_.sensor_noise);
     }
     out.oriented = task.oriented();
     out.angle_error = task.angle(TipObservation{out.position, out.rotation});
@@ -427,7 +427,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
     const TipObservation o = task.observe(ws.fk, arm.q);
     arm.p = o.p;
     arm.R = o.R;
-    check_rest_tip_within_reach(robot_, arm.p);
+    check_rest_tip_within_reach(robot_, arm.p, config_.sensor_noise);
     if (!rest_tip) rest_tip = arm.p;
   }
   BestPose best{arm.q, arm.p, (arm.p - target).norm()};

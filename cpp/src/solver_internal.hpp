@@ -28,8 +28,11 @@ inline SarsaTeam make_learner(const Solver& solver) {
 
 /// Throws std::invalid_argument if `tip` [m], observed at the rest pose, is farther from the
 /// origin than a proven reach bound (a from_function arm given a reach smaller than its
-/// arm): such a bound would make targets out_of_reach untried.
-inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3d& tip) {
+/// arm): such a bound would make targets out_of_reach untried. Not under sensor noise
+/// (`sensor_noise` [m] > 0): one noisy (or glitched) observation of a tip at full reach
+/// proves nothing about the bound.
+inline void check_rest_tip_within_reach(const Robot& robot, const Eigen::Vector3d& tip, double sensor_noise) {
+  if (sensor_noise > 0.0) return;
   const double d = (tip - robot.origin()).norm();
   if (!robot.reach_estimated() && d > robot.reach() * (1.0 + 1e-9) + 1e-12) {
     throw std::invalid_argument("the tip of robot '" + robot.name() + "' at its rest pose is " + std::to_string(d) +
