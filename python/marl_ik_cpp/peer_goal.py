@@ -39,13 +39,16 @@ class Sensing:
     """The solver's confirmation rule (cpp/include/marl_ik/sensing.hpp), for the peers.
 
     ``sigma`` [m] per coordinate (0: exact, nothing is confirmed), ``confidence`` in
-    (0.5, 1), ``max_confirmations`` >= 2 observations of one pose at most."""
+    (0.5, 1), ``max_confirmations`` >= 2 observations of one pose at most. The test after n
+    observations at look i: n D^2 / sigma^2 below the alpha_i quantile of the noncentral
+    chi-square law at d = radius (the projection bound above noncentrality EXACT_BELOW); the
+    alpha_i split 1 - confidence equally over the looks; the j-th confirmation of a solve
+    spends min(1, (FULL_ATTEMPTS / j)^2) of it (``attempt`` counts them)."""
 
-    FIRST_LOOK, TRIGGER_SIGMAS, OUTLIER_SIGMAS, FUTILE_AFTER, LOST_RETRIES = 3, 3.0, 5.0, 6, 20
+    FIRST_LOOK, TRIGGER_SIGMAS, OUTLIER_SIGMAS, LOST_RETRIES = 3, 2.0, 5.0, 20
+    FULL_ATTEMPTS, EXACT_BELOW = 2.0, 2000.0
 
     def __init__(self, sigma: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64, dims: int = 3):
-        from scipy.stats import norm
-
         self.sigma, self.max_n, self.dims = float(sigma), int(max_confirmations), int(dims)
         if not (np.isfinite(self.sigma) and self.sigma >= 0.0):
             raise ValueError(f"sensor_noise must be a finite number >= 0, got {sigma}")
@@ -56,24 +59,70 @@ class Sensing:
         looks, n = 0, 0
         while n < self.max_n:
             n, looks = self.next_look(n), looks + 1
-        p = 1.0 - (1.0 - confidence) / max(looks, 1)
-        self.z = float(norm.ppf(p))
+        looks = max(looks, 1)
+        spend = 1.0 - confidence
+        self.alpha = [spend / looks] * looks
+        p = 1.0 - spend / looks
+        from scipy.stats import norm
+
+        z = float(norm.ppf(p))
         h = 2.0 / (9.0 * self.dims)
-        self.c = float(np.sqrt(self.dims * (1.0 - h + self.z * np.sqrt(h)) ** 3))  # Wilson-Hilferty, as the core
+        self.c = float(np.sqrt(self.dims * (1.0 - h + z * np.sqrt(h)) ** 3))  # Wilson-Hilferty, as the core
         self.trigger = self.TRIGGER_SIGMAS * self.sigma
+        self.attempt = 1
+        self._quantiles: dict = {}
 
     @property
     def noisy(self) -> bool:
         return self.sigma > 0.0
 
-    def best_bound(self) -> float:
-        return self.z * self.sigma / np.sqrt(self.max_n)
-
     def next_look(self, n: int) -> int:
         return min(self.max_n, self.FIRST_LOOK if n < self.FIRST_LOOK else 2 * n)
 
+    def accept_below(self, look: int, n: int, radius: float, attempt: int | None = None) -> float:
+        """[m] the largest D = |mean - target| that confirms `radius` after n observations at look `look`."""
+        if n <= 0:
+            return -1.0
+        j = self.attempt if attempt is None else attempt
+        a = min(1.0, (self.FULL_ATTEMPTS / max(j, 1)) ** 2) * self.alpha[min(max(look, 0), len(self.alpha) - 1)]
+        sd = self.sigma / np.sqrt(n)
+        lam = n * radius * radius / (self.sigma * self.sigma)
+        if lam > self.EXACT_BELOW:
+            from scipy.stats import norm
+
+            return radius - float(norm.ppf(1.0 - a)) * sd
+        key = (lam, a)
+        if key not in self._quantiles:
+            from scipy.stats import ncx2
+
+            self._quantiles[key] = float(ncx2.ppf(a, self.dims, lam))
+        return sd * np.sqrt(self._quantiles[key])
+
+    def looks_to_confirm(self, d: float, radius: float, attempt: int | None = None) -> int:
+        """The look size at which a pose at true distance d is expected to be confirmed (2 max_n: none)."""
+        n, look = self.next_look(0), 0
+        while True:
+            below = self.accept_below(look, n, radius, attempt)
+            if below > 0.0 and d * d + self.dims * self.sigma ** 2 / n <= below * below:
+                return n
+            if n >= self.max_n:
+                return 2 * self.max_n
+            n, look = self.next_look(n), look + 1
+
+    def can_confirm(self, radius: float) -> bool:
+        return self.looks_to_confirm(0.0, radius, attempt=1) <= self.max_n
+
+    def step_on(self, distance: float, n: int, radius: float) -> bool:
+        """Whether a step from the mean and its own confirmation are expected to cost fewer observations."""
+        stay = self.looks_to_confirm(distance, radius) - n
+        lands = self.sigma * np.sqrt(self.dims / max(n, 1))
+        return stay > 1 + self.looks_to_confirm(lands, radius)
+
+    def confirms(self, raw: float, n: int, look: int, radius: float) -> bool:
+        return n > 0 and self.can_confirm(radius) and raw <= self.accept_below(look, n, radius)
+
     def estimate(self, tips, target):
-        """(mean, n, distance, sd, upper, lower) of observations `tips` of one pose."""
+        """(mean, n, distance, sd, raw, lower) of observations `tips` of one pose."""
         t = np.asarray(tips, dtype=float)
         if len(t) >= 3:
             keep = np.all(np.abs(t - np.median(t, axis=0)) <= self.OUTLIER_SIGMAS * self.sigma, axis=1)
@@ -84,7 +133,7 @@ class Sensing:
         raw = float(np.linalg.norm(mean[: self.dims] - target[: self.dims]))
         sd = self.sigma / np.sqrt(n)
         dist = float(np.sqrt(max(0.0, raw * raw - self.dims * self.sigma ** 2 / n)))
-        return mean, n, dist, sd, raw + self.z * sd, raw - self.c * sd
+        return mean, n, dist, sd, raw, raw - self.c * sd
 
 
 def _sensing(sensor_noise, confidence, max_confirmations, robot) -> Sensing:
@@ -166,26 +215,24 @@ def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
     y0, _, angle = first
     dims = goal.dims
     tips = [np.asarray(y0[:dims], dtype=float)]
-    extra, look = 0, sensing.next_look(0)
+    extra, look, i = 0, sensing.next_look(0), 0
     while True:
         while len(tips) < look and extra < budget_left:
             lost = goal.lost
             y, _, _ = goal.observe(q)
             extra += 1 + goal.lost - lost
             tips.append(np.asarray(y[:dims], dtype=float))
-        mean, n, dist, sd, upper, lower = sensing.estimate(tips, goal.position)
+        mean, n, dist, sd, raw, lower = sensing.estimate(tips, goal.position)
         angle_ok = angle <= goal.tolerance if goal.oriented else True
-        if upper <= goal.radius and angle_ok:
-            confirmed = True
+        confirmed = sensing.confirms(raw, n, i, goal.radius) and angle_ok
+        if confirmed or lower > goal.radius:
             break
-        confirmed = False
-        if lower > goal.radius:
-            break
-        if n >= Sensing.FUTILE_AFTER and dist - sd + sensing.best_bound() > goal.radius:
+        if sensing.step_on(dist, n, goal.radius) or not sensing.can_confirm(goal.radius):
             break
         if len(tips) >= sensing.max_n or len(tips) < look:
             break
-        look = sensing.next_look(look)
+        look, i = sensing.next_look(look), i + 1
+    sensing.attempt += 1
     y = np.array(y0, dtype=float)
     y[:dims] = mean
     return y, dist, angle, n, confirmed, extra

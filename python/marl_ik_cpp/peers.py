@@ -255,7 +255,7 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
     arm = _Arm(robot, _Goal(robot, target, radius, **orientation), _start(robot, start), max_evaluations, sensing)
     unit = _units(arm)
     if sensing.noisy:
-        probe = min(max(probe, 30.0 * sensing.sigma / max(robot.reach, 1e-9)), 0.1)
+        probe = min(max(probe, 40.0 * sensing.sigma / max(robot.reach, 1e-9)), 0.1)
     x = arm.x.copy()
     while not arm.done():
         p = arm.observe(x)

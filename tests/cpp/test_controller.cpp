@@ -9,6 +9,7 @@
 #include "marl_ik/controller.hpp"
 #include "marl_ik/models/continuum.hpp"
 #include "marl_ik/robot.hpp"
+#include "marl_ik/sensing.hpp"
 #include "test_helpers.hpp"
 
 namespace {
@@ -101,6 +102,69 @@ TEST(Controller, ReachesTheTargetJustBelowAStraightContinuumTip) {
   const Robot arm = Robot::continuum(marl_ik::ContinuumParams::preset("3x40"));
   Scene run(arm, Eigen::Vector3d(0.0, 0.0, 0.118), 1e-3);
   EXPECT_EQ(run.go(), ControllerEnd::Reached);
+}
+
+/// A session on the Baxter measured with noise `sigma` [m], at pose q, whose target is
+/// `offset` [m] from q's true tip; radius 1 mm, no budget.
+struct NoisyScene {
+  NoisyScene(double sigma, const Eigen::Vector3d& offset, unsigned seed)
+      : robot(marl_ik::testing::noisy_baxter(sigma, 0, seed)), truth(Robot::baxter_left_arm()), fk(robot),
+        session(robot, fk, arm, best, target_for(offset, seed), 1e-3, 0, [] { return false; }) {
+    marl_ik::SolverConfig c;
+    c.sensor_noise = sigma;
+    session.set_sensing(marl_ik::Sensing(c, 3));
+    arm.q = q;
+    best = {q, Eigen::Vector3d::Zero(), std::numeric_limits<double>::infinity()};
+  }
+  Eigen::Vector3d target_for(const Eigen::Vector3d& offset, unsigned seed) {
+    std::mt19937_64 rng(seed);
+    q = marl_ik::testing::random_pose(truth, rng);
+    return truth.fk(q) + offset;
+  }
+  Robot robot, truth;
+  Eigen::VectorXd q;
+  ForwardKinematics fk;
+  ArmState arm;
+  BestPose best;
+  ArmSession session;
+};
+
+TEST(ControllerUnderNoise, AConfirmationNearTheRadiusStepsOnAfterItsFirstLook) {
+  // 0.9 mm from the target at sigma = 0.5 mm: confirming would take ~48 observations; a
+  // step from the mean of 3 lands ~0.5 mm away, where ~6 confirm.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    NoisyScene run(5e-4, Eigen::Vector3d(0.9e-3, 0.0, 0.0), seed);
+    run.session.confirm(run.q);
+    EXPECT_EQ(run.fk.evaluations(), 3) << seed;
+    EXPECT_FALSE(run.best.confirmed) << seed;
+  }
+}
+
+TEST(ControllerUnderNoise, APoseAtTheTargetIsConfirmedWithinTwoLooks) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    NoisyScene run(5e-4, Eigen::Vector3d::Zero(), seed);
+    run.session.confirm(run.q);
+    EXPECT_TRUE(run.best.confirmed) << seed;
+    EXPECT_LE(run.fk.evaluations(), 6) << seed;
+    EXPECT_EQ(run.best.observations, run.fk.evaluations());
+  }
+}
+
+TEST(ControllerUnderNoise, ReachesBaxterTargetsThatAreTrulyWithinTheRadius) {
+  // From a pose 40 mm off: probes above the noise, secants, confirmations; reached only
+  // when the true tip is within the radius.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    NoisyScene run(5e-4, Eigen::Vector3d(0.03, -0.02, 0.02), seed);
+    run.arm.p = run.session.observe(run.q).p;
+    ControllerSettings settings;
+    settings.sensor_noise = 5e-4;
+    settings.reach = run.robot.reach();
+    Controller c(run.robot, settings);
+    Rng rng(seed);
+    EXPECT_EQ(c.run(run.session, ControllerStart{run.q, run.arm.p, Eigen::MatrixXd()}, {}, rng), ControllerEnd::Reached)
+        << seed;
+    EXPECT_LE((run.truth.fk(run.best.q) - run.session.target()).norm(), 1e-3) << seed;
+  }
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
 #pragma once
-// Shared helpers of the GoogleTest suite: checking an exception's type and message, and
-// random poses of a robot.
+// Shared helpers of the GoogleTest suite: checking an exception's type and message,
+// random poses of a robot, and a Baxter whose tip is measured with noise.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 
+#include "marl_ik/models/function.hpp"
 #include "marl_ik/robot.hpp"
 
 namespace marl_ik::testing {
@@ -36,6 +39,28 @@ inline Eigen::VectorXd random_pose(const Robot& robot, std::mt19937_64& rng) {
     q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
   }
   return q;
+}
+
+/// The Baxter's fk with seeded Gaussian noise `sigma` [m] per coordinate; every `nan_every`-th call (0: never) NaN.
+inline Robot noisy_baxter(double sigma, int nan_every = 0, unsigned seed = 1) {
+  const Robot baxter = Robot::baxter_left_arm();
+  auto rng = std::make_shared<std::mt19937_64>(seed);
+  auto calls = std::make_shared<long long>(0);
+  auto fk = [baxter, rng, calls, sigma, nan_every](const Eigen::VectorXd& q) -> Eigen::VectorXd {
+    std::normal_distribution<double> noise(0.0, sigma);
+    Eigen::VectorXd p = baxter.fk(q);
+    for (int i = 0; i < 3; ++i) p[i] += noise(*rng);
+    if (nan_every > 0 && ++*calls % nan_every == 0) p[1] = NAN;
+    return p;
+  };
+  marl_ik::ArmDescription arm;
+  arm.joint_names = baxter.joint_names();
+  arm.lower = baxter.lower();
+  arm.upper = baxter.upper();
+  arm.rest = baxter.rest();
+  arm.origin = baxter.origin();
+  arm.reach = baxter.reach();
+  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(7, fk, 3, "noisy_fk"), arm).with_locked({"left_w2"});
 }
 
 }  // namespace marl_ik::testing

@@ -1,43 +1,26 @@
-// Sensor noise (sensing.hpp, issue 18): the quantiles, the estimator and its bound, and
-// noisy solves of a wrapped Baxter whose noise is the arm's (a seeded function arm).
+// Sensor noise (sensing.hpp, issue 18): the quantiles, the estimator and its test (its
+// false-confirmation rate at the radius, simulated), the step-on rule, and noisy solves of a
+// wrapped Baxter whose noise is the arm's (a seeded function arm).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
-#include "marl_ik/models/function.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/sensing.hpp"
 #include "marl_ik/solver.hpp"
+#include "test_helpers.hpp"
 
 using marl_ik::Robot;
 using marl_ik::SolverConfig;
 
 namespace {
 
-/// The Baxter's fk with seeded Gaussian noise `sigma` [m] per coordinate; every `nan_every`-th call (0: never) NaN.
-Robot noisy_baxter(double sigma, int nan_every = 0, unsigned seed = 1) {
-  const Robot baxter = Robot::baxter_left_arm();
-  auto rng = std::make_shared<std::mt19937_64>(seed);
-  auto calls = std::make_shared<long long>(0);
-  auto fk = [baxter, rng, calls, sigma, nan_every](const Eigen::VectorXd& q) -> Eigen::VectorXd {
-    std::normal_distribution<double> noise(0.0, sigma);
-    Eigen::VectorXd p = baxter.fk(q);
-    for (int i = 0; i < 3; ++i) p[i] += noise(*rng);
-    if (nan_every > 0 && ++*calls % nan_every == 0) p[1] = NAN;
-    return p;
-  };
-  marl_ik::ArmDescription arm;
-  arm.joint_names = baxter.joint_names();
-  arm.lower = baxter.lower();
-  arm.upper = baxter.upper();
-  arm.rest = baxter.rest();
-  arm.origin = baxter.origin();
-  arm.reach = baxter.reach();
-  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(7, fk, 3, "noisy_fk"), arm).with_locked({"left_w2"});
-}
+using marl_ik::testing::noisy_baxter;
 
 SolverConfig noisy_config(const Robot& robot, double sigma) {
   SolverConfig c = SolverConfig::for_robot(robot);
@@ -54,25 +37,107 @@ TEST(Sensing, NormalAndChiQuantilesMatchTheirTables) {
   EXPECT_NEAR(marl_ik::chi_quantile(3, 0.95), std::sqrt(7.814727903251178), 2e-2);
 }
 
-TEST(Sensing, TheEstimateIsBiasCorrectedAndItsBoundHoldsAtTheConfidence) {
+TEST(Sensing, NoncentralChiSquareCdfAndQuantileMatchTheirTables) {
+  // scipy.stats.ncx2 (and chi2 at noncentrality 0).
+  EXPECT_NEAR(marl_ik::noncentral_chi2_cdf(3, 4.0, 2.0), 0.11125437457932574, 1e-10);
+  EXPECT_NEAR(marl_ik::noncentral_chi2_cdf(2, 25.0, 30.0), 0.6484459543631381, 1e-10);
+  EXPECT_NEAR(marl_ik::noncentral_chi2_cdf(3, 0.0, 7.814727903251178), 0.95, 1e-10);
+  EXPECT_NEAR(marl_ik::noncentral_chi2_quantile(3, 12.0, 0.05 / 6), 2.2865195086170327, 1e-8);
+  EXPECT_NEAR(marl_ik::noncentral_chi2_quantile(2, 256.0, 0.01), 187.893006663084, 1e-7);
+}
+
+namespace {
+
+/// Confirmations of one pose at true distance d [m] from the target by the schedule of
+/// `s` (every look until max_confirmations; the step-on rule would only stop earlier), over
+/// `trials`: the fraction confirmed, and the fraction confirmed at the first look.
+std::pair<double, double> confirmed_share(const marl_ik::Sensing& s, double d, double radius, int trials,
+                                          uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, s.sigma);
+  const Eigen::Vector3d target = Eigen::Vector3d::Zero(), tip(d, 0.0, 0.0);
+  int confirmed = 0, first = 0;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<Eigen::Vector3d> tips;
+    for (int look = s.next_look(0), i = 0;; look = s.next_look(look), ++i) {
+      while (static_cast<int>(tips.size()) < look) {
+        tips.push_back(tip + Eigen::Vector3d(noise(rng), noise(rng), s.dims == 3 ? noise(rng) : 0.0));
+      }
+      if (marl_ik::confirms(s, marl_ik::estimate_pose(s, tips, target), i, radius)) {
+        ++confirmed;
+        first += i == 0;
+        break;
+      }
+      if (look >= s.max_n) break;
+    }
+  }
+  return {static_cast<double>(confirmed) / trials, static_cast<double>(first) / trials};
+}
+
+}  // namespace
+
+TEST(Sensing, AtTheRadiusAConfirmationAcceptsAtMostOneMinusTheConfidence) {
+  // The test's size is exact at d = radius (the first look spends its share, no less) and
+  // the looks together spend at most 1 - confidence; binomial errors 3 sd.
+  const int trials = 20000;
+  for (const auto& [dims, sigma] : {std::pair<int, double>{3, 5e-4}, {2, 5e-4}, {3, 1e-3}}) {
+    SolverConfig c;
+    c.sensor_noise = sigma;
+    const marl_ik::Sensing s(c, dims);
+    const double alpha = 1.0 - c.confidence, first = s.alpha[0];
+    const auto [all, at_first] = confirmed_share(s, 1e-3, 1e-3, trials, 11);
+    EXPECT_LE(all, alpha + 3.0 * std::sqrt(alpha * (1 - alpha) / trials)) << dims << " " << sigma;
+    EXPECT_NEAR(at_first, first, 3.0 * std::sqrt(first * (1 - first) / trials)) << dims << " " << sigma;
+    // Beyond the radius it accepts less; later confirmations of a session spend less.
+    EXPECT_LE(confirmed_share(s, 1.2e-3, 1e-3, trials, 12).first, all);
+    marl_ik::Sensing fifth = s;
+    fifth.attempt = 5;
+    const double share = alpha * 4.0 / 25.0;
+    EXPECT_LE(confirmed_share(fifth, 1e-3, 1e-3, trials, 13).first, share + 3.0 * std::sqrt(share / trials));
+  }
+}
+
+TEST(Sensing, TheEstimateIsBiasCorrected) {
   SolverConfig c;
   c.sensor_noise = 1e-3;
   const marl_ik::Sensing s(c, 3);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 1e-3);
   const Eigen::Vector3d target = Eigen::Vector3d::Zero(), tip(1e-3, 0.0, 0.0);  // 1 mm away
-  int above = 0;
   double mean_estimate = 0.0;
   const int trials = 4000;
   for (int t = 0; t < trials; ++t) {
     std::vector<Eigen::Vector3d> tips;
     for (int k = 0; k < 12; ++k) tips.push_back(tip + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
-    const marl_ik::PoseEstimate e = marl_ik::estimate_pose(s, tips, target);
-    if (e.upper < 1e-3) ++above;  // the bound below the true distance: a false confirmation
-    mean_estimate += e.distance / trials;
+    mean_estimate += marl_ik::estimate_pose(s, tips, target).distance / trials;
   }
-  EXPECT_LE(above, trials * (1.0 - c.confidence));
   EXPECT_NEAR(mean_estimate, 1e-3, 1e-4);  // the raw distance of the mean would be about 1.08 mm
+}
+
+TEST(Sensing, ARadiusTheNoiseCannotConfirmConfirmsNothing) {
+  SolverConfig c;
+  c.sensor_noise = 5e-4;
+  const marl_ik::Sensing s(c, 3);
+  EXPECT_TRUE(s.can_confirm(1e-3));
+  EXPECT_FALSE(s.can_confirm(1e-4));
+  EXPECT_GT(s.best_bound(), 1e-4);
+  EXPECT_LT(s.best_bound(), 1e-3);
+  // Even observations exactly at the target: a test without power confirms nothing.
+  const std::vector<Eigen::Vector3d> at_target(3, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(marl_ik::confirms(s, marl_ik::estimate_pose(s, at_target, Eigen::Vector3d::Zero()), 0, 1e-4));
+  EXPECT_TRUE(marl_ik::confirms(s, marl_ik::estimate_pose(s, at_target, Eigen::Vector3d::Zero()), 0, 1e-3));
+}
+
+TEST(Sensing, APoseNearTheRadiusStepsOnAndOneNearTheTargetStays) {
+  SolverConfig c;
+  c.sensor_noise = 5e-4;
+  const marl_ik::Sensing s(c, 3);
+  EXPECT_TRUE(s.step_on(0.9e-3, 3, 1e-3));    // ~48 observations here; a step and ~6 there
+  EXPECT_FALSE(s.step_on(0.2e-3, 3, 1e-3));   // one more look confirms it
+  EXPECT_EQ(s.looks_to_confirm(0.2e-3, 1e-3), 6);
+  EXPECT_EQ(s.looks_to_confirm(1.1e-3, 1e-3), 2 * s.max_n);
+  c.sensor_noise = 1e-3;  // a step from 3 observations lands too far to be cheaper
+  EXPECT_FALSE(marl_ik::Sensing(c, 3).step_on(0.3e-3, 3, 1e-3));
 }
 
 TEST(Sensing, AGlitchAmongRepeatsIsDroppedAgainstTheMedian) {

@@ -125,3 +125,39 @@ def test_the_broyden_peer_confirms_its_final_pose_under_noise(baxter) -> None:
         r = peers.broyden_solve(arm.robot, t, 1e-3, seed=i, sensor_noise=5e-4)
         if r.reached:
             assert r.observations_of_final >= 3 and arm.true_error(r.q, t) <= 1e-3
+
+
+def test_the_peers_rule_steps_on_near_the_radius_as_the_solvers_does() -> None:
+    pytest.importorskip("scipy")
+    from marl_ik_cpp.peers import Sensing
+
+    s = Sensing(5e-4)  # the numbers of tests/cpp/test_sensing.cpp
+    assert s.step_on(0.9e-3, 3, 1e-3) and not s.step_on(0.2e-3, 3, 1e-3)
+    assert s.looks_to_confirm(0.2e-3, 1e-3) == 6 and s.looks_to_confirm(1.1e-3, 1e-3) == 2 * s.max_n
+    assert s.can_confirm(1e-3) and not s.can_confirm(1e-4)
+    assert not Sensing(1e-3).step_on(0.3e-3, 3, 1e-3)
+
+
+def test_the_peers_rule_confirms_a_pose_at_the_radius_at_most_one_minus_the_confidence() -> None:
+    pytest.importorskip("scipy")
+    from marl_ik_cpp.peers import Sensing
+
+    s, trials, radius = Sensing(5e-4), 4000, 1e-3
+    rng = np.random.default_rng(5)
+    tip, target = np.array([radius, 0.0, 0.0]), np.zeros(3)
+    confirmed = first = 0
+    for _ in range(trials):
+        tips = tip + rng.normal(0.0, s.sigma, (s.max_n, 3))
+        look, i = s.next_look(0), 0
+        while True:
+            _, n, _, _, raw, _ = s.estimate(tips[:look], target)
+            if s.confirms(raw, n, i, radius):
+                confirmed, first = confirmed + 1, first + (i == 0)
+                break
+            if look >= s.max_n:
+                break
+            look, i = s.next_look(look), i + 1
+    alpha = 0.05
+    assert confirmed / trials <= alpha + 3.0 * np.sqrt(alpha * (1 - alpha) / trials)
+    a0 = s.alpha[0]  # the test's size is exact at d = radius: the first look spends its share
+    assert abs(first / trials - a0) <= 3.0 * np.sqrt(a0 * (1 - a0) / trials)
