@@ -23,10 +23,11 @@ position is within the radius and the angle within ``orientation_tolerance`` [ra
 
 Under sensor noise (``sensor_noise`` [m] > 0, with ``confidence`` and ``max_confirmations``,
 the solver's fields) every peer stops by the solver's rule (docs/sensing.md): an
-observation within the radius + 3 sigma is observed again until the one-sided bound
-``|mean - target| + z sigma / sqrt(n)`` is within the radius (reached), the mean is clearly
-outside, or ``max_confirmations`` observations; glitches beyond 5 sigma of the median are
-dropped, and a NaN from fk (``LostMeasurement``) is retried and counted.
+observation within the radius + 2 sigma is observed again (looks at n = 3, 6, 12, ...)
+until the exact noncentral chi-square test on ``n |mean - target|^2 / sigma^2`` confirms it
+within the radius (reached), the mean is clearly outside, a step from the mean is expected
+to be cheaper, or ``max_confirmations`` observations; glitches beyond 5 sigma of the median
+are dropped, and a NaN from fk (``LostMeasurement``) is retried and counted.
 
 This module is the one home of the peers: the experiments and the benchmarks (bench/)
 import them from here. They need the optional extra ``pip install 'marl_ik_cpp[peers]'``.
@@ -247,7 +248,7 @@ def broyden_solve(robot, target, radius: float, *, seed: int = 0, start=None, ma
     pose (seeded by `seed`) with a new forward-difference Jacobian. Stops at the first
     evaluation within `radius` [m] (under `sensor_noise` [m]: confirmed by repeated observations,
     see the module's doc; the probe is then the one the solver uses, enough to move a tip at the
-    reach by 30 sigma) or after `max_evaluations`.
+    reach by 40 sigma) or after `max_evaluations`.
     """
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
