@@ -32,7 +32,7 @@ constexpr double kBroydenSigmas = 20.0;
 /// Sensor noise: a step's observation off the estimate's prediction by more than this many
 /// sigma (and kSurpriseShare of the predicted motion) is observed again (a glitch?).
 constexpr double kSurpriseSigmas = 8.0;
-constexpr double kSurpriseShare = 0.5;
+constexpr double kSurpriseShare = 1.0;
 /// Two observations of one pose further apart than this many sigma: one is a glitch.
 constexpr double kDisagreeSigmas = 6.0;
 
@@ -124,7 +124,9 @@ TipObservation ArmSession::confirm(const Eigen::VectorXd& q) {
 TipObservation ArmSession::confirmed_from(const Eigen::VectorXd& q, const TipObservation& first) {
   const Eigen::Vector3d& target = task_.target().position;
   const bool angle_ok = task_.reached(0.0, task_.angle(first));
-  std::vector<Eigen::Vector3d> tips{first.p};
+  // Fresh observations only: the first one chose this pose (it looked within the trigger),
+  // so it is biased towards the target and no evidence about the pose.
+  std::vector<Eigen::Vector3d> tips;
   PoseEstimate e;
   bool confirmed = false, undecided = false;
   const double radius = task_.radius();

@@ -12,9 +12,8 @@ namespace {
 constexpr double kOutlierSigmas = 5.0;
 /// A single observation within radius + kTriggerSigmas x sigma starts a confirmation.
 constexpr double kTriggerSigmas = 2.0;
-/// The first kFullAttempts confirmations of a session spend 1 - confidence each; the j-th
-/// after them (kFullAttempts / j)^2 of it.
-constexpr double kFullAttempts = 2.0;
+/// The first confirmation of a session spends 1 - confidence; the j-th min(1, (kFullAttempts / j)^2) of it.
+constexpr double kFullAttempts = 1.5;
 /// The first look of a confirmation.
 constexpr int kFirstLook = 3;
 /// Above this noncentrality the test is the projection bound D + z sigma / sqrt(n) <= radius

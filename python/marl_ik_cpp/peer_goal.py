@@ -46,7 +46,7 @@ class Sensing:
     spends min(1, (FULL_ATTEMPTS / j)^2) of it (``attempt`` counts them)."""
 
     FIRST_LOOK, TRIGGER_SIGMAS, OUTLIER_SIGMAS, LOST_RETRIES = 3, 2.0, 5.0, 20
-    FULL_ATTEMPTS, EXACT_BELOW = 2.0, 2000.0
+    FULL_ATTEMPTS, EXACT_BELOW = 1.5, 2000.0
 
     def __init__(self, sigma: float = 0.0, confidence: float = 0.95, max_confirmations: int = 64, dims: int = 3):
         self.sigma, self.max_n, self.dims = float(sigma), int(max_confirmations), int(dims)
@@ -214,7 +214,7 @@ def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
     Returns (y, distance estimate, angle, n, confirmed, extra evaluations)."""
     y0, _, angle = first
     dims = goal.dims
-    tips = [np.asarray(y0[:dims], dtype=float)]
+    tips = []  # fresh observations only: the first one chose q, so it is no evidence about it
     extra, look, i = 0, sensing.next_look(0), 0
     while True:
         while len(tips) < look and extra < budget_left:
@@ -222,6 +222,8 @@ def _confirm(goal: _Goal, sensing: Sensing, q, first, budget_left):
             y, _, _ = goal.observe(q)
             extra += 1 + goal.lost - lost
             tips.append(np.asarray(y[:dims], dtype=float))
+        if not tips:  # no budget left for a fresh observation
+            return np.array(y0, dtype=float), first[1], angle, 1, False, extra
         mean, n, dist, sd, raw, lower = sensing.estimate(tips, goal.position)
         angle_ok = angle <= goal.tolerance if goal.oriented else True
         confirmed = sensing.confirms(raw, n, i, goal.radius) and angle_ok

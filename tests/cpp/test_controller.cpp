@@ -131,26 +131,28 @@ struct NoisyScene {
 
 TEST(ControllerUnderNoise, AConfirmationNearTheRadiusStepsOnAfterItsFirstLook) {
   // 0.9 mm from the target at sigma = 0.5 mm: confirming would take ~48 observations; a
-  // step from the mean of 3 lands ~0.5 mm away, where ~6 confirm.
+  // step from the mean of 3 lands ~0.5 mm away, where ~6 confirm. The first observation
+  // chose the pose and is not evidence: 1 + 3.
   for (unsigned seed = 1; seed <= 5; ++seed) {
     NoisyScene run(5e-4, Eigen::Vector3d(0.9e-3, 0.0, 0.0), seed);
     run.session.confirm(run.q);
-    EXPECT_EQ(run.fk.evaluations(), 3) << seed;
+    EXPECT_EQ(run.fk.evaluations(), 4) << seed;
     EXPECT_FALSE(run.best.confirmed) << seed;
   }
 }
 
 TEST(ControllerUnderNoise, APoseAtTheTargetIsMostlyConfirmedWithinTwoLooks) {
-  // At the target (sigma = 0.5 mm, radius 1 mm) the rule confirms within 6 observations
-  // with probability ~0.92 and steps on (a noisy mean far from the target) or confirms at 12
-  // otherwise (4000 simulated confirmations of peers.Sensing, the same rule).
+  // At the target (sigma = 0.5 mm, radius 1 mm) the rule confirms within 6 fresh
+  // observations with probability ~0.92 and steps on (a noisy mean far from the target) or
+  // confirms at 12 otherwise (4000 simulated confirmations of peers.Sensing, the same rule);
+  // the first observation is not counted among them.
   int quick = 0;
   for (unsigned seed = 1; seed <= 20; ++seed) {
     NoisyScene run(5e-4, Eigen::Vector3d::Zero(), seed);
     run.session.confirm(run.q);
-    EXPECT_LE(run.fk.evaluations(), 12) << seed;
-    if (run.best.confirmed) EXPECT_EQ(run.best.observations, run.fk.evaluations()) << seed;
-    quick += run.best.confirmed && run.fk.evaluations() <= 6;
+    EXPECT_LE(run.fk.evaluations(), 1 + 12) << seed;
+    if (run.best.confirmed) EXPECT_EQ(run.best.observations, run.fk.evaluations() - 1) << seed;
+    quick += run.best.confirmed && run.fk.evaluations() <= 1 + 6;
   }
   EXPECT_GE(quick, 15);
 }

@@ -92,7 +92,7 @@ TEST(Sensing, AtTheRadiusAConfirmationAcceptsAtMostOneMinusTheConfidence) {
     EXPECT_LE(confirmed_share(s, 1.2e-3, 1e-3, trials, 12).first, all);
     marl_ik::Sensing fifth = s;
     fifth.attempt = 5;
-    const double share = alpha * 4.0 / 25.0;
+    const double share = alpha * 2.25 / 25.0;
     EXPECT_LE(confirmed_share(fifth, 1e-3, 1e-3, trials, 13).first, share + 3.0 * std::sqrt(share / trials));
   }
 }

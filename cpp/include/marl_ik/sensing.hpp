@@ -3,7 +3,8 @@
 /// Noisy tip measurements (SolverConfig::sensor_noise > 0): the statistical test that a
 /// pose is within the radius, from repeated observations of it (docs/sensing.md).
 ///
-/// The estimator. n observations of one pose, each the true tip plus Gaussian noise of
+/// The estimator. n fresh observations of one pose (not the one that chose it: that one is
+/// biased towards the target), each the true tip plus Gaussian noise of
 /// standard deviation sigma per coordinate (k coordinates: 2 for planar arms, else 3),
 /// outliers (glitches) removed against their componentwise median; m is their mean and
 /// D = |m - target|. n D^2 / sigma^2 is noncentral chi-square with k degrees of freedom
@@ -43,7 +44,7 @@ struct Sensing {
   double c = 0.0;       ///< chi_dims quantile per look (refutation)
   double trigger = 0.0; ///< [m] a single observation within radius + trigger starts a confirmation
   std::vector<double> alpha;  ///< the false-confirmation probability spent at each look (sums to 1 - confidence)
-  int attempt = 1;            ///< the confirmation under way in the session (1, 2, ...): it spends min(1, 4 / attempt^2) alpha
+  int attempt = 1;            ///< the confirmation under way in the session (1, 2, ...): it spends min(1, 2.25 / attempt^2) alpha
   Sensing() = default;
   Sensing(const SolverConfig& config, int dims);
   bool noisy() const { return sigma > 0.0; }
