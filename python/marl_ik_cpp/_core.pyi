@@ -602,7 +602,7 @@ class SolverConfig:
     @property
     def confidence(self) -> float:
         """
-        sensor_noise > 0: the confidence at which a reached tip is truly within the radius, in (0.5, 1).
+        sensor_noise > 0: the confidence of the test that confirms a pose: one outside the radius passes with probability <= 1 - confidence; over the confirmations of one solve, <= 2.5 (1 - confidence) (the union bound; measured far below). In (0.5, 1).
         """
     @confidence.setter
     def confidence(self, arg1: typing.Any) -> None:

@@ -135,7 +135,7 @@ struct SolverConfig {
   /// observations, the controller probes above the noise and pools secants, and a NaN from
   /// fk is a lost measurement (retried and counted) rather than an error.
   double sensor_noise = 0.0;
-  double confidence = 0.95;    ///< sensor_noise > 0: the confidence at which a reached tip is within the radius
+  double confidence = 0.95;    ///< sensor_noise > 0: a confirmation's confidence (a solve's: >= 1 - 2.5 (1 - it))
   int max_confirmations = 64;  ///< sensor_noise > 0: observations of one pose at most to decide whether it is reached
   double drift_check = 0.0;    ///< [m] solve_sequence: a remembered tip this far from its re-observation is stale (0: 6 x sensor_noise + 10 um)
 
@@ -235,8 +235,9 @@ struct SolverConfig {
                                  "default). Above 0: reached means confirmed at `confidence` by repeated "
                                  "observations of the final pose; NaN from fk is a lost measurement, retried."});
     v(Field<double, Interval>{"confidence", &C::confidence, {0.5, 1.0, true, true},
-                              "sensor_noise > 0: the confidence at which a reached tip is truly within the "
-                              "radius, in (0.5, 1)."});
+                              "sensor_noise > 0: the confidence of the test that confirms a pose: one outside "
+                              "the radius passes with probability <= 1 - confidence; over the confirmations of one "
+                              "solve, <= 2.5 (1 - confidence) (the union bound; measured far below). In (0.5, 1)."});
     v(Field<int, AtLeast>{"max_confirmations", &C::max_confirmations, {2},
                           "sensor_noise > 0: observations of one pose at most to confirm or refute that it is "
                           "within the radius (>= 2)."});
