@@ -26,7 +26,7 @@ PreciseOutcome run_precise(PreciseInputs& in, ArmState& arm, BestPose& best) {
   PreciseOutcome out;
   bool diverged = false;
   ReachingInputs reaching{in.robot, in.config, in.task, in.fk, in.rng, [&in] { return in.must_stop(); },
-                          in.experience, {}};
+                          in.experience, {}, in.confirmations};
   if (in.config.precise_learners) {
     // The agents approach handover_radius with coarse actions and short episodes,
     // ending at the first hit; the controller takes over from their best pose.

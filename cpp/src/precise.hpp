@@ -37,6 +37,7 @@ struct PreciseInputs {
   const TileCoder& coder;         ///< the agents' state
   std::optional<Eigen::Vector3d> rest_tip;  ///< [m] the tip at the rest pose if known
   Experience* experience = nullptr;         ///< a sequence's experience, or null for a lone solve
+  int* confirmations = nullptr;             ///< the solve's confirmations so far (updated), or null
 };
 
 /// What the precise pipeline returns besides the arm and the best pose it moves.

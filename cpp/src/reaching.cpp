@@ -214,7 +214,9 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   const SolverConfig& c = in.config;
   Experience* ex = in.experience;
   ArmSession session(robot, in.fk, arm, best, in.task, c.max_evaluations, in.must_stop);
-  session.set_sensing(Sensing(c, in.task.rows() == 2 ? 2 : 3));
+  Sensing sensing(c, in.task.rows() == 2 ? 2 : 3);
+  if (in.confirmations) sensing.attempt = *in.confirmations + 1;  // the solve's earlier sessions spent theirs
+  session.set_sensing(sensing);
   const Eigen::Vector3d& target = in.task.target().position;
   // The memory and the learnt model are of positions: oriented targets use neither.
   if (in.task.oriented()) ex = nullptr;
@@ -233,6 +235,7 @@ ReachingEnd run_reaching(ReachingInputs& in, ArmState& arm, BestPose& best) {
   if (ex && ex->jacobian.rows() == dims && ex->jacobian.cols() == robot.n_active()) start.jacobian = ex->jacobian;
   std::vector<ControllerStart> restarts;
   const auto finish = [&]() {
+    if (in.confirmations) *in.confirmations = session.sensing().attempt - 1;
     if (session.reached()) return ReachingEnd::Reached;
     return session.stopped() ? ReachingEnd::Stopped : ReachingEnd::Budget;
   };

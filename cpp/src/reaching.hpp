@@ -32,6 +32,9 @@ struct ReachingInputs {
   /// before the model and the memory can help): it moves the arm and offers every pose it
   /// observes to the best pose (the learners' approach); false ends the solve.
   std::function<bool(ArmState&, BestPose&)> approach;
+  /// Under sensor noise: the confirmations the solve made before this run (updated at its
+  /// end), so that its sessions share one budget of 1 - confidence; null: its own.
+  int* confirmations = nullptr;
 };
 
 /// How a reaching solve ended.

@@ -12,7 +12,7 @@ namespace {
 constexpr double kOutlierSigmas = 5.0;
 /// A single observation within radius + kTriggerSigmas x sigma starts a confirmation.
 constexpr double kTriggerSigmas = 2.0;
-/// The first confirmation of a session spends 1 - confidence; the j-th min(1, (kFullAttempts / j)^2) of it.
+/// The first confirmation of a solve spends 1 - confidence; the j-th min(1, (kFullAttempts / j)^2) of it.
 constexpr double kFullAttempts = 1.5;
 /// The first look of a confirmation.
 constexpr int kFirstLook = 3;

@@ -347,6 +347,7 @@ SolveResult Solver::run(const Task& task, uint64_t seed, Workspace& ws, const st
     return out;
   }
   SolveResult res;
+  ws.confirmations = 0;  // the solve's confirmations share one budget (sensing.hpp)
   for (int attempt = 0; attempt < config_.attempts; ++attempt) {
     SolveResult next = run_attempt(task, attempt_seed(seed, attempt), ws, stop, start, begin);
     for (EpisodeRecord& e : next.history) e.attempt = attempt;
@@ -452,7 +453,7 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   } else if (mode == SolveMode::Precise ||
              (mode == SolveMode::Auto && config_.target_radius < config_.refine_below)) {
     detail::PreciseInputs in{robot_, config_, task, ws.fk, rng, must_stop, ws.learner, coder_, rest_tip,
-                             begin.experience};
+                             begin.experience, &ws.confirmations};
     detail::PreciseOutcome out = detail::run_precise(in, arm, best);
     res.status = out.status;
     tally = std::move(out.tally);
@@ -467,11 +468,15 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
   }
   const Sensing sensing(config_, task.rows() == 2 ? 2 : 3);
   if (noisy && (res.status == Status::Converged || res.status == Status::Reached) && !best.confirmed) {
-    // The learners' goal hits are single observations: the best pose is confirmed now.
+    // The learners' goal hits are single observations: the best pose is confirmed now, as
+    // the solve's next confirmation.
     arm.move(best.q, best.p, best.R);
     ArmSession check(robot_, ws.fk, arm, best, task, 0, nullptr);
-    check.set_sensing(sensing);
+    Sensing next = sensing;
+    next.attempt = ws.confirmations + 1;
+    check.set_sensing(next);
     check.confirm(best.q);
+    ws.confirmations = check.sensing().attempt - 1;
     if (!best.confirmed) res.status = Status::NotReached;
   }
   arm.move(best.q, best.p, best.R);  // the arm ends at the pose it returns

@@ -81,6 +81,9 @@ struct Solver::Workspace {
   }
   ForwardKinematics fk;
   SarsaTeam learner;
+  /// Confirmations made so far in the current solve (under sensor noise): every session of
+  /// one solve (attempts, the final check) spends one budget of 1 - confidence (sensing.hpp).
+  int confirmations = 0;
 };
 
 /// Where an attempt starts and what it keeps. The default is a solve from scratch:

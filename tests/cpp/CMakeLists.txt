@@ -26,6 +26,7 @@ endforeach()
 find_library(MARL_IK_TINYXML tinyxml REQUIRED)
 target_link_libraries(test_robot PRIVATE ${MARL_IK_TINYXML})
 target_include_directories(test_robot PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${PROJECT_SOURCE_DIR}/tests/fuzz)
+target_include_directories(test_controller PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)  # reaching.hpp
 
 # The marl_ik command line: its parsing functions, then the binary end to end.
 if(TARGET marl_ik)

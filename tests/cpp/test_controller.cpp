@@ -10,6 +10,7 @@
 #include "marl_ik/models/continuum.hpp"
 #include "marl_ik/robot.hpp"
 #include "marl_ik/sensing.hpp"
+#include "reaching.hpp"
 #include "test_helpers.hpp"
 
 namespace {
@@ -175,3 +176,29 @@ TEST(ControllerUnderNoise, ReachesBaxterTargetsThatAreTrulyWithinTheRadius) {
 }
 
 }  // namespace
+
+TEST(ControllerUnderNoise, TheRunsOfOneSolveCountTheirConfirmationsTogether) {
+  // Every confirmation of a solve spends from one budget of 1 - confidence (sensing.hpp:
+  // the j-th spends min(1, (1.5 / j)^2) of it): a second run of the controller in the same
+  // solve (another attempt, the final check) continues the first's count, not from 1.
+  const Robot robot = marl_ik::testing::noisy_baxter(5e-4, 0, 3);
+  marl_ik::SolverConfig c = marl_ik::SolverConfig::for_robot(robot);
+  c.target_radius = 1e-3;
+  c.sensor_noise = 5e-4;
+  ForwardKinematics fk(robot);
+  Rng rng(1);
+  int confirmations = 0;
+  ArmState arm;
+  arm.q = robot.rest();
+  arm.p = fk.position(arm.q);
+  std::vector<int> counts;
+  for (const Eigen::Vector3d target : {Eigen::Vector3d(0.6, 0.5, 0.2), Eigen::Vector3d(0.65, 0.45, 0.25)}) {
+    const marl_ik::Task task(robot, target, 1e-3);
+    marl_ik::detail::ReachingInputs in{robot, c, task, fk, rng, [] { return false; }, nullptr, {}, &confirmations};
+    BestPose best{arm.q, arm.p, (arm.p - target).norm()};
+    EXPECT_EQ(marl_ik::detail::run_reaching(in, arm, best), marl_ik::detail::ReachingEnd::Reached);
+    counts.push_back(confirmations);
+  }
+  EXPECT_GE(counts[0], 1);
+  EXPECT_GE(counts[1], counts[0] + 1);  // the second run's confirmations were added to the first's
+}

@@ -44,7 +44,7 @@ struct Sensing {
   double c = 0.0;       ///< chi_dims quantile per look (refutation)
   double trigger = 0.0; ///< [m] a single observation within radius + trigger starts a confirmation
   std::vector<double> alpha;  ///< the false-confirmation probability spent at each look (sums to 1 - confidence)
-  int attempt = 1;            ///< the confirmation under way in the session (1, 2, ...): it spends min(1, 2.25 / attempt^2) alpha
+  int attempt = 1;            ///< the confirmation under way in the solve (1, 2, ...): it spends min(1, 2.25 / attempt^2) alpha
   Sensing() = default;
   Sensing(const SolverConfig& config, int dims);
   bool noisy() const { return sigma > 0.0; }
