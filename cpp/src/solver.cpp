@@ -467,17 +467,9 @@ SolveResult Solver::run_attempt(const Task& task, uint64_t seed, Workspace& ws, 
                               res.target_distance, res.reach);
   }
   const Sensing sensing(config_, task.rows() == 2 ? 2 : 3);
-  if (noisy && (res.status == Status::Converged || res.status == Status::Reached) && !best.confirmed) {
-    // The learners' goal hits are single observations: the best pose is confirmed now, as
-    // the solve's next confirmation.
-    arm.move(best.q, best.p, best.R);
-    ArmSession check(robot_, ws.fk, arm, best, task, 0, nullptr);
-    Sensing next = sensing;
-    next.attempt = ws.confirmations + 1;
-    check.set_sensing(next);
-    check.confirm(best.q);
-    ws.confirmations = check.sensing().attempt - 1;
-    if (!best.confirmed) res.status = Status::NotReached;
+  if (noisy && (res.status == Status::Converged || res.status == Status::Reached) && !best.confirmed &&
+      !confirm_best(robot_, ws.fk, arm, best, task, sensing, ws.confirmations)) {
+    res.status = Status::NotReached;
   }
   arm.move(best.q, best.p, best.R);  // the arm ends at the pose it returns
   detail::write_best(res, task, best, config_, sensing, ws.fk.lost() - lost_before);

@@ -9,9 +9,11 @@
 #include <string>
 #include <thread>
 
+#include "marl_ik/controller.hpp"
 #include "marl_ik/experience.hpp"
 #include "marl_ik/learner.hpp"
 #include "marl_ik/motion.hpp"
+#include "marl_ik/sensing.hpp"
 #include "marl_ik/solver.hpp"
 
 namespace marl_ik {
@@ -64,6 +66,21 @@ TipObservation checked_rest_observation(const Robot& robot, const TipObservation
   }
   check_rest_tip_within_reach(robot, looks[medoid].p, margin);
   return looks[medoid];
+}
+
+/// The learners' goal hits are single observations: under sensor noise the best pose is
+/// confirmed at the end, as the solve's next confirmation (`confirmations`, updated).
+/// Moves the arm there; true if it was confirmed.
+inline bool confirm_best(const Robot& robot, ForwardKinematics& fk, ArmState& arm, BestPose& best, const Task& task,
+                  const Sensing& sensing, int& confirmations) {
+  arm.move(best.q, best.p, best.R);
+  ArmSession check(robot, fk, arm, best, task, 0, nullptr);
+  Sensing next = sensing;
+  next.attempt = confirmations + 1;
+  check.set_sensing(next);
+  check.confirm(best.q);
+  confirmations = check.sensing().attempt - 1;
+  return best.confirmed;
 }
 
 /// The learner state one thread reuses from solve to solve: its FK workspace
