@@ -8,41 +8,12 @@
 #include <vector>
 
 #include "marl_ik/errors.hpp"
+#include "marl_ik/sensing.hpp"
 #include "validation.hpp"
 
 namespace marl_ik {
 
 namespace {
-
-/// The regularized lower incomplete gamma function P(a, x), a > 0, x >= 0: its series below
-/// a + 1, else 1 - its continued fraction (Lentz), each to double precision.
-double gamma_p(double a, double x) {
-  if (x <= 0.0) return 0.0;
-  const double log_front = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1.0) {
-    double term = 1.0 / a, sum = term;
-    for (int k = 1; k < 10000 && std::abs(term) > 1e-17 * std::abs(sum); ++k) {
-      term *= x / (a + k);
-      sum += term;
-    }
-    return std::min(1.0, sum * std::exp(log_front));
-  }
-  const double tiny = 1e-300;
-  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
-  for (int k = 1; k < 10000; ++k) {
-    const double an = -k * (k - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < tiny) d = tiny;
-    c = b + an / c;
-    if (std::abs(c) < tiny) c = tiny;
-    d = 1.0 / d;
-    const double delta = d * c;
-    h *= delta;
-    if (std::abs(delta - 1.0) < 1e-16) break;
-  }
-  return std::max(0.0, 1.0 - std::exp(log_front) * h);
-}
 
 double median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -56,14 +27,7 @@ double median(std::vector<double> v) {
 double chi_square_quantile(int df, double p) {
   if (df < 1) detail::fail("df must be >= 1, got ", df);
   if (!(p > 0.0 && p < 1.0)) detail::fail("p must be in (0, 1), got ", p);
-  const double a = 0.5 * df;
-  double lo = 0.0, hi = std::max(1.0, 2.0 * df);
-  while (gamma_p(a, 0.5 * hi) < p) hi *= 2.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-12 * std::max(1.0, hi); ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (gamma_p(a, 0.5 * mid) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return noncentral_chi2_quantile(df, 0.0, p);  // noncentrality 0: the central law (sensing.hpp)
 }
 
 NoiseEstimate estimate_sensor_noise(const Robot& robot, const Eigen::VectorXd& q, int n, double confidence) {

@@ -457,14 +457,9 @@ Robot function_robot(FunctionModel::Fk fk, int n, int dims = 3) {
 TEST(FunctionModel, WrappingTheBaxterGivesItsResultsBitForBit) {
   const Robot baxter = Robot::baxter_left_arm();
   auto fk = [baxter](const Eigen::VectorXd& q) -> Eigen::VectorXd { return baxter.fk(q); };
-  marl_ik::ArmDescription arm;
-  arm.joint_names = baxter.joint_names();
-  arm.lower = baxter.lower();
-  arm.upper = baxter.upper();
-  arm.rest = baxter.rest();
-  arm.origin = baxter.origin();
-  arm.reach = baxter.reach();
-  const Robot wrapped = Robot::from_model(std::make_shared<FunctionModel>(7, fk), arm).with_locked({"left_w2"});
+  const Robot wrapped =
+      Robot::from_model(std::make_shared<FunctionModel>(7, fk), marl_ik::testing::description_of(baxter))
+          .with_locked({"left_w2"});
   EXPECT_FALSE(wrapped.concurrent());
   EXPECT_EQ(wrapped.fingerprint(), "");
   marl_ik::SolverConfig c = marl_ik::SolverConfig::paper_baxter();
@@ -530,13 +525,7 @@ std::string frame_error(const Eigen::MatrixXd& m) {
 
 TEST(FunctionModel, WrappingTheBaxterFramesGivesItsFkPoseBitForBit) {
   const Robot baxter = Robot::baxter_left_arm();
-  marl_ik::ArmDescription arm;
-  arm.joint_names = baxter.joint_names();
-  arm.lower = baxter.lower();
-  arm.upper = baxter.upper();
-  arm.rest = baxter.rest();
-  arm.origin = baxter.origin();
-  arm.reach = baxter.reach();
+  const marl_ik::ArmDescription arm = marl_ik::testing::description_of(baxter);
   const auto model = FunctionModel::returning_pose(
       7, [baxter](const Eigen::VectorXd& q) -> Eigen::MatrixXd { return baxter.fk_pose(q); }, "baxter_pose");
   const Robot wrapped = Robot::from_model(model, arm).with_locked({"left_w2"});

@@ -41,6 +41,20 @@ inline Eigen::VectorXd random_pose(const Robot& robot, std::mt19937_64& rng) {
   return q;
 }
 
+/// `robot`'s joints, limits, rest pose, origin, reach and dims: the description of a
+/// FunctionModel that wraps its fk.
+inline marl_ik::ArmDescription description_of(const Robot& robot) {
+  marl_ik::ArmDescription arm;
+  arm.joint_names = robot.joint_names();
+  arm.lower = robot.lower();
+  arm.upper = robot.upper();
+  arm.rest = robot.rest();
+  arm.origin = robot.origin();
+  arm.reach = robot.reach();
+  arm.dims = robot.dims();
+  return arm;
+}
+
 /// The Baxter's fk with seeded Gaussian noise `sigma` [m] per coordinate; every `nan_every`-th call (0: never) NaN.
 inline Robot noisy_baxter(double sigma, int nan_every = 0, unsigned seed = 1) {
   const Robot baxter = Robot::baxter_left_arm();
@@ -53,14 +67,8 @@ inline Robot noisy_baxter(double sigma, int nan_every = 0, unsigned seed = 1) {
     if (nan_every > 0 && ++*calls % nan_every == 0) p[1] = NAN;
     return p;
   };
-  marl_ik::ArmDescription arm;
-  arm.joint_names = baxter.joint_names();
-  arm.lower = baxter.lower();
-  arm.upper = baxter.upper();
-  arm.rest = baxter.rest();
-  arm.origin = baxter.origin();
-  arm.reach = baxter.reach();
-  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(7, fk, 3, "noisy_fk"), arm).with_locked({"left_w2"});
+  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(7, fk, 3, "noisy_fk"), description_of(baxter))
+      .with_locked({"left_w2"});
 }
 
 }  // namespace marl_ik::testing

@@ -12,6 +12,7 @@
 #include "marl_ik/models/function.hpp"
 #include "marl_ik/noise_estimate.hpp"
 #include "marl_ik/robot.hpp"
+#include "test_helpers.hpp"
 
 using marl_ik::Robot;
 
@@ -34,15 +35,8 @@ Robot noisy(const Robot& real, double sigma, unsigned seed, int glitch_every = 0
     if (all_nan || (nan_every > 0 && *calls % nan_every == 0)) p[0] = NAN;
     return p;
   };
-  marl_ik::ArmDescription arm;
-  arm.joint_names = real.joint_names();
-  arm.lower = real.lower();
-  arm.upper = real.upper();
-  arm.rest = real.rest();
-  arm.origin = real.origin();
-  arm.reach = real.reach();
-  arm.dims = dims;
-  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(real.n_joints(), fk, dims, "noisy_fk"), arm);
+  return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(real.n_joints(), fk, dims, "noisy_fk"),
+                           marl_ik::testing::description_of(real));
 }
 
 template <typename F>

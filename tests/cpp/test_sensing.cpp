@@ -35,12 +35,7 @@ Robot noisy_planar(double sigma, unsigned seed, int glitches = 0, double reach =
     if (++*calls <= glitches) p[0] += 0.02;
     return p;
   };
-  marl_ik::ArmDescription arm;
-  arm.joint_names = planar.joint_names();
-  arm.lower = planar.lower();
-  arm.upper = planar.upper();
-  arm.rest = planar.rest();
-  arm.dims = 2;
+  marl_ik::ArmDescription arm = marl_ik::testing::description_of(planar);
   arm.origin = Eigen::Vector3d::Zero();
   arm.reach = reach;
   return Robot::from_model(std::make_shared<marl_ik::FunctionModel>(6, fk, 2, "noisy_planar"), arm);

@@ -40,7 +40,7 @@ NoiseEstimate estimate_sensor_noise(const Robot& robot, const Eigen::VectorXd& q
 NoiseEstimate estimate_sensor_noise(const Robot& robot, int n = 30, double confidence = 0.95);
 
 /// The quantile at p in (0, 1) of the chi-square distribution with df >= 1 degrees of
-/// freedom (the regularized incomplete gamma function, inverted by bisection to 1e-12).
+/// freedom (sensing.hpp's noncentral_chi2_quantile at noncentrality 0, to a relative 1e-12).
 double chi_square_quantile(int df, double p);
 
 }  // namespace marl_ik
