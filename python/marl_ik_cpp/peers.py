@@ -43,7 +43,7 @@ import numpy as np
 from .peer_goal import (ORIENTATION_SCALE, ORIENTATION_TOLERANCE, PeerResult, Sensing, _Goal,  # noqa: F401
                         _look, _Objective, _Reached, _sensing, _start)
 
-__all__ = ["PeerResult", "cmaes_solve", "nelder_mead_solve", "PEERS"]
+__all__ = ["NEEDS", "PeerResult", "cmaes_solve", "missing_extra", "nelder_mead_solve", "PEERS"]
 
 
 def cmaes_solve(robot, target, radius: float, *, seed: int = 0, sigma: float = 0.3, start=None,
@@ -361,3 +361,18 @@ def broyden_sequence(robot, targets, radius: float, *, seed: int = 0, max_evalua
 
 
 PEERS.update({"broyden": broyden_solve, "least_squares": least_squares_solve})
+
+#: The modules each peer needs beyond numpy (the ``peers`` extra).
+NEEDS = {"broyden": (), "broyden_sequence": (), "least_squares": ("scipy",), "nelder_mead": ("scipy",),
+         "cmaes": ("cmaes",)}
+
+
+def missing_extra(names, *, noisy: bool = False) -> list[str]:
+    """The peers among `names` whose modules are not installed (a name not in NEEDS, ours,
+    needs none); with ``noisy=True`` every peer needs scipy too (``peers.Sensing``'s quantiles)."""
+    import importlib.util
+
+    def needs(name: str) -> tuple[str, ...]:
+        return NEEDS[name] + (("scipy",) if noisy else ()) if name in NEEDS else ()
+
+    return [n for n in names if any(importlib.util.find_spec(m) is None for m in needs(n))]

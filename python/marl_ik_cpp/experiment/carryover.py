@@ -18,7 +18,6 @@ a sequence uses ``seed + i``; per-target solves and peers use the same seed per 
 from __future__ import annotations
 
 import functools
-import importlib.util
 import logging
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
@@ -28,7 +27,7 @@ import numpy as np
 from .._core import Solver
 from ..backends import cached_solver
 from ..peers import broyden_sequence
-from ..peers import PEERS
+from ..peers import PEERS, missing_extra
 from ..rows import RowSchema
 from ..specs import config_from_dict, robot_from_spec
 from ..targets import random_reachable
@@ -182,9 +181,6 @@ def peer_in_sequence(robot: dict, config: dict, targets: list, seed: int, thread
 SEQUENCE_PEERS = {"broyden_sequence": peer_in_sequence}
 #: Every peer of the carry-over experiments, strongest first; the default of --peers.
 ALL_PEERS = ("broyden", "broyden_sequence", "least_squares", "cmaes", "nelder_mead")
-#: The module each peer needs (the peers extra), None for none.
-_NEEDS = {"broyden": None, "broyden_sequence": None, "least_squares": "scipy", "cmaes": "cmaes",
-          "nelder_mead": "scipy"}
 
 
 def sequence_block(name: str, labels: Mapping, spec: dict, config: dict, targets, seed: int) -> TaskBlock:
@@ -213,7 +209,8 @@ def peer_blocks(name: str, labels: Mapping, spec: dict, config: dict, targets, s
 
 def available_peers(peers: Sequence[str] = ALL_PEERS) -> tuple[str, ...]:
     """The peers whose module is installed (Broyden's need none)."""
-    return tuple(p for p in peers if _NEEDS.get(p) is None or importlib.util.find_spec(_NEEDS[p]) is not None)
+    missing = set(missing_extra(peers))
+    return tuple(p for p in peers if p not in missing)
 
 
 # --------------------------------------------------------------------------- statistics
@@ -305,7 +302,7 @@ def add_arguments(p, *, robot: bool, peers: bool, n: int | None = None) -> None:
 def peers_arg(args, cli) -> tuple[str, ...]:
     """The peers of --peers (a usage error if they need the peers extra and it is missing)."""
     peers = tuple(p for p in args.peers.split(",") if p)
-    missing = [p for p in peers if p in _NEEDS and p not in available_peers((p,))]
+    missing = missing_extra(peers)
     if missing:
         cli.error(f"--peers {','.join(missing)} needs the peers extra: pip install 'marl_ik_cpp[peers]' "
                   "(or leave them out)")

@@ -28,13 +28,13 @@ holds the GIL, so more threads would not help; Ray spreads the batches over proc
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from .. import Robot, Solver, SolverConfig
+from ..peers import missing_extra
 from ..rows import RowSchema
 from ..specs import config_dict, config_from_dict, robot_from_spec, robot_spec
 from ..targets import random_reachable
@@ -71,7 +71,6 @@ REPRODUCE = {"n": 20, "cmaes_n": 3, "drift_n": 10}
 FIELDS = ("status", "reported_reached", "true_error", "reported_error", "error_sd", "observations_of_final",
           "fk_evaluations", "lost_measurements", "joint_travel", "reason", "q")
 ROWS = RowSchema(FIELDS, place=(None, "target_index"))
-_NEEDS = {"broyden": "scipy", "cmaes": "cmaes"}  # the peers extra
 
 
 def noise_arm(name: str) -> Robot:
@@ -324,7 +323,7 @@ def noise_experiment(arms: Sequence[str] = tuple(ARMS), *, cases: Sequence[str] 
     for key, value in (("n", n), ("cmaes_n", cmaes_n), ("drift_n", drift_n)):
         if int(value) < 1:
             raise ValueError(f"{key} must be >= 1, got {value}")
-    missing = [s for s in solvers if s in _NEEDS and importlib.util.find_spec(_NEEDS[s]) is None]
+    missing = missing_extra(solvers, noisy=True)  # Broyden too: the rule's quantiles are scipy's
     if missing:
         raise ValueError(f"solvers: {missing[0]} needs the peers extra: pip install 'marl_ik_cpp[peers]'")
     blocks = [b for a in arms for b in _blocks(name, a, cases, solvers, n, cmaes_n, drift_n, seed)]
@@ -391,7 +390,7 @@ def _lines(r: ExperimentResult, args) -> list[str]:
 
 
 def _reproduce(plan: Plan) -> ExperimentResult:
-    solvers = [s for s in SOLVERS if s not in _NEEDS or importlib.util.find_spec(_NEEDS[s])]
+    solvers = [s for s in SOLVERS if s not in missing_extra(SOLVERS, noisy=True)]
     r = noise_experiment(solvers=solvers, seed=plan.seed, options=plan.options, **(QUICK if plan.quick else REPRODUCE))
     for line in summary_lines(r):
         plan.say(line)

@@ -25,7 +25,6 @@ uses seed + i, for every solver. The report section and the figures are this mod
 from __future__ import annotations
 
 import functools
-import importlib.util
 import json
 import logging
 import time
@@ -36,7 +35,7 @@ import numpy as np
 from .. import Robot, Solver, SolverConfig
 from ..arms import EXAMPLE_ROBOTS, example_robot_urdf
 from ..display import fmt
-from ..peers import PEERS
+from ..peers import PEERS, missing_extra
 from ..rows import RowSchema
 from ..specs import config_dict, config_from_dict, robot_from_spec, robot_spec
 from ..targets import random_reachable_poses
@@ -53,8 +52,6 @@ SOLVERS = ("ours", "broyden", "least_squares", "cmaes")
 RADIUS = 1e-3  #: [m]
 #: FK samples a peer may spend on one target (as bench/pose.py).
 BUDGET = {"broyden": 3000, "least_squares": 3000, "cmaes": 20000}
-#: The modules each peer needs (the ``peers`` extra).
-_NEEDS = {"least_squares": "scipy", "cmaes": "cmaes"}
 
 ROWS = RowSchema(("reached", "error", "angle_error", "fk_evaluations", "joint_travel", "seconds",
                   "setup_evaluations", "q"),
@@ -379,7 +376,7 @@ def _arguments(p) -> None:
 def _command(args, cli) -> ExperimentResult:
     arms = args.arms.split(",") if args.arms else (["baxter7"] if args.quick else list(ARMS))
     solvers = args.solvers.split(",") if args.solvers else (["ours", "broyden"] if args.quick else list(SOLVERS))
-    missing = [s for s in solvers if s in _NEEDS and importlib.util.find_spec(_NEEDS[s]) is None]
+    missing = missing_extra(solvers)
     if missing:
         cli.error(f"--solvers {missing[0]} needs the peers extra: pip install 'marl_ik_cpp[peers]'")
     try:
@@ -400,7 +397,7 @@ def _reproduce(plan: Plan) -> ExperimentResult:
     if plan.quick:
         r = pose_experiment(("baxter7",), n=5, solvers=("ours", "broyden"), seed=plan.seed, options=plan.options)
     else:
-        solvers = [s for s in SOLVERS if s not in _NEEDS or importlib.util.find_spec(_NEEDS[s])]
+        solvers = [s for s in SOLVERS if s not in missing_extra(SOLVERS)]
         r = pose_experiment(n=30, solvers=solvers, cmaes_n=10, seed=plan.seed, say=plan.say, options=plan.options)
     for line in summary_lines(r):
         plan.say(line)
